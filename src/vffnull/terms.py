@@ -1,0 +1,129 @@
+"""Per-step dynamic and kinematic terms of the controlled chain.
+
+One call of :meth:`TermsComputer.compute` runs exactly these Pinocchio algorithms, each once:
+
+1. ``computeJointJacobiansTimeVariation(q, v)``: forward kinematics (joint placements and
+   velocities), the joint Jacobians ``data.J`` and their time variation ``data.dJ``;
+2. ``updateFramePlacement(tip)``: the tip frame's placement;
+3. ``crba(q)``: the mass matrix M (upper triangle, symmetrised here);
+4. ``computeMinverse(q)``: M^-1 (upper triangle, symmetrised here);
+5. ``computeCoriolisMatrix(q, v)``: C(q, v) with dM/dt = C + C^T;
+6. ``computeGeneralizedGravity(q)``: g(q).
+
+The task Jacobian J and its derivative dJ are the task rows of
+``getFrameJacobian(tip, LOCAL_WORLD_ALIGNED)`` and ``getFrameJacobianTimeVariation``, read
+from the joint Jacobians computed in step 1; nle = C v + g is a product, not another pass.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .robot import Robot
+from .state import check_vector
+
+__all__ = ["Terms", "TermsComputer"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class Terms:
+    """The terms of one control step, all in the world frame.
+
+    Attributes:
+        q: Configuration, shape (nq,).
+        v: Joint velocity [rad/s or m/s], shape (n,).
+        M: Mass matrix [kg m^2], shape (n, n), symmetric.
+        Minv: Its inverse, shape (n, n), symmetric.
+        C: Coriolis matrix, shape (n, n); C v are the Coriolis and centrifugal torques [N m].
+        g: Gravity torques [N m], shape (n,).
+        nle: C v + g [N m], shape (n,).
+        J: Task Jacobian [m/rad], shape (m, n) (eq. 1: dx = J v).
+        dJ: Its time derivative, shape (m, n).
+        J_tip: The full translational Jacobian of the tip, shape (3, n).
+        x: Task components of the tip position [m], shape (m,).
+        tip_position: The tip position [m], shape (3,).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray
+    Minv: np.ndarray
+    C: np.ndarray
+    g: np.ndarray
+    nle: np.ndarray
+    J: np.ndarray
+    dJ: np.ndarray
+    J_tip: np.ndarray
+    x: np.ndarray
+    tip_position: np.ndarray
+
+    @property
+    def dx(self) -> np.ndarray:
+        """Task velocity dx = J v [m/s], shape (m,)."""
+        return self.J @ self.v
+
+    @property
+    def dM(self) -> np.ndarray:
+        """dM/dt = C + C^T, shape (n, n)."""
+        return self.C + self.C.T
+
+
+class TermsComputer:
+    """Computes :class:`Terms` for a robot; owns the Pinocchio data it fills.
+
+    Args:
+        robot: The robot model.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self._rows = list(robot.task.rows)
+        self._tip = robot.tip_id
+
+    def compute(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> Terms:
+        """Run the algorithms listed in the module docstring at (q, v).
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (n,).
+            check: Validate the shapes and finiteness of q and v.
+
+        Raises:
+            StateError: q or v has the wrong length or non-finite entries.
+        """
+        model, data = self.model, self.data
+        if check:
+            q = check_vector(q, model.nq, "q", "the configuration")
+            v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacement(model, data, self._tip)
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        Minv = pin.computeMinverse(model, data, q)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v).copy()
+        g = pin.computeGeneralizedGravity(model, data, q).copy()
+        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
+        dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
+        tip = data.oMf[self._tip].translation.copy()
+        return Terms(
+            q=np.array(q, dtype=float),
+            v=np.array(v, dtype=float),
+            M=M,
+            Minv=Minv,
+            C=C,
+            g=g,
+            nle=C @ v + g,
+            J=J6[self._rows, :],
+            dJ=dJ6[self._rows, :],
+            J_tip=J6[:3, :].copy(),
+            x=tip[self._rows],
+            tip_position=tip,
+        )
