@@ -167,7 +167,7 @@ def compute_decomposition(
     """
     policy = policy or SingularityPolicy()
     J, dJ, M, Minv, C = terms.J, terms.dJ, terms.M, terms.Minv, terms.C
-    m, n = J.shape
+    m = J.shape[0]
     sigma = np.linalg.svd(J, compute_uv=False)
     sigma_min = float(sigma[-1])
     lam2 = policy.damping_squared(sigma_min)

@@ -50,7 +50,7 @@ def orthonormal_kernel(J: np.ndarray) -> np.ndarray:
     Raises:
         SingularityError: J does not have full row rank.
     """
-    m, n = J.shape
+    m = J.shape[0]
     _, s, vt = np.linalg.svd(J)
     if s[-1] <= 1e-12 * max(s[0], 1e-300):
         raise SingularityError(

@@ -237,7 +237,8 @@ def _reduce(
     for name in locked_values:
         if name not in joint_names:
             raise ModelError(
-                f"{path}: cannot lock joint {name!r}: no such joint; joints: {', '.join(joint_names)}"
+                f"{path}: cannot lock joint {name!r}: no such joint; "
+                f"joints: {', '.join(joint_names)}"
             )
         if name in chain_names:
             raise ModelError(
