@@ -1,0 +1,164 @@
+"""The control law: task tracking plus null-space impedance (the paper's eqs. 19-26, corrected).
+
+Errors (eqs. 19-20, with the sign of eq. 20 corrected):
+
+    e = x - x_r,   dx_s = dx_r - Ks e,   s = dx - dx_s,   ddx_s = ddx_r - Ks (dx - dx_r)
+
+Generalised forces, from the extended dynamics solved for the target closed loops:
+
+    F_x     = Lambda ddx_s + mu11 dx_s - Kp s + mu12 theta - f_hat
+    F_theta = Xi dtheta_d + mu22 theta_d - K_theta (theta - theta_d) - J_N^T Kv q_err
+              + J_N^T tau_e + mu21 dx
+    tau     = g + J^T F_x + J_N#^T F_theta
+
+which give (eq. 23 and 26 with the right coupling terms)
+
+    task:  Lambda ds/dt + (Kp + mu11) s = f - f_hat
+    null:  Xi d(theta - theta_d)/dt + (K_theta + mu22)(theta - theta_d) + J_N^T Kv q_err
+           = J_N^T tau_e
+
+J_N#^T J_N^T = I - J^T J#^T is the dynamically consistent null-space projector: the null-space
+torque J_N#^T F_theta cannot accelerate the tip (J M^-1 J_N#^T = 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .decomposition import Decomposition
+from .errors import ScenarioError
+from .terms import Terms
+
+__all__ = ["ControlTorque", "Gains", "compute_torque"]
+
+
+def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size == 1:
+        arr = np.full(size, float(arr[0]))
+    if arr.shape != (size,):
+        raise ScenarioError(
+            f"controller.{name}: expected a scalar or {size} values, got {arr.size}"
+        )
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0) or (strict and np.any(arr == 0)):
+        bound = "> 0" if strict else ">= 0"
+        raise ScenarioError(f"controller.{name}: every gain must be {bound}, got {arr.tolist()}")
+    return np.diag(arr)
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Diagonal gain matrices.
+
+    Attributes:
+        Ks: Sliding-variable gain [1/s], (m, m).
+        Kp: Task damping on s [N s/m = kg/s], (m, m).
+        K_theta: Null-space damping, (r, r).
+        Kv: Joint stiffness towards q_rest [N m/rad], (n, n).
+    """
+
+    Ks: np.ndarray
+    Kp: np.ndarray
+    K_theta: np.ndarray
+    Kv: np.ndarray
+
+    @classmethod
+    def from_values(
+        cls,
+        m: int,
+        n: int,
+        *,
+        Ks: float | Sequence[float],
+        Kp: float | Sequence[float],
+        K_theta: float | Sequence[float],
+        Kv: float | Sequence[float],
+    ) -> Gains:
+        """Build the gains from scalars or diagonals.
+
+        Raises:
+            ScenarioError: A wrong length, or a gain that is negative (or zero for Ks, Kp,
+                K_theta).
+        """
+        return cls(
+            Ks=_diag(Ks, m, "Ks", True),
+            Kp=_diag(Kp, m, "Kp", True),
+            K_theta=_diag(K_theta, n - m, "K_theta", True),
+            Kv=_diag(Kv, n, "Kv", False),
+        )
+
+
+@dataclass(frozen=True)
+class ControlTorque:
+    """The torque of one step and its parts.
+
+    Attributes:
+        tau: Commanded joint torque [N m], (n,).
+        tau_task: g + J^T F_x [N m], (n,).
+        tau_null: J_N#^T F_theta [N m], (n,).
+        tau_field: The field's share of tau_null, J_N#^T J_N^T tau_e [N m], (n,).
+        e: Task error x - x_r [m], (m,).
+        s: Sliding variable [m/s], (m,).
+        F_x: Task-space force [N], (m,).
+        F_theta: Null-space generalised force, (r,).
+    """
+
+    tau: np.ndarray
+    tau_task: np.ndarray
+    tau_null: np.ndarray
+    tau_field: np.ndarray
+    e: np.ndarray
+    s: np.ndarray
+    F_x: np.ndarray
+    F_theta: np.ndarray
+
+
+def compute_torque(
+    terms: Terms,
+    dec: Decomposition,
+    gains: Gains,
+    x_r: np.ndarray,
+    dx_r: np.ndarray,
+    ddx_r: np.ndarray,
+    q_err: np.ndarray,
+    tau_e: np.ndarray,
+    f_hat: np.ndarray | None = None,
+) -> ControlTorque:
+    """The paper's control law (corrected as in the module docstring), theta_d = 0.
+
+    Args:
+        terms: Per-step terms.
+        dec: Their decomposition.
+        gains: The gains.
+        x_r: Reference position [m], (m,).
+        dx_r: Reference velocity [m/s], (m,).
+        ddx_r: Reference acceleration [m/s^2], (m,).
+        q_err: difference(q_rest, q) [rad or m], (n,).
+        tau_e: The field's joint torque [N m], (n,).
+        f_hat: Measured external tip force, task components [N], (m,); None: zero.
+    """
+    dx = terms.J @ terms.v
+    e = terms.x - x_r
+    dx_s = dx_r - gains.Ks @ e
+    s = dx - dx_s
+    ddx_s = ddx_r - gains.Ks @ (dx - dx_r)
+    theta = dec.theta
+    F_x = dec.Lambda @ ddx_s + dec.mu11 @ dx_s - gains.Kp @ s + dec.mu12 @ theta
+    if f_hat is not None:
+        F_x = F_x - f_hat
+    JN_t_tau_e = dec.J_N.T @ tau_e
+    F_theta = -gains.K_theta @ theta - dec.J_N.T @ (gains.Kv @ q_err) + JN_t_tau_e + dec.mu21 @ dx
+    tau_task = terms.g + terms.J.T @ F_x
+    tau_null = dec.J_N_sharp.T @ F_theta
+    return ControlTorque(
+        tau=tau_task + tau_null,
+        tau_task=tau_task,
+        tau_null=tau_null,
+        tau_field=dec.J_N_sharp.T @ JN_t_tau_e,
+        e=e,
+        s=s,
+        F_x=F_x,
+        F_theta=F_theta,
+    )

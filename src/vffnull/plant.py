@@ -1,0 +1,65 @@
+"""The plant: Pinocchio's forward dynamics (ABA), integrated with RK4 on the configuration
+manifold.
+
+One step of length h from (q, v) with the torque held constant:
+
+    k_i = (v_i, a_i),  a_i = aba(q_i, v_i, tau + J_tip(q_i)^T f(t_i))
+    q_2 = integrate(q, h/2 v_1),  q_3 = integrate(q, h/2 v_2),  q_4 = integrate(q, h v_3)
+    q'  = integrate(q, h (v_1 + 2 v_2 + 2 v_3 + v_4) / 6),  v' = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
+
+The stages are taken in the tangent space at q (``pin.integrate``), so continuous joints stay
+on the unit circle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from .robot import Robot
+
+__all__ = ["Plant"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class Plant:
+    """The simulated robot (its own Pinocchio data, separate from the controller's).
+
+    Args:
+        robot: The robot model.
+        force: External tip force [N] in the world frame as a function of time, or None.
+    """
+
+    def __init__(self, robot: Robot, force: Callable[[float], np.ndarray] | None = None) -> None:
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.tip_id = robot.tip_id
+        self.force = force
+
+    def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """dv/dt [rad/s^2 or m/s^2] under torque tau [N m] and the external force at time t."""
+        if self.force is not None:
+            f = self.force(t)
+            if np.any(f):
+                J = pin.computeFrameJacobian(self.model, self.data, q, self.tip_id, _LWA)
+                tau = tau + J[:3].T @ f
+        return np.asarray(pin.aba(self.model, self.data, q, v, tau))
+
+    def step(
+        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """One RK4 step of length h [s]; returns (q, v) at t + h."""
+        model = self.model
+        a1 = self.acceleration(t, q, v, tau)
+        v2 = v + 0.5 * h * a1
+        a2 = self.acceleration(t + 0.5 * h, pin.integrate(model, q, 0.5 * h * v), v2, tau)
+        v3 = v + 0.5 * h * a2
+        a3 = self.acceleration(t + 0.5 * h, pin.integrate(model, q, 0.5 * h * v2), v3, tau)
+        v4 = v + h * a3
+        a4 = self.acceleration(t + h, pin.integrate(model, q, h * v3), v4, tau)
+        q_next = pin.integrate(model, q, h * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0)
+        v_next = v + h * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0
+        return np.asarray(q_next), v_next

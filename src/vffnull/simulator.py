@@ -1,0 +1,184 @@
+"""The closed-loop simulation: the controller at its own rate, the torque held between its ticks,
+the plant integrated with RK4 (see :mod:`vffnull.plant`)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .controller import Controller, ControllerStep
+from .errors import DivergenceError, SingularityError, StateError
+from .log import RunLog, RunningMetrics
+from .obstacles import Obstacle
+from .plant import Plant
+from .trajectory import Trajectory
+
+__all__ = ["SimulationResult", "TickInfo", "simulate"]
+
+
+@dataclass(frozen=True)
+class TickInfo:
+    """What a tick callback (progress bar, live viewer) receives.
+
+    Attributes:
+        t: Time [s].
+        k: Tick index.
+        n_ticks: Number of ticks of the run.
+        q: Configuration, (nq,).
+        x_ref: Reference position [m], (m,).
+        obstacle_positions: (O, 3) [m].
+        step: The controller step at this tick.
+    """
+
+    t: float
+    k: int
+    n_ticks: int
+    q: np.ndarray
+    x_ref: np.ndarray
+    obstacle_positions: np.ndarray
+    step: ControllerStep
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The outcome of a run.
+
+    Attributes:
+        series: Logged time series (see :class:`~vffnull.log.RunLog`).
+        metrics: Metrics over every control tick.
+        status: ``"ok"`` or ``"diverged"``.
+        error: What stopped a diverged run, else None.
+        ticks: Control ticks computed.
+        wall_time: Wall-clock time of the loop [s].
+        sim_time: Simulated time reached [s].
+    """
+
+    series: dict[str, np.ndarray]
+    metrics: RunningMetrics
+    status: str
+    error: str | None
+    ticks: int
+    wall_time: float
+    sim_time: float
+
+
+def simulate(
+    controller: Controller,
+    q0: np.ndarray,
+    reference: Trajectory,
+    obstacles: Sequence[Obstacle],
+    duration: float,
+    *,
+    control_period: float = 1e-3,
+    substeps: int = 1,
+    log_every: int = 10,
+    settle_time: float = 2.0,
+    force: Trajectory | None = None,
+    force_measured: bool = False,
+    on_tick: Callable[[TickInfo], None] | None = None,
+) -> SimulationResult:
+    """Simulate the closed loop from rest at q0.
+
+    Args:
+        controller: The controller (its robot is also the plant).
+        q0: Initial configuration, (nq,); the initial velocity is zero.
+        reference: Tip reference x_r(t) [m], dim m.
+        obstacles: The obstacles.
+        duration: Simulated time [s].
+        control_period: Controller period [s] (1 ms = 1 kHz).
+        substeps: Plant steps per control period.
+        log_every: Log every this many control ticks (and the last one).
+        settle_time: Start [s] of the "after settling" window of the error metrics.
+        force: External tip force [N] (world frame), or None.
+        force_measured: Whether the controller measures that force (f_hat = f).
+        on_tick: Called after every control tick.
+
+    Returns:
+        The result; a non-finite state or torque (or a singularity with the "raise" policy)
+        ends the run early with status "diverged" and what was logged until then.
+    """
+    robot = controller.robot
+    rows = robot.task.rows
+    plant = Plant(robot, force.position_at if force is not None else None)
+    n_ticks = int(round(duration / control_period))
+    h = control_period / substeps
+    n_links = controller.field.n_links if controller.field is not None else 0
+    log = RunLog(
+        n_ticks // log_every + 2, robot.nq, robot.nv, robot.task.dim, n_links, len(obstacles)
+    )
+    metrics = RunningMetrics(settle_time, n_links)
+    q = np.array(q0, dtype=float)
+    v = np.zeros(robot.nv)
+    status, error, k = "ok", None, 0
+    start = time.perf_counter()
+    no_pairs = np.zeros((n_links, len(obstacles)))
+    t = 0.0
+    try:
+        for k in range(n_ticks + 1):
+            t = k * control_period
+            ref = reference.evaluate(t)
+            positions = np.array([o.position(t) for o in obstacles]).reshape(len(obstacles), 3)
+            f_hat = None
+            if force is not None and force_measured:
+                f_hat = force.position_at(t)[list(rows)]
+            try:
+                step = controller.step(q, v, *ref, positions, f_hat, t)
+            except StateError as exc:
+                raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
+            tau = step.tau
+            if not np.all(np.isfinite(tau)):
+                bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
+                raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
+            fr = step.field
+            clearance = fr.clearance if fr is not None else np.zeros(0)
+            tau_e = fr.tau_e if fr is not None else np.zeros(robot.nv)
+            err = float(np.linalg.norm(step.torque.e))
+            metrics.update(
+                t, err, tau, tau_e, step.leakage, clearance, step.decomposition.sigma_min
+            )
+            if k % log_every == 0 or k == n_ticks:
+                log.append(
+                    t=t,
+                    q=q,
+                    joint_angles=robot.joint_values(q),
+                    v=v,
+                    tau=tau,
+                    tau_e=tau_e,
+                    tau_null=step.torque.tau_null,
+                    x=step.terms.x,
+                    x_ref=ref.position,
+                    tip_position=step.terms.tip_position,
+                    clearance=clearance,
+                    eta=fr.eta if fr is not None else no_pairs,
+                    obstacle_position=positions,
+                    witness_link=fr.witness_link if fr is not None else no_pairs[..., None],
+                    witness_obstacle=fr.witness_obstacle if fr is not None else no_pairs[..., None],
+                    force=fr.force if fr is not None else no_pairs[..., None],
+                    leakage=step.leakage,
+                    sigma_min=step.decomposition.sigma_min,
+                )
+            if on_tick is not None:
+                on_tick(TickInfo(t, k, n_ticks, q, ref.position, positions, step))
+            if k == n_ticks:
+                break
+            for j in range(substeps):
+                q, v = plant.step(t + j * h, q, v, tau, h)
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+                what = "q" if not np.all(np.isfinite(q)) else "v"
+                raise DivergenceError(
+                    f"t = {t + control_period:.4f} s: the plant state {what} is not finite"
+                )
+    except (DivergenceError, SingularityError) as exc:
+        status, error = "diverged", str(exc)
+    return SimulationResult(
+        series=log.series(),
+        metrics=metrics,
+        status=status,
+        error=error,
+        ticks=metrics.ticks,
+        wall_time=time.perf_counter() - start,
+        sim_time=t,
+    )
