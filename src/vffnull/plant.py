@@ -5,7 +5,8 @@ One step of length h from (q, v) with the torque held constant:
 
     k_i = (v_i, a_i),  a_i = aba(q_i, v_i, tau + J_tip(q_i)^T f(t_i))
     q_2 = integrate(q, h/2 v_1),  q_3 = integrate(q, h/2 v_2),  q_4 = integrate(q, h v_3)
-    q'  = integrate(q, h (v_1 + 2 v_2 + 2 v_3 + v_4) / 6),  v' = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
+    q'  = integrate(q, h (v_1 + 2 v_2 + 2 v_3 + v_4) / 6)
+    v'  = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
 
 The stages are taken in the tangent space at q (``pin.integrate``), so continuous joints stay
 on the unit circle.

@@ -103,7 +103,7 @@ def simulate(
     robot = controller.robot
     rows = robot.task.rows
     plant = Plant(robot, force.position_at if force is not None else None)
-    n_ticks = int(round(duration / control_period))
+    n_ticks = round(duration / control_period)
     h = control_period / substeps
     n_links = controller.field.n_links if controller.field is not None else 0
     log = RunLog(
