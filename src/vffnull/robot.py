@@ -22,7 +22,7 @@ from .joints import JointInfo, describe_joint
 from .state import check_vector
 from .task import Task
 
-__all__ = ["Robot", "load_robot"]
+__all__ = ["Robot", "load_robot", "resolve_urdf"]
 
 _MASS_RCOND = 1e-10
 
@@ -149,6 +149,41 @@ class Robot:
         return groups
 
 
+def resolve_urdf(
+    source: str | os.PathLike[str], package_dirs: Sequence[str | os.PathLike[str]] = ()
+) -> tuple[Path, list[Path]]:
+    """The URDF file of a path or an example-robot-data name, and its package folders.
+
+    Args:
+        source: A URDF path, or the name of a robot of example-robot-data.
+        package_dirs: Extra folders for ``package://`` mesh paths (searched first).
+
+    Returns:
+        The URDF's absolute path and the folders to resolve its mesh paths: the given ones,
+        the URDF's folder and its three parents, and example-robot-data's ``share`` folder.
+
+    Raises:
+        ModelError: An unknown robot name (the message lists close names).
+    """
+    text = os.fspath(source)
+    dirs = [Path(p).resolve() for p in package_dirs]
+    path = Path(text)
+    if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
+        path = path.resolve()
+        dirs += [path.parent, *list(path.parents)[:3]]
+        try:
+            from .example_robots import robots_folder
+
+            dirs.append(robots_folder().parent.parent)
+        except ModelError:
+            pass
+    else:
+        example = find_example_robot(text)
+        path = example.urdf
+        dirs.append(example.package_dir)
+    return path, dirs
+
+
 def load_robot(
     source: str | os.PathLike[str],
     tip: str,
@@ -179,22 +214,7 @@ def load_robot(
     from .urdf_checks import check_urdf
 
     the_task = task if isinstance(task, Task) else Task.parse(task)
-    text = os.fspath(source)
-    dirs = [Path(p).resolve() for p in package_dirs]
-    path = Path(text)
-    if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
-        path = path.resolve()
-        dirs += [path.parent, *list(path.parents)[:3]]
-        try:
-            from .example_robots import robots_folder
-
-            dirs.append(robots_folder().parent.parent)
-        except ModelError:
-            pass
-    else:
-        example = find_example_robot(text)
-        path = example.urdf
-        dirs.append(example.package_dir)
+    path, dirs = resolve_urdf(source, package_dirs)
     check_urdf(path, dirs)
     str_dirs = [str(d) for d in dirs]
     try:
