@@ -215,7 +215,8 @@ def _format_summary(s: dict) -> str:
         f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall, x{_fmt(s['real_time_factor'])} "
         "real time)",
         f"  final tip error          {_fmt(s['final_tracking_error_m'])} m",
-        f"  max tip error after {s['settle_time_s']:g} s {_fmt(s['max_tracking_error_after_settle_m'])} m",
+        f"  max tip error after {s['settle_time_s']:g} s "
+        f"{_fmt(s['max_tracking_error_after_settle_m'])} m",
         f"  rms tip error            {_fmt(s['rms_tracking_error_m'])} m",
         f"  min clearance            {_fmt(s['min_clearance_m'])} m",
         f"  max |tau|, |tau_e|       {_fmt(s['max_abs_torque_Nm'])} N m, "

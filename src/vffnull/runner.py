@@ -197,7 +197,7 @@ def write_outputs(
     series["joint_names"] = np.array(run.robot.joint_names, dtype=str)
     series["obstacle_names"] = np.array([o.name for o in run.obstacles], dtype=str)
     files = [out_dir / "summary.json", out_dir / "timeseries.npz"]
-    np.savez_compressed(files[1], **series)
+    np.savez_compressed(files[1], **series)  # type: ignore[arg-type]
     if plots and len(series["t"]) > 1:
         from .plots import save_figures
 
