@@ -1,0 +1,129 @@
+"""Shared fixtures: the three test robots and seeded random states.
+
+The robots are loaded once per session:
+
+- ``planar``: the paper's planar 4-link arm, tip ``ee``, task ``"xy"`` (n = 4, m = 2);
+- ``panda``: example-robot-data's Panda, tip ``panda_hand``, task ``"xyz"`` (fingers locked);
+- ``spatial``: ``tests/data/spatial_chain.urdf``, tip ``tool``, task ``"xyz"`` (a continuous
+  joint, so nq = 7 != nv = 6, a prismatic joint and a fixed joint mid-chain).
+
+``robot_case`` runs a test once per robot. :func:`random_states` is a plain function as well,
+so that ``scripts/residuals.py`` draws exactly the states the tests use.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+
+from vffnull.robot import Robot, load_robot
+from vffnull.terms import TermsComputer
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "tests" / "data"
+PLANAR_URDF = ROOT / "robots" / "planar_4dof.urdf"
+SPATIAL_URDF = DATA / "spatial_chain.urdf"
+
+ROBOT_NAMES = ("planar", "panda", "spatial")
+
+
+class RobotCase(NamedTuple):
+    """A named test robot."""
+
+    name: str
+    robot: Robot
+
+
+class State(NamedTuple):
+    """A random state: configuration (nq,), velocity (n,) and a joint torque (n,) [N m]."""
+
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+
+
+def load_case(name: str) -> Robot:
+    """Load one of the test robots by its short name (see the module docstring)."""
+    if name == "planar":
+        return load_robot(PLANAR_URDF, "ee", "xy")
+    if name == "panda":
+        return load_robot("panda", "panda_hand", "xyz")
+    if name == "spatial":
+        return load_robot(SPATIAL_URDF, "tool", "xyz")
+    raise KeyError(f"unknown test robot {name!r}; known: {', '.join(ROBOT_NAMES)}")
+
+
+def random_states(
+    robot: Robot,
+    count: int,
+    seed: int | str,
+    *,
+    v_scale: float = 1.0,
+    tau_scale: float = 10.0,
+    min_sigma: float = 0.05,
+) -> list[State]:
+    """Draw ``count`` seeded random states away from singularities.
+
+    q comes from ``robot.random_configuration`` (inside the joint limits), v and tau are
+    normal with standard deviations ``v_scale`` [rad/s] and ``tau_scale`` [N m]. Draws whose
+    task Jacobian has a smallest singular value below ``min_sigma`` [m/rad] are redrawn, so
+    that the decomposition is undamped at every state.
+
+    Args:
+        robot: The robot.
+        count: Number of states.
+        seed: An integer, or a string hashed to one (e.g. the robot's name).
+        v_scale: Standard deviation of each velocity entry.
+        tau_scale: Standard deviation of each torque entry.
+        min_sigma: Smallest accepted singular value of J.
+    """
+    if isinstance(seed, str):
+        seed = zlib.crc32(seed.encode())
+    rng = np.random.default_rng(seed)
+    terms = TermsComputer(robot)
+    states: list[State] = []
+    while len(states) < count:
+        q = robot.random_configuration(rng)
+        v = v_scale * rng.standard_normal(robot.nv)
+        tau = tau_scale * rng.standard_normal(robot.nv)
+        J = terms.compute(q, v).J
+        if np.linalg.svd(J, compute_uv=False)[-1] < min_sigma:
+            continue
+        states.append(State(q, v, tau))
+    return states
+
+
+@pytest.fixture(scope="session")
+def planar() -> Robot:
+    """The paper's planar 4-link arm (task xy)."""
+    return load_case("planar")
+
+
+@pytest.fixture(scope="session")
+def panda() -> Robot:
+    """The Panda of example-robot-data (task xyz, fingers locked)."""
+    return load_case("panda")
+
+
+@pytest.fixture(scope="session")
+def spatial() -> Robot:
+    """The spatial test chain (continuous, prismatic and fixed joints; task xyz)."""
+    return load_case("spatial")
+
+
+@pytest.fixture(scope="session", params=ROBOT_NAMES)
+def robot_case(request: pytest.FixtureRequest) -> RobotCase:
+    """Each of the three test robots in turn."""
+    name = str(request.param)
+    return RobotCase(name, request.getfixturevalue(name))
+
+
+@pytest.fixture(scope="session")
+def draw_states() -> Callable[..., list[State]]:
+    """The :func:`random_states` helper, for tests that prefer a fixture to an import."""
+    return random_states

@@ -1,0 +1,113 @@
+"""compute_inspection / format_inspection on the three test robots."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import pytest
+
+from vffnull.inspection import Inspection, compute_inspection, format_inspection
+from vffnull.robot import Robot, load_robot
+
+
+def section(text: str, title: str) -> str:
+    """The lines of the report section whose heading starts with ``title``."""
+    blocks = text.split("\n\n")
+    found = [b for b in blocks if b.startswith(title)]
+    assert len(found) == 1, f"no single section {title!r} in:\n{text}"
+    return found[0]
+
+
+def row(block: str, first: str) -> list[str]:
+    """The cells of the table row of ``block`` whose first cell is ``first``."""
+    for line in block.splitlines():
+        cells = re.split(r"\s{2,}", line.strip())
+        if cells and cells[0] == first:
+            return cells
+    raise AssertionError(f"no row {first!r} in:\n{block}")
+
+
+def test_planar(planar: Robot) -> None:
+    ins = compute_inspection(planar)
+    assert isinstance(ins, Inspection)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ins.nq = 5  # type: ignore[misc]
+    assert (ins.nq, ins.nv, ins.m, ins.redundancy) == (4, 4, 2, 2)
+    assert [j.name for j in ins.joints] == ["joint1", "joint2", "joint3", "joint4"]
+    assert [b.mass for b in ins.bodies] == pytest.approx([1.0] * 4)
+    assert ins.moving_mass == pytest.approx(4.0)
+    assert ins.locked == ()
+    assert [(c.name, c.objects, c.moving) for c in ins.collision] == [
+        (f"link{k}", 1, True) for k in range(1, 5)
+    ]
+    text = format_inspection(ins)
+    assert text.startswith("robot planar_4dof")
+    assert "task 'xy': m = 2, n = 4 joints, redundancy r = n - m = 2" in text
+    assert "nq = 4, nv = 4" in text
+    chain = section(text, "controlled chain (4 joints)")
+    expected = ["joint4", "revolute", "(0, 0, 1)", "-3.142", "3.142", "rad", "3", "3"]
+    assert row(chain, "4")[1:] == expected
+    masses = section(text, "link masses [kg]")
+    assert row(masses, "joint4") == ["joint4", "link4, ee", "1"]
+    assert "moving mass 4 kg" in masses
+    frames = section(text, "frames (12)")
+    assert row(frames, "ee") == ["ee", "BODY", "joint4", "tip"]
+    assert row(frames, "ee_joint") == ["ee_joint", "FIXED_JOINT", "joint4"]
+    assert "none" in section(text, "locked joints (0)")
+    collision = section(text, "collision links (4 links, 4 geometry objects)")
+    assert row(collision, "link3") == ["link3", "1"]
+
+
+def test_panda(panda: Robot) -> None:
+    ins = compute_inspection(panda)
+    assert (ins.nq, ins.nv, ins.m, ins.redundancy) == (7, 7, 3, 4)
+    assert {lj.name: (lj.value, lj.unit) for lj in ins.locked} == {
+        "panda_finger_joint1": (0.0, "m"),
+        "panda_finger_joint2": (0.0, "m"),
+    }
+    # the locked fingers are part of the last body
+    last = ins.bodies[-1]
+    assert last.joint == "panda_joint7"
+    assert {"panda_hand", "panda_leftfinger", "panda_rightfinger"} <= set(last.links)
+    assert 10.0 < ins.moving_mass < 25.0
+    text = format_inspection(ins)
+    assert "task 'xyz': m = 3, n = 7 joints, redundancy r = n - m = 4" in text
+    chain = section(text, "controlled chain (7 joints)")
+    expected = ["panda_joint4", "revolute", "(0, 0, 1)", "-3.072", "-0.0698", "rad"]
+    assert row(chain, "4")[1:7] == expected
+    locked = section(text, "locked joints (2)")
+    assert row(locked, "panda_finger_joint1") == ["panda_finger_joint1", "0 m"]
+    collision = section(text, "collision links")
+    assert row(collision, "panda_link0")[2].startswith("fixed to the base")
+    assert row(collision, "panda_leftfinger")[:2] == ["panda_leftfinger", "4"]
+    assert row(section(text, "frames"), "panda_hand")[-1] == "tip"
+
+
+def test_locked_value_is_reported() -> None:
+    robot = load_robot("panda", "panda_hand", "xyz", locked={"panda_finger_joint1": 0.02})
+    text = format_inspection(compute_inspection(robot))
+    assert row(section(text, "locked joints (2)"), "panda_finger_joint1")[1] == "0.02 m"
+
+
+def test_spatial(spatial: Robot) -> None:
+    ins = compute_inspection(spatial)
+    assert (ins.nq, ins.nv, ins.m, ins.redundancy) == (7, 6, 3, 3)
+    text = format_inspection(ins)
+    assert "nq = 7, nv = 6  (continuous joints take 2 configuration entries)" in text
+    chain = section(text, "controlled chain (6 joints)")
+    assert row(chain, "2")[1:4] == ["joint2", "revolute", "(0, 0.6, 0.8)"]
+    assert row(chain, "3")[1:] == ["joint3", "prismatic", "(1, 0, 0)", "0", "0.4", "m", "2", "2"]
+    assert row(chain, "4")[3] == "(0.707, 0.707, 0)"
+    expected = ["joint5", "continuous", "(0, 1, 0)", "none", "none", "rad", "4-5", "4"]
+    assert row(chain, "5")[1:] == expected
+    assert row(chain, "6")[-2:] == ["6", "5"]
+    masses = section(text, "link masses [kg]")
+    assert row(masses, "joint3") == ["joint3", "link3, link3_flange", "1.1"]
+    assert "moving mass 4.8 kg" in masses
+    frames = section(text, "frames (18)")
+    assert row(frames, "mid_fixed") == ["mid_fixed", "FIXED_JOINT", "joint3"]
+    assert row(frames, "tool")[-1] == "tip"
+    collision = section(text, "collision links (9 links, 9 geometry objects)")
+    assert row(collision, "base")[2].startswith("fixed to the base")
+    assert row(collision, "link3_flange") == ["link3_flange", "1"]
