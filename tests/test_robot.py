@@ -177,8 +177,19 @@ def test_malformed_xml() -> None:
     check_message(info, "malformed.urdf", "malformed XML", "line")
 
 
-def test_urdf_that_pinocchio_rejects(tmp_path: Path) -> None:
+def test_joint_with_a_missing_child_link(tmp_path: Path) -> None:
     path = bad_child_urdf(tmp_path)
+    with pytest.raises(ModelError) as info:
+        load_robot(path, "tool", "xyz")
+    check_message(info, str(path), "'joint3'", "child link 'nolink'", "links:", "link3")
+
+
+def test_urdf_that_pinocchio_rejects(tmp_path: Path) -> None:
+    # well-formed XML with existing links, but a revolute joint without <limit>: urdfdom refuses
+    text = SPATIAL_URDF.read_text(encoding="utf-8")
+    start = text.index("<limit", text.index('<joint name="joint1"'))
+    end = text.index("/>", start) + 2
+    path = write(tmp_path, "no_limit.urdf", text[:start] + text[end:])
     with pytest.raises(ModelError) as info:
         load_robot(path, "tool", "xyz")
     check_message(info, str(path), "Pinocchio rejected")

@@ -82,7 +82,7 @@ class Robot:
         """The neutral configuration, shape (nq,)."""
         return np.asarray(pin.neutral(self.model))
 
-    def configuration(self, values: Sequence[float], what: str = "q") -> np.ndarray:
+    def configuration(self, values: Sequence[float] | np.ndarray, what: str = "q") -> np.ndarray:
         """Convert one number per controlled joint to a Pinocchio configuration.
 
         Args:

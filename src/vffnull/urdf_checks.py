@@ -67,9 +67,16 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
         raise ModelError(f"{urdf}: cannot read: {exc}") from exc
     if root.tag != "robot":
         raise ModelError(f"{urdf}: the root element is <{root.tag}>, a URDF's is <robot>")
-    for joint in root.iter("joint"):
-        if joint.get("type") is None and joint.find("parent") is None:
-            continue  # transmission joints and the like
+    links = {link.get("name") for link in root.findall("link")}
+    for joint in root.findall("joint"):
+        for end in ("parent", "child"):
+            element = joint.find(end)
+            link = element.get("link") if element is not None else None
+            if link not in links:
+                raise ModelError(
+                    f"{urdf}: joint {joint.get('name', '?')!r}: {end} link {link!r} is not a "
+                    f"<link> of this URDF; links: {', '.join(sorted(str(x) for x in links))}"
+                )
         kind = joint.get("type", "")
         name = joint.get("name", "?")
         if kind in ("floating", "planar"):
