@@ -1,0 +1,453 @@
+"""The virtual force field, checked against the design note's "Checks a test suite can assert" 6.
+
+- The force law: zero at and beyond eta0, continuous at eta_min with the default f_max,
+  saturated at an explicit f_max, the printed eq. (28) with ``exact_gradient=False``, and
+  |f| = -dU/deta by central differences.
+- The joint torque: tau_e = -dU/dq by central differences along random directions
+  (U(q) = sum of the potentials of all link-obstacle pairs) on the planar arm and the Panda
+  with a sphere (coal's distance to a sphere is exact; its cylinder-cylinder GJK normal is only
+  about 1e-5 accurate at edges, so a sphere keeps the check at round-off).
+- A small joint step along tau_e increases every active distance, with one active pair and
+  with several.
+- Contact: a link in penetration gets the saturated force, pushing it out, with one logged
+  warning and no crash.
+- Geometry: the force points from the obstacle to the link, the clearance is the minimum over
+  obstacles, and box, capsule, sphere and cylinder distances match hand computations on the
+  stretched planar arm.
+
+The largest residual of each check is kept in :data:`RESIDUALS` and printed by
+``test_report_residuals`` (``pytest -s``).
+"""
+
+from __future__ import annotations
+
+import logging
+import zlib
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from vffnull.errors import ScenarioError
+from vffnull.field import FieldParams, FieldResult, ForceField
+from vffnull.obstacles import Obstacle
+from vffnull.robot import Robot
+from vffnull.terms import TermsComputer
+from vffnull.trajectory import Trajectory
+
+PARAMS = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02)
+FD_STEP = 1e-6  # [rad] (central differences of U along a unit joint direction)
+FD_BOUND = 1e-6
+N_CONFIGS = 5
+N_DIRECTIONS = 5
+
+RESIDUALS: dict[str, dict[str, float]] = {}
+
+
+def record(check: str, robot: str, value: float) -> None:
+    """Keep the largest value of ``check`` on ``robot``."""
+    row = RESIDUALS.setdefault(check, {})
+    row[robot] = max(row.get(robot, 0.0), value)
+
+
+def sphere(centre: list[float] | np.ndarray, radius: float = 0.1, name: str = "ball") -> Obstacle:
+    """A static sphere."""
+    return Obstacle(name, "sphere", Trajectory.constant(list(centre)), radius=radius)
+
+
+def evaluate(
+    robot: Robot, field: ForceField, q: np.ndarray, positions: np.ndarray | None = None
+) -> FieldResult:
+    """The field at q (obstacles at their t = 0 positions unless given)."""
+    if positions is None:
+        positions = np.array([o.position(0.0) for o in field.obstacles])
+    data = robot.model.createData()
+    pin.computeJointJacobians(robot.model, data, q)
+    pin.framesForwardKinematics(robot.model, data, q)
+    return field.compute(data, positions.reshape(-1, 3))
+
+
+def potential(params: FieldParams, result: FieldResult) -> float:
+    """U = sum of the pair potentials (all pairs; beyond eta0 they are zero)."""
+    return float(sum(params.potential(float(e)) for e in result.eta.ravel()))
+
+
+def frame_position(robot: Robot, q: np.ndarray, frame: str) -> np.ndarray:
+    """World position of a frame [m]."""
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    return np.asarray(data.oMf[robot.model.getFrameId(frame)].translation).copy()
+
+
+def gradient_residual(
+    robot: Robot, field: ForceField, q: np.ndarray, rng: np.random.Generator
+) -> float:
+    """max over random unit directions d of |tau_e . d + dU/dq . d| / |tau_e|."""
+    res = evaluate(robot, field, q)
+    scale = float(np.linalg.norm(res.tau_e))
+    assert scale > 0
+    worst = 0.0
+    for _ in range(N_DIRECTIONS):
+        d = rng.standard_normal(robot.nv)
+        d /= np.linalg.norm(d)
+        u_plus = potential(
+            field.params, evaluate(robot, field, pin.integrate(robot.model, q, FD_STEP * d))
+        )
+        u_minus = potential(
+            field.params, evaluate(robot, field, pin.integrate(robot.model, q, -FD_STEP * d))
+        )
+        minus_dU = -(u_plus - u_minus) / (2 * FD_STEP)
+        worst = max(worst, abs(float(res.tau_e @ d) - minus_dU) / scale)
+    return worst
+
+
+def placed_cases(
+    robot: Robot, name: str, frames: tuple[str, ...], count: int, draw_states
+) -> list[tuple[np.ndarray, ForceField]]:
+    """Random configurations, each with a sphere near one of ``frames``: no pair within
+    3 eta_min (so the potential is the unsaturated one along the differences), at least one
+    active pair."""
+    rng = np.random.default_rng(zlib.crc32(f"field-{name}".encode()))
+    out = []
+    for state in draw_states(robot, 4 * count, f"field-{name}"):
+        frame = frames[int(rng.integers(len(frames)))]
+        anchor = frame_position(robot, state.q, frame)
+        offset = rng.standard_normal(3)
+        if robot.task.dim == 2:
+            offset[2] = 0.0
+        centre = anchor + 0.35 * offset / np.linalg.norm(offset)
+        field = ForceField(robot, [sphere(centre)], PARAMS)
+        res = evaluate(robot, field, state.q)
+        if np.min(res.eta) > 3 * PARAMS.eta_min and np.any(res.active):
+            out.append((state.q, field))
+        if len(out) == count:
+            break
+    assert len(out) == count
+    return out
+
+
+# --- the force law ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("exact", [True, False])
+def test_force_is_zero_at_and_beyond_eta0(exact: bool) -> None:
+    p = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, exact_gradient=exact)
+    assert p.force_magnitude(p.eta0) == 0.0
+    assert p.potential(p.eta0) == 0.0
+    for eta in (p.eta0 * (1 + 1e-12), 0.6, 2.0, 1e3, np.inf):
+        assert p.force_magnitude(eta) == 0.0
+        assert p.potential(eta) == 0.0
+    assert p.force_magnitude(p.eta0 * (1 - 1e-6)) > 0.0
+    # continuous at eta0 too: the force decays to zero
+    assert p.force_magnitude(p.eta0 * (1 - 1e-9)) < 1e-6 * p.force_magnitude(0.25)
+
+
+@pytest.mark.parametrize("exact", [True, False])
+def test_force_is_continuous_at_eta_min_with_the_default_f_max(exact: bool) -> None:
+    p = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, exact_gradient=exact)
+    gain = p.gamma * (1 / p.eta_min - 1 / p.eta0)
+    expected = gain / p.eta_min**2 if exact else gain
+    assert p.saturation == pytest.approx(expected, rel=1e-14)
+    below, above = (
+        p.force_magnitude(p.eta_min * (1 - 1e-9)),
+        p.force_magnitude(p.eta_min * (1 + 1e-9)),
+    )
+    assert below == p.saturation
+    assert above == pytest.approx(below, rel=1e-7)
+    assert p.force_magnitude(p.eta_min) == p.saturation
+    for eta in (0.0, -0.05, 1e-6):
+        assert p.force_magnitude(eta) == p.saturation
+
+
+def test_explicit_f_max_saturates() -> None:
+    p = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=40.0)
+    assert p.saturation == 40.0
+    for eta in (0.02, 0.01, 0.0, -0.1):
+        assert p.force_magnitude(eta) == 40.0
+    eta = 0.1
+    assert p.force_magnitude(eta) == pytest.approx(0.05 * (1 / eta - 1 / 0.5) / eta**2)
+    with pytest.raises(ScenarioError):
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=0.0)
+    with pytest.raises(ScenarioError):
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.6)
+
+
+def test_printed_law_with_exact_gradient_false() -> None:
+    exact = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02)
+    printed = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, exact_gradient=False)
+    for eta in np.linspace(0.03, 0.49, 12):
+        gain = 0.05 * (1 / eta - 1 / 0.5)
+        assert printed.force_magnitude(eta) == pytest.approx(gain, rel=1e-14)
+        assert exact.force_magnitude(eta) == pytest.approx(gain / eta**2, rel=1e-14)
+
+
+def test_disabled_field_has_no_force() -> None:
+    p = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, enabled=False)
+    for eta in (-0.1, 0.0, 0.01, 0.1, 0.4, 1.0):
+        assert p.force_magnitude(eta) == 0.0
+
+
+def test_force_is_minus_dU_deta() -> None:
+    p = PARAMS
+    worst = 0.0
+    for eta in np.linspace(p.eta_min * 1.01, p.eta0 * 0.99, 40):
+        h = 1e-6 * eta
+        fd = -(p.potential(eta + h) - p.potential(eta - h)) / (2 * h)
+        worst = max(worst, abs(fd - p.force_magnitude(eta)) / p.force_magnitude(eta))
+    record("|f| = -dU/deta", "law", worst)
+    assert worst < 1e-6
+
+
+# --- the joint torque ------------------------------------------------------------------------
+
+
+def test_tau_e_is_minus_grad_U_planar(planar: Robot, draw_states) -> None:
+    cases = placed_cases(planar, "planar", ("link2", "link3", "link4"), N_CONFIGS, draw_states)
+    rng = np.random.default_rng(1)
+    worst = max(gradient_residual(planar, field, q, rng) for q, field in cases)
+    record("tau_e = -dU/dq", "planar", worst)
+    assert worst < FD_BOUND
+
+
+def test_tau_e_is_minus_grad_U_panda(panda: Robot, draw_states) -> None:
+    frames = ("panda_link3", "panda_link4", "panda_link5", "panda_link7")
+    cases = placed_cases(panda, "panda", frames, N_CONFIGS, draw_states)
+    rng = np.random.default_rng(2)
+    worst = max(gradient_residual(panda, field, q, rng) for q, field in cases)
+    record("tau_e = -dU/dq", "panda", worst)
+    assert worst < FD_BOUND
+
+
+def test_tau_e_is_minus_grad_U_on_the_controllers_data(planar: Robot) -> None:
+    """The field reads the same placements and Jacobians from the controller's terms pass."""
+    q = planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0])
+    field = ForceField(planar, [sphere([1.8, 1.5, 0.0])], PARAMS)
+    tc = TermsComputer(planar)
+    tc.compute(q, np.array([0.3, -0.2, 0.5, 0.1]))
+    from_terms = field.compute(tc.data, np.array([[1.8, 1.5, 0.0]]))
+    direct = evaluate(planar, field, q)
+    np.testing.assert_allclose(from_terms.tau_e, direct.tau_e, rtol=1e-13, atol=0)
+    np.testing.assert_allclose(from_terms.eta, direct.eta, rtol=1e-13, atol=0)
+
+
+def step_along_tau_e(
+    robot: Robot, field: ForceField, q: np.ndarray, eps: float = 1e-4
+) -> tuple[FieldResult, FieldResult]:
+    """The field at q and after the joint step eps tau_e / |tau_e| [rad]."""
+    before = evaluate(robot, field, q)
+    d = before.tau_e / np.linalg.norm(before.tau_e)
+    return before, evaluate(robot, field, pin.integrate(robot.model, q, eps * d))
+
+
+def test_step_along_tau_e_increases_the_single_active_eta(planar: Robot) -> None:
+    q = planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0])
+    # a sphere 0.25 m beside the middle of link 4 (from (2.12, 0.71) to (2.83, 0))
+    mid = np.array([2.475, 0.354, 0.0])
+    centre = mid + 0.25 * np.array([1.0, 1.0, 0.0]) / np.sqrt(2)
+    field = ForceField(planar, [sphere(centre, 0.05)], FieldParams(0.05, 0.3, 0.02))
+    before, after = step_along_tau_e(planar, field, q)
+    assert before.active[:, 0].tolist() == [False, False, False, True]
+    assert after.eta[3, 0] > before.eta[3, 0]
+    record(
+        "step along tau_e: smallest d eta (single)", "planar", after.eta[3, 0] - before.eta[3, 0]
+    )
+
+
+def active_gradients(
+    robot: Robot, field: ForceField, q: np.ndarray, res: FieldResult
+) -> np.ndarray:
+    """The joint-space gradients d eta_i / dq = J_i^T n_i of the active pairs, (A, n)."""
+    data = robot.model.createData()
+    pin.computeJointJacobians(robot.model, data, q)
+    pin.framesForwardKinematics(robot.model, data, q)
+    rows = [
+        field.point_jacobian(data, int(i), res.witness_link[i, o]).T @ res.normal[i, o]
+        for i, o in zip(*np.nonzero(res.active), strict=True)
+    ]
+    return np.array(rows)
+
+
+def several_pairs(robot: Robot, name: str) -> tuple[np.ndarray, ForceField]:
+    """A configuration and a sphere with several active pairs whose gradients agree."""
+    if name == "planar":
+        q = robot.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0])
+        obstacles = [sphere([1.0, 1.3, 0.0])]  # beside links 2 and 3, closer to link 2
+    else:
+        q = robot.configuration([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+        obstacles = [
+            sphere(frame_position(robot, q, "panda_link4") + np.array([0.0, 0.2, 0.1]), 0.08)
+        ]
+    return q, ForceField(robot, obstacles, FieldParams(0.01, 0.3, 0.02))
+
+
+@pytest.mark.parametrize("name", ["planar", "panda"])
+def test_step_along_tau_e_increases_every_active_eta(name: str, request) -> None:
+    robot: Robot = request.getfixturevalue(name)
+    q, field = several_pairs(robot, name)
+    eps = 1e-4
+    before, after = step_along_tau_e(robot, field, q, eps)
+    active = before.active
+    assert active.sum() >= (2 if name == "planar" else 4)
+    gains = (after.eta - before.eta)[active]
+    record("step along tau_e: smallest d eta (several)", name, float(gains.min()))
+    assert np.all(gains > 0), gains
+    # to first order, d eta_i = eps g_i . tau_e / |tau_e| with g_i = J_i^T n_i
+    G = active_gradients(robot, field, q, before)
+    predicted = eps * G @ before.tau_e / np.linalg.norm(before.tau_e)
+    np.testing.assert_allclose(gains, predicted, rtol=0, atol=1e-2 * np.abs(predicted).max())
+    assert potential(field.params, after) < potential(field.params, before)
+
+
+def test_step_along_tau_e_with_conflicting_gradients(planar: Robot) -> None:
+    """tau_e = -dU/dq, so a step along it always lowers U; but with several active pairs an
+    individual eta_i grows only if g_i . tau_e > 0. Two spheres, one beside the knee between
+    links 2 and 3 and one beside link 4, push in conflicting directions: link 2's distance
+    shrinks (to first order exactly as g_2 . tau_e predicts) while U decreases."""
+    q = planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0])
+    obstacles = [sphere([1.8, 1.5, 0.0]), sphere([2.7, 0.6, 0.0], 0.05, "ball2")]
+    field = ForceField(planar, obstacles, FieldParams(0.01, 0.3, 0.02))
+    eps = 1e-4
+    before, after = step_along_tau_e(planar, field, q, eps)
+    active = before.active
+    assert active.sum() == 3
+    G = active_gradients(planar, field, q, before)
+    predicted = eps * G @ before.tau_e / np.linalg.norm(before.tau_e)
+    gains = (after.eta - before.eta)[active]
+    np.testing.assert_allclose(gains, predicted, rtol=0, atol=1e-2 * np.abs(predicted).max())
+    assert gains.min() < 0 < gains.max()
+    assert potential(field.params, after) < potential(field.params, before)
+
+
+# --- contact ---------------------------------------------------------------------------------
+
+
+def test_contact_gets_the_saturated_force_and_a_warning(
+    planar: Robot, caplog: pytest.LogCaptureFixture
+) -> None:
+    q = planar.configuration([0.0, 0.0, 0.0, 0.0])  # links along x, link 3 spans x in [2, 3]
+    centre = np.array([2.5, 0.03, 0.0])  # sphere of radius 0.1 overlapping link 3's cylinder
+    params = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=50.0)
+    field = ForceField(planar, [sphere(centre)], params)
+    with caplog.at_level(logging.WARNING, logger="vffnull.field"):
+        res = evaluate(planar, field, q)
+    assert res.eta[2, 0] < 0.0
+    assert np.all(np.isfinite(res.force)) and np.all(np.isfinite(res.tau_e))
+    assert np.linalg.norm(res.force[2, 0]) == pytest.approx(50.0, rel=1e-12)
+    # the force pushes link 3 out of the sphere: from the centre towards link 3's axis (-y)
+    axis_point = np.array([2.5, 0.0, 0.0])
+    direction = (axis_point - centre) / np.linalg.norm(axis_point - centre)
+    np.testing.assert_allclose(res.force[2, 0] / 50.0, direction, atol=1e-6)
+    messages = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(messages) == 1, messages
+    assert "link3" in messages[0] and "contact" in messages[0] and "ball" in messages[0]
+    # reported once per pair, not at every step
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="vffnull.field"):
+        evaluate(planar, field, q)
+    assert not caplog.records
+    # default f_max: the force at eta_min
+    field = ForceField(planar, [sphere(centre)], PARAMS)
+    res = evaluate(planar, field, q)
+    assert np.linalg.norm(res.force[2, 0]) == pytest.approx(PARAMS.saturation, rel=1e-12)
+
+
+# --- geometry --------------------------------------------------------------------------------
+
+
+def test_force_points_from_the_obstacle_to_the_link(planar: Robot, panda: Robot) -> None:
+    cases = [
+        (planar, planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0]), [1.8, 1.5, 0.0]),
+        (planar, planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0]), [1.0, 1.3, 0.0]),
+    ]
+    q_panda = panda.configuration([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+    cases.append(
+        (panda, q_panda, frame_position(panda, q_panda, "panda_link4") + np.array([0, 0.3, 0]))
+    )
+    for robot, q, centre in cases:
+        radius = 0.08
+        field = ForceField(robot, [sphere(centre, radius)], FieldParams(0.01, 0.4, 0.02))
+        res = evaluate(robot, field, q)
+        assert np.any(res.active)
+        for i in np.flatnonzero(res.active[:, 0]):
+            n = res.normal[i, 0]
+            p_link, p_obs = res.witness_link[i, 0], res.witness_obstacle[i, 0]
+            assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-9)
+            gap = p_link - p_obs
+            assert np.linalg.norm(gap) == pytest.approx(res.eta[i, 0], abs=1e-9)
+            np.testing.assert_allclose(n, gap / np.linalg.norm(gap), atol=1e-7)
+            # the sphere's witness point lies on its surface along the normal
+            np.testing.assert_allclose(p_obs, np.asarray(centre) + radius * n, atol=1e-9)
+            f = res.force[i, 0]
+            assert f @ (p_link - np.asarray(centre)) > 0.0
+            assert np.linalg.norm(f) == pytest.approx(
+                field.params.force_magnitude(res.eta[i, 0]), rel=1e-12
+            )
+
+
+def test_shapes_against_hand_computation(planar: Robot) -> None:
+    """The stretched planar arm: links are cylinders of radius 0.05 along x, link k spans
+    x in [k - 1, k]."""
+    q = planar.configuration([0.0, 0.0, 0.0, 0.0])
+    obstacles = [
+        Obstacle("box", "box", Trajectory.constant([1.5, 0.5, 0.0]), size=(0.2, 0.4, 0.3)),
+        Obstacle(
+            "capsule", "capsule", Trajectory.constant([2.5, -0.6, 0.0]), radius=0.1, length=0.4
+        ),
+        sphere([1.5, 0.5, 0.0], 0.1),
+        Obstacle("disk", "cylinder", Trajectory.constant([3.5, 0.5, 0.0]), radius=0.2, length=0.5),
+    ]
+    field = ForceField(planar, obstacles, FieldParams(0.05, 0.8, 0.02))
+    res = evaluate(planar, field, q)
+    assert np.all(np.isfinite(res.eta)) and np.all(res.eta > 0)
+    r = 0.05
+    # box: its face y = 0.3 above link 2's side (y = r); links 1 and 3 reach it at an edge
+    box_corner = np.hypot(0.4, 0.3 - r)
+    expected = {
+        (1, 0): 0.3 - r,
+        (0, 0): box_corner,
+        (2, 0): box_corner,
+        (3, 0): np.hypot(1.4, 0.3 - r),
+        (2, 1): 0.6 - 0.1 - r,  # capsule beside link 3
+        (1, 1): np.hypot(0.5, 0.6 - r) - 0.1,  # capsule to link 2's end rim
+        (1, 2): 0.5 - 0.1 - r,  # sphere above link 2
+        (3, 3): 0.5 - 0.2 - r,  # disk above link 4
+    }
+    worst = 0.0
+    for (link, obs), value in expected.items():
+        worst = max(worst, abs(res.eta[link, obs] - value))
+    record("shapes vs hand computation [m]", "planar", worst)
+    assert worst < 1e-5
+    # the box's witness point is on its face, the force along +y pushes link 2 away (down)
+    assert res.witness_obstacle[1, 0][1] == pytest.approx(0.3, abs=1e-6)
+    np.testing.assert_allclose(res.normal[1, 0], [0.0, -1.0, 0.0], atol=1e-6)
+
+
+def test_clearance_is_the_minimum_over_obstacles(planar: Robot) -> None:
+    q = planar.configuration([np.pi / 4, 0.0, -np.pi / 2, 0.0])
+    obstacles = [
+        sphere([1.8, 1.5, 0.0]),
+        Obstacle("box", "box", Trajectory.constant([0.3, 1.0, 0.0]), size=(0.2, 0.2, 0.2)),
+        Obstacle(
+            "capsule", "capsule", Trajectory.constant([2.9, 0.8, 0.0]), radius=0.1, length=0.3
+        ),
+    ]
+    field = ForceField(planar, obstacles, PARAMS)
+    res = evaluate(planar, field, q)
+    assert res.eta.shape == (4, 3)
+    np.testing.assert_array_equal(res.clearance, res.eta.min(axis=1))
+    # each obstacle is the nearest one of some link
+    assert set(np.argmin(res.eta, axis=1).tolist()) == {0, 1, 2}
+    # one obstacle alone gives that obstacle's distances
+    for o, obs in enumerate(obstacles):
+        alone = evaluate(planar, ForceField(planar, [obs], PARAMS), q)
+        np.testing.assert_allclose(alone.eta[:, 0], res.eta[:, o], rtol=1e-12)
+    # no obstacle: infinite clearance, no torque
+    empty = evaluate(planar, ForceField(planar, [], PARAMS), q, np.zeros((0, 3)))
+    assert np.all(np.isinf(empty.clearance)) and not np.any(empty.tau_e)
+
+
+def test_report_residuals() -> None:
+    """Print the largest residual of each check (run with ``pytest -s``)."""
+    for check, row in RESIDUALS.items():
+        cells = ", ".join(f"{robot} {value:.2e}" for robot, value in row.items())
+        print(f"check 6: {check}: {cells}")
