@@ -20,7 +20,7 @@ lint: $(STAMP)
 	$(VENV)/bin/mypy
 
 test: lint
-	$(VENV)/bin/pytest -q
+	bash scripts/ensure_chromium.sh && $(VENV)/bin/pytest -q
 
 demo: $(STAMP)
 	$(VENV)/bin/vffnull demo
