@@ -212,12 +212,9 @@ def write_outputs(
         except VffnullError as exc:
             summary["figures_error"] = str(exc)
     if replay and len(series["t"]) > 1:
-        try:
-            from .replay_bridge import write_replay
+        from .replay_bridge import write_replay
 
-            files.append(write_replay(run, series, out_dir / "replay.html"))
-        except ImportError:
-            pass
+        files.append(write_replay(run, series, out_dir / "replay.html"))
     summary["files"] = [str(p.relative_to(out_dir)) for p in files]
     files[0].write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n")
     return tuple(files)
