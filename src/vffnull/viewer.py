@@ -333,9 +333,9 @@ class ViewerStyle:
     force_scale: float | None = None
     robot_color: RGBA | None = None
     obstacle_color: RGBA = (0.86, 0.08, 0.08, 1.0)
-    reference_color: RGBA = (0.1, 0.7, 0.2, 1.0)
-    segment_color: RGBA = (1.0, 0.8, 0.0, 1.0)
-    force_color: RGBA = (0.6, 0.1, 0.9, 1.0)
+    reference_color: RGBA = (0.3, 0.85, 0.0, 1.0)
+    segment_color: RGBA = (1.0, 0.85, 0.0, 1.0)
+    force_color: RGBA = (0.95, 0.0, 0.75, 1.0)
     reference_radius: float = 0.03
     segment_radius: float = 0.006
     arrow_radius: float = 0.012
@@ -1353,27 +1353,49 @@ def scene_camera(
     """
     corners = _geometry_aabbs(scene.visual_model)
     surface: list[NDArray[np.float64]] = []
-    moving: list[NDArray[np.float64]] = []
+    tracks: list[NDArray[np.float64]] = []  # (K, N, 3) point tracks: geometries, joints
+    geo, joints = [], []
     for q in np.asarray(qs, dtype=float).reshape(-1, scene.model.nq):
         placements = scene.robot_placements(q)
         for m, c in zip(placements, corners, strict=False):
             surface.append(c @ m[:3, :3].T + m[:3, 3])
-            moving.append(m[:3, 3][None, :])
-        moving.append(np.array([np.asarray(p.translation) for p in scene.data.oMi]))
+        geo.append([m[:3, 3] for m in placements])
+        joints.append([np.asarray(p.translation, dtype=float) for p in scene.data.oMi])
+    if geo:
+        tracks.append(np.asarray(geo, dtype=float))
+        tracks.append(np.asarray(joints, dtype=float))
     for ob, pos in obstacles:
         p = np.asarray(pos, dtype=float).reshape(-1, 3)
         he = ob.half_extent()
         surface.append(p - he)
         surface.append(p + he)
-        moving.append(p)
+        tracks.append(p[:, None, :])
     if reference is not None:
         r = np.asarray(reference, dtype=float).reshape(-1, 3)
         surface.append(r)
-        moving.append(r)
+        tracks.append(r[:, None, :])
     pts = np.concatenate(surface) if surface else np.zeros((1, 3))
     lo, hi = bounding_box(pts)
-    normal = detect_plane(np.concatenate(moving)) if moving else None
+    normal = detect_plane(_moving_points(tracks)) if tracks else None
     return frame_scene(lo, hi, plane_normal=normal), (lo, hi)
+
+
+def _moving_points(tracks: Sequence[NDArray[np.float64]], tol: float = 1e-6) -> NDArray[np.float64]:
+    """The points of the tracks (K, N, 3) that move; all of them if none moves.
+
+    A scene is planar when everything that *moves* stays in one plane: a static base below
+    the plane, or a fixed obstacle beside it, does not count.
+    """
+    moving, every = [], []
+    for tr in tracks:
+        a = np.asarray(tr, dtype=float)
+        pts = a.reshape(-1, 3)
+        every.append(pts)
+        span = np.max(np.ptp(a, axis=0), axis=-1) if a.shape[0] > 1 else np.zeros(a.shape[1])
+        sel = span > tol
+        if np.any(sel):
+            moving.append(a[:, sel, :].reshape(-1, 3))
+    return np.concatenate(moving if moving else every)
 
 
 def _subsample(n: int, k: int) -> NDArray[np.intp]:
