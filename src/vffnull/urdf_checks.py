@@ -71,10 +71,10 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
     for joint in root.findall("joint"):
         for end in ("parent", "child"):
             element = joint.find(end)
-            link = element.get("link") if element is not None else None
-            if link not in links:
+            target = element.get("link") if element is not None else None
+            if target not in links:
                 raise ModelError(
-                    f"{urdf}: joint {joint.get('name', '?')!r}: {end} link {link!r} is not a "
+                    f"{urdf}: joint {joint.get('name', '?')!r}: {end} link {target!r} is not a "
                     f"<link> of this URDF; links: {', '.join(sorted(str(x) for x in links))}"
                 )
         kind = joint.get("type", "")
