@@ -34,6 +34,7 @@ from vffnull.viewer import (
     ReplayData,
     ViewerStyle,
     _as_replay_data,
+    _import_meshcat,
     _replay_scene,
 )
 
@@ -42,8 +43,7 @@ __all__ = ["meshcat_js", "pack_commands", "replay_html", "save_replay"]
 
 def meshcat_js() -> str:
     """The source of meshcat's bundled browser viewer (``viewer/dist/main.min.js``)."""
-    import meshcat
-
+    meshcat = _import_meshcat()
     path = Path(meshcat.__file__).resolve().parent / "viewer" / "dist" / "main.min.js"
     return path.read_text(encoding="utf-8")
 

@@ -421,6 +421,17 @@ class _WindowSink:
             raise ViewerError(f"meshcat server did not answer: {exc!r}") from exc
 
 
+def _import_meshcat() -> Any:
+    """Import meshcat (slow; its server module warns about a pyzmq deprecation)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"meshcat(\..*)?")
+        warnings.filterwarnings("ignore", message=r".*zmq\.eventloop\.ioloop.*")
+        import meshcat
+        import meshcat.animation
+        import meshcat.path
+    return meshcat
+
+
 def _set_object(path: str, obj: dict[str, Any]) -> dict[str, Any]:
     return {"type": "set_object", "path": path, "object": obj}
 
@@ -1157,6 +1168,7 @@ class _Scene:
         self, data: ReplayData, fps: float, *, pairs: Sequence[int], repetitions: float
     ) -> tuple[dict[str, Any], float]:
         """The set_animation command playing the whole run; returns it and its duration [s]."""
+        _import_meshcat()
         from meshcat.animation import AnimationClip, AnimationTrack
 
         idx, frames = sample_frames(data.t, fps)
@@ -1251,6 +1263,7 @@ def _overlay_tracks(
     pose: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
 ) -> list[Any]:
     """Tracks of one overlay object: keys while visible (and one after, to hold) + visibility."""
+    _import_meshcat()
     from meshcat.animation import AnimationTrack
 
     n = len(frames)
@@ -1601,6 +1614,8 @@ def _serve_main(argv: Sequence[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     import tornado.ioloop
+
+    _import_meshcat()
     from meshcat.servers import zmqserver
 
     zmqserver.DEFAULT_ZMQ_PORT = args.zmq_port
@@ -1794,7 +1809,8 @@ class LiveViewer:
 
     def _connect(self) -> None:
         import zmq
-        from meshcat import Visualizer
+
+        Visualizer = _import_meshcat().Visualizer
 
         with contextlib.redirect_stdout(io.StringIO()):
             vis = Visualizer(zmq_url=self._zmq_url)
