@@ -1,0 +1,363 @@
+"""``vffnull bench``: how long the controller step takes, against what Pinocchio allows.
+
+For each robot (the planar arm in paper case 1's set-up, the Panda in panda_sphere's), in one
+process:
+
+- **states**: the scenario is simulated and every control tick of a one-second window in which
+  the obstacle is within eta0 of some links is recorded (q, v, reference, obstacle positions);
+  the timed calls replay these consecutive states forward then backward, so the transported
+  null-space basis moves as it does at 1 kHz;
+- **step**: ``Controller.step`` (per-step terms, decomposition, distances, field, control law),
+  median and 99th percentile over ``calls`` timed calls after a warm-up of ``calls // 10``;
+- **floor**: the Pinocchio and coal calls that the step makes at the same states, and nothing
+  else, timed alone (same call count, same warm-up);
+- **naive**: the same law written the straightforward way (:mod:`vffnull.bench_naive`);
+- **sim**: the real-time factor of simulating the whole scenario (RK4 plant, logging, metrics and
+  field included; no plots, no replay).
+
+Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
+timing (it is re-enabled after each measurement).
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .bench_naive import NaiveController
+from .controller import Controller
+from .errors import VffnullError
+from .runner import Run, build_run
+from .scenario import load_scenario
+from .simulator import TickInfo, simulate
+from .summary import package_versions
+
+__all__ = ["BENCH_ROBOTS", "BenchState", "capture_states", "floor_calls", "run_bench"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+# robot -> (scenario file, start of the one-second window of recorded states [s])
+BENCH_ROBOTS: dict[str, tuple[str, float]] = {
+    "planar_4dof": ("paper_case1.toml", 1.0),
+    "panda": ("panda_sphere.toml", 2.0),
+}
+WINDOW = 1.0  # [s] of consecutive control ticks
+TARGETS = {
+    "step_over_floor_max": 3.0,
+    "naive_over_step_min": 5.0,
+    "panda_step_p99_us_max": 250.0,
+    "paper_case1_real_time_factor_min": 20.0,
+}
+
+
+@dataclass(frozen=True)
+class BenchState:
+    """One recorded control tick: the arguments of ``Controller.step``."""
+
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    x_r: np.ndarray
+    dx_r: np.ndarray
+    ddx_r: np.ndarray
+    positions: np.ndarray
+
+
+def scenarios_folder() -> Path:
+    """The shipped ``scenarios/`` folder.
+
+    Raises:
+        VffnullError: It cannot be found.
+    """
+    for parent in Path(__file__).resolve().parents:
+        candidate = parent / "scenarios"
+        if (candidate / "paper_case1.toml").is_file():
+            return candidate
+    raise VffnullError("bench: the shipped scenarios/ folder was not found")
+
+
+def load_bench_run(robot: str) -> Run:
+    """The assembled scenario of a bench robot."""
+    return build_run(load_scenario(scenarios_folder() / BENCH_ROBOTS[robot][0]))
+
+
+def capture_states(robot: str) -> list[BenchState]:
+    """Every control tick of the bench window of ``robot``'s scenario."""
+    run = load_bench_run(robot)
+    scen = run.scenario
+    start = BENCH_ROBOTS[robot][1]
+    states: list[BenchState] = []
+
+    def keep(info: TickInfo) -> None:
+        if info.t >= start - 1e-9:
+            ref = scen.reference.evaluate(info.t)
+            states.append(
+                BenchState(
+                    info.t,
+                    info.q.copy(),
+                    info.step.terms.v.copy(),
+                    ref.position,
+                    ref.velocity,
+                    ref.acceleration,
+                    info.obstacle_positions.copy(),
+                )
+            )
+
+    simulate(
+        run.controller,
+        run.q0,
+        scen.reference,
+        run.obstacles,
+        start + WINDOW - 0.5 * scen.controller.period,
+        control_period=scen.controller.period,
+        substeps=scen.sim.substeps,
+        log_every=scen.sim.log_every,
+        settle_time=scen.metrics.settle_time,
+        on_tick=keep,
+    )
+    return states
+
+
+def _order(n_states: int, calls: int) -> list[int]:
+    """State indices for ``calls`` calls: forward, backward, forward... (consecutive ticks)."""
+    cycle = list(range(n_states)) + list(range(n_states - 2, 0, -1))
+    return [cycle[k % len(cycle)] for k in range(calls)]
+
+
+def _time_calls(fn: Callable[[int], object], order: list[int], warmup: int) -> np.ndarray:
+    """Time ``fn(i)`` for each i of ``order`` after ``warmup`` untimed calls [us]."""
+    for i in order[:warmup]:
+        fn(i)
+    out = np.empty(len(order))
+    clock = time.perf_counter_ns
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for k, i in enumerate(order):
+            t0 = clock()
+            fn(i)
+            out[k] = clock() - t0
+    finally:
+        if enabled:
+            gc.enable()
+    return out * 1e-3
+
+
+def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]], None]:
+    """A function making the Pinocchio and coal calls of one ``controller.step`` at a state.
+
+    The second argument names the link-obstacle pairs whose distance the step computed there.
+    """
+    model = controller.robot.model
+    data = model.createData()
+    tip = controller.robot.tip_id
+    q_rest = controller.q_rest
+    field = controller.field
+    gm = field.geometry_model if field is not None else None
+    gd = field.geometry_data if field is not None else None
+
+    def calls(state: BenchState, pairs: tuple[int, ...]) -> None:
+        q, v = state.q, state.v
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacement(model, data, tip)
+        pin.crba(model, data, q)
+        pin.computeMinverse(model, data, q)
+        pin.computeCoriolisMatrix(model, data, q, v)
+        pin.computeGeneralizedGravity(model, data, q)
+        pin.getFrameJacobian(model, data, tip, _LWA)
+        pin.getFrameJacobianTimeVariation(model, data, tip, _LWA)
+        pin.difference(model, q_rest, q)
+        if gm is not None and pairs:
+            pin.updateGeometryPlacements(model, data, gm, gd)
+            pin.computeDistances(gm, gd)
+
+    return calls
+
+
+def _pairs_computed(controller: Controller, state: BenchState) -> tuple[int, ...]:
+    field = controller.field
+    if field is None:
+        return ()
+    return tuple(range(len(field.geometry_model.collisionPairs)))
+
+
+def _naive(run: Run) -> NaiveController:
+    c = run.controller
+    params = run.field.params
+    return NaiveController(c.robot, c.gains, c.q_rest, run.obstacles, params, c.policy)
+
+
+def bench_robot(robot: str, calls: int) -> dict[str, Any]:
+    """All the figures of one robot (see the module docstring)."""
+    run = load_bench_run(robot)
+    scen = run.scenario
+    sim = simulate(
+        run.controller,
+        run.q0,
+        scen.reference,
+        run.obstacles,
+        scen.duration,
+        control_period=scen.controller.period,
+        substeps=scen.sim.substeps,
+        log_every=scen.sim.log_every,
+        settle_time=scen.metrics.settle_time,
+    )
+    rtf = sim.sim_time / sim.wall_time
+    states = capture_states(robot)
+    order = _order(len(states), calls)
+    warmup = max(calls // 10, 1)
+
+    controller = load_bench_run(robot).controller
+    eta0 = run.field.params.eta0
+
+    def step(i: int) -> object:
+        s = states[i]
+        return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
+
+    active = []
+    for s in states:
+        st = controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
+        assert st.field is not None
+        active.append(int(np.sum(st.field.eta <= eta0)))
+    controller.reset()
+    step_us = _time_calls(step, order, warmup)
+
+    fc = load_bench_run(robot).controller
+    pairs = [_pairs_computed(fc, s) for s in states]
+    floor = floor_calls(fc)
+    floor_us = _time_calls(lambda i: floor(states[i], pairs[i]), order, warmup)
+
+    naive = _naive(load_bench_run(robot))
+
+    def naive_step(i: int) -> object:
+        s = states[i]
+        return naive.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions)
+
+    naive_us = _time_calls(naive_step, order, warmup)
+    med = float(np.median(step_us))
+    fmed = float(np.median(floor_us))
+    nmed = float(np.median(naive_us))
+    return {
+        "scenario": scen.name,
+        "n": run.robot.nv,
+        "m": run.robot.task.dim,
+        "states": len(states),
+        "window_s": [states[0].t, states[-1].t],
+        "pairs_within_eta0": [min(active), max(active)],
+        "calls": calls,
+        "step_us_median": med,
+        "step_us_p99": float(np.percentile(step_us, 99)),
+        "floor_us_median": fmed,
+        "naive_us_median": nmed,
+        "step_over_floor": med / fmed,
+        "naive_over_step": nmed / med,
+        "sim_real_time_factor": rtf,
+        "sim_status": sim.status,
+        "sim_duration_s": sim.sim_time,
+        "sim_wall_s": sim.wall_time,
+    }
+
+
+def machine() -> dict[str, Any]:
+    """CPU model, core count, OS and Python of this machine."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "system": f"{platform.system()} {platform.release()}",
+        "python": platform.python_version(),
+    }
+
+
+def targets_met(robots: dict[str, dict[str, Any]]) -> dict[str, bool]:
+    """Which of the issue's targets the figures meet."""
+    out: dict[str, bool] = {}
+    for name, r in robots.items():
+        out[f"{name}_step_over_floor<={TARGETS['step_over_floor_max']:g}"] = (
+            r["step_over_floor"] <= TARGETS["step_over_floor_max"]
+        )
+        out[f"{name}_naive_over_step>={TARGETS['naive_over_step_min']:g}"] = (
+            r["naive_over_step"] >= TARGETS["naive_over_step_min"]
+        )
+    if "panda" in robots:
+        out[f"panda_step_p99_us<={TARGETS['panda_step_p99_us_max']:g}"] = (
+            robots["panda"]["step_us_p99"] <= TARGETS["panda_step_p99_us_max"]
+        )
+    if "planar_4dof" in robots:
+        out[f"paper_case1_real_time_factor>={TARGETS['paper_case1_real_time_factor_min']:g}"] = (
+            robots["planar_4dof"]["sim_real_time_factor"]
+            >= TARGETS["paper_case1_real_time_factor_min"]
+        )
+    return out
+
+
+def _format(report: dict[str, Any]) -> str:
+    lines = [
+        f"vffnull bench on {report['machine']['cpu']} ({report['machine']['cores']} cores), "
+        f"{report['calls']} timed calls per figure",
+        f"{'robot':12s} {'step med':>9s} {'step p99':>9s} {'floor':>8s} {'naive':>8s} "
+        f"{'step/floor':>10s} {'naive/step':>10s} {'sim RTF':>8s}",
+    ]
+    for name, r in report["robots"].items():
+        lines.append(
+            f"{name:12s} {r['step_us_median']:8.1f}u {r['step_us_p99']:8.1f}u "
+            f"{r['floor_us_median']:7.1f}u {r['naive_us_median']:7.1f}u "
+            f"{r['step_over_floor']:10.2f} {r['naive_over_step']:10.2f} "
+            f"{r['sim_real_time_factor']:7.1f}x"
+        )
+    lines.append("(u = microseconds; medians unless marked p99)")
+    for key, ok in report["targets_met"].items():
+        lines.append(f"  target {key}: {'met' if ok else 'NOT met'}")
+    return "\n".join(lines)
+
+
+def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
+    """Measure and print the figures; the exit code of ``vffnull bench``.
+
+    Args:
+        robot: ``"planar_4dof"``, ``"panda"`` or ``"all"``.
+        as_json: Print one JSON object instead of a table.
+        calls: Timed calls per measurement (at least 10,000 for reported figures).
+    """
+    if robot != "all" and robot not in BENCH_ROBOTS:
+        raise VffnullError(f"bench: unknown robot {robot!r}; valid: {', '.join(BENCH_ROBOTS)}, all")
+    if calls < 1:
+        raise VffnullError(f"bench: --calls must be >= 1, got {calls}")
+    names = list(BENCH_ROBOTS) if robot == "all" else [robot]
+    robots = {name: bench_robot(name, calls) for name in names}
+    report = {
+        "command": "vffnull bench " + " ".join(sys.argv[2:]) if len(sys.argv) > 1 else "",
+        "calls": calls,
+        "timing": "perf_counter_ns per call, GC disabled while timing, warm-up calls // 10",
+        "machine": machine(),
+        "versions": package_versions(),
+        "robots": robots,
+        "targets_met": targets_met(robots),
+    }
+    if as_json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(_format(report))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(run_bench("all", "--json" in sys.argv))
