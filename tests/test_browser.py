@@ -10,6 +10,8 @@ pixel checks look where the camera the page reports projects the robot and the o
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
 from pathlib import Path
 
@@ -185,3 +187,12 @@ def test_live_viewer_page(chromium_exe: str, tmp_path: Path) -> None:
         assert color_mask(img, RED).sum() > 500, "no obstacle on the live page"
         assert color_mask(img, (242, 0, 191)).sum() > 20, "no force arrow on the live page"
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+    leftovers = []
+    for proc in psutil.process_iter(["pid", "cmdline"]):
+        cmd = " ".join(proc.info["cmdline"] or ())
+        # Servers this test process started, even if orphaned since.
+        if "_serve_main" in cmd and f"--parent-pid {os.getpid()}" in cmd:
+            with contextlib.suppress(psutil.Error):
+                if proc.status() != psutil.STATUS_ZOMBIE:
+                    leftovers.append(proc.info["pid"])
+    assert not leftovers, f"meshcat server processes left: {leftovers}"

@@ -427,3 +427,20 @@ def test_show_sends_an_animation_to_a_live_viewer(planar: ReplayData) -> None:
         vis = show(planar, lv, fps=10)
         assert vis is lv.visualizer
         assert "<html" in vis.static_html().lower()  # the server holds the scene
+
+
+def test_tick_throttles_and_paces(tmp_path: Path) -> None:
+    model, visual = planar_models(tmp_path)
+    with LiveViewer(quiet=True) as lv:
+        lv.load(model, visual)
+        drawn = []
+        start = time.monotonic()
+        for k in range(201):  # 0.2 s of simulated time at 1 kHz
+            t = k * 1e-3
+            if lv.due(t, rate=30.0):
+                drawn.append(lv.tick(t, np.zeros(4), rate=30.0, speed=1.0))
+            else:
+                assert not lv.tick(t, np.zeros(4), rate=30.0)
+        elapsed = time.monotonic() - start
+    assert all(drawn) and 6 <= len(drawn) <= 8  # 30 Hz of 0.2 s
+    assert elapsed >= 0.15  # paced to real time

@@ -79,7 +79,7 @@ def replay_html(
     _, cmds, info = _replay_scene(rd, st, fps, loop=loop)
     blob, lengths = pack_commands(cmds)
     if compress:
-        blob = gzip.compress(blob, compresslevel=9, mtime=0)
+        blob = gzip.compress(blob, compresslevel=6, mtime=0)
     info = dict(info, lengths=lengths, compressed=bool(compress), loop=bool(loop))
     return _page(info, base64.b64encode(blob).decode("ascii"), meshcat_js(), st)
 

@@ -1663,8 +1663,10 @@ class LiveViewer:
 
         with LiveViewer() as lv:
             lv.load(model, visual_model, obstacles)
-            for k in range(0, len(t), every):
-                lv.update(q[k], obstacle_positions[k], reference[k], overlays.frame(k))
+            for k in range(len(t)):  # the simulation loop
+                ...
+                if lv.due(t[k]):  # 30 draws per simulated second, in real time
+                    lv.tick(t[k], q[k], obstacle_positions[k], reference[k], overlays_k)
 
     Args:
         zmq_port: First port tried for the ZMQ command socket.
@@ -1701,6 +1703,8 @@ class LiveViewer:
         self._framed = False
         self._camera: CameraView | Literal["auto"] | None = "auto"
         self._atexit: Callable[[], None] | None = None
+        self._pace: tuple[float, float] | None = None  # (sim time, wall time) at the first tick
+        self._last_tick: float | None = None
 
     # lifecycle -----------------------------------------------------------------------------
     @property
@@ -1894,6 +1898,8 @@ class LiveViewer:
         self._visible = {}
         self._camera = camera
         self._framed = False
+        self._pace = None
+        self._last_tick = None
         if isinstance(camera, CameraView):
             cam_cmds, _ = scene.camera_commands(camera, shift_root=True)
             cmds.extend(cam_cmds)
@@ -1933,6 +1939,54 @@ class LiveViewer:
             cmds.extend(self._auto_camera(q, obstacle_positions, reference))
             self._framed = True
         self.send(cmds)
+
+    def due(self, t: float, rate: float = 30.0) -> bool:
+        """Whether :meth:`tick` at simulated time ``t`` [s] would draw (at most ``rate`` [1/s])."""
+        return self._last_tick is None or t >= self._last_tick + 1.0 / rate - 1e-12
+
+    def tick(
+        self,
+        t: float,
+        q: ArrayLike,
+        obstacle_positions: ArrayLike | None = None,
+        reference: ArrayLike | None = None,
+        overlays: OverlayFrame | None = None,
+        *,
+        rate: float = 30.0,
+        speed: float = 1.0,
+    ) -> bool:
+        """Throttled :meth:`update` for a running simulation, paced to scaled real time.
+
+        Draws at most ``rate`` times per second of simulated time and, before drawing, sleeps
+        until ``(t - t_first) / speed`` seconds have passed since the first tick (a simulation
+        slower than that simply runs as fast as it can). Compute costly overlays only when
+        :meth:`due` says so.
+
+        Args:
+            t: Simulated time [s].
+            q: Robot configuration, shape (nq,).
+            obstacle_positions: Obstacle centres, shape (n_obstacles, 3) [m], or None.
+            reference: Reference point, shape (3,) [m], or None.
+            overlays: The field's pairs at this step, or None.
+            rate: Largest number of updates per second of simulated time [1/s].
+            speed: Playback speed relative to real time [-]; ``math.inf`` never sleeps.
+
+        Returns:
+            True if the view was updated.
+        """
+        if not self.due(t, rate):
+            return False
+        now = time.monotonic()
+        if self._pace is None or (self._last_tick is not None and t < self._last_tick):
+            self._pace = (float(t), now)  # first tick, or time went backwards (a new run)
+        t0, w0 = self._pace
+        if speed > 0 and math.isfinite(speed):
+            pause = w0 + (float(t) - t0) / speed - now
+            if pause > 0:
+                time.sleep(pause)
+        self.update(q, obstacle_positions, reference, overlays)
+        self._last_tick = float(t)
+        return True
 
     def _auto_camera(
         self, q: ArrayLike, obstacle_positions: ArrayLike | None, reference: ArrayLike | None
