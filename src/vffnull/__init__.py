@@ -6,7 +6,7 @@ The data flow, one module per stage::
     decomposition.py) -> control law + force field (control_law.py, field.py, controller.py)
     -> plant (plant.py, simulator.py) -> log (log.py) -> summary, plots, viewer
 
-Scenario files (scenario.py) and the command line (cli.py) sit outside it and assemble it
+Scenario files (scenario/) and the command line (cli.py) sit outside it and assemble it
 (runner.py). Importing vffnull loads Pinocchio lazily: nothing is computed at import time.
 """
 

@@ -1,0 +1,88 @@
+"""Scenario files: parse and validate the TOML description of one simulation run.
+
+A scenario file names the robot, the task-space reference, the controller gains, the virtual
+force field, the obstacles, an optional external force and the simulation settings. This package
+turns it into frozen dataclasses, refusing unknown keys and invalid values with a message that
+names the file, the key path (``obstacles[1].radius``, ``controller.Kp``), what was found and
+what is valid.
+
+No robot is loaded here: the checks that need the kinematic chain (the length of ``q0`` and
+``Kv``, the redundancy that fixes the length of ``K_theta``, joint limits, locked joint names)
+are left to the assembler, which gets everything it needs from :class:`RobotSpec` and
+:class:`ControllerSpec` (see :func:`resolve_gain`).
+
+Units are SI throughout: metres, seconds, radians, newtons, hertz.
+
+Example::
+
+    name = "panda_circle"
+    duration = 10.0
+
+    [robot]
+    example_robot = "panda"
+    tip = "panda_hand"
+    task = "xyz"
+    q0 = [0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8]
+
+    [reference]
+    position = ["0.4 + 0.1*cos(t)", "0.1*sin(t)", 0.5]
+
+    [controller]
+    Ks = 20.0
+    Kp = [100.0, 100.0, 100.0]
+    K_theta = 5.0
+    Kv = 2.0
+
+    [field]
+    gamma = 1.0
+    eta0 = 0.3
+    eta_min = 0.02
+
+    [[obstacles]]
+    name = "ball"
+    shape = "sphere"
+    radius = 0.05
+    position = [0.5, 0.0, "0.4 + 0.05*sin(t)"]
+
+Overrides (``KEY=VALUE`` with a dotted key path, see :func:`apply_overrides`) are applied to
+the parsed dictionary before validation, so they are validated like the file itself.
+
+The modules, one concept each: :mod:`.specs` (the dataclasses), :mod:`.gains` (scalar or
+per-entry gains), :mod:`.schema` (the valid keys), :mod:`.checks` (value checks and their
+messages), :mod:`.sections` (one validator per table), :mod:`.obstacle_table` (the ``[[obstacles]]``
+validator), :mod:`.overrides` (``KEY=VALUE``) and :mod:`.loader` (dictionary or file to
+:class:`Scenario`).
+"""
+
+from __future__ import annotations
+
+from .gains import resolve_gain
+from .loader import load_scenario, scenario_from_dict
+from .overrides import apply_overrides
+from .schema import SHAPE_SIZES
+from .specs import (
+    ControllerSpec,
+    ExternalForceSpec,
+    FieldSpec,
+    MetricsSpec,
+    ObstacleSpec,
+    RobotSpec,
+    Scenario,
+    SimSpec,
+)
+
+__all__ = [
+    "SHAPE_SIZES",
+    "ControllerSpec",
+    "ExternalForceSpec",
+    "FieldSpec",
+    "MetricsSpec",
+    "ObstacleSpec",
+    "RobotSpec",
+    "Scenario",
+    "SimSpec",
+    "apply_overrides",
+    "load_scenario",
+    "resolve_gain",
+    "scenario_from_dict",
+]

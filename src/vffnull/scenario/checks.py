@@ -1,0 +1,227 @@
+"""Value checks of a scenario, whose errors name the source, the key path and what was found.
+
+Every check returns the value in its validated form (a float, a tuple, a
+:class:`~vffnull.trajectory.Trajectory`) or raises a :class:`~vffnull.errors.ScenarioError`
+``"<source>: <key path>: expected ..., found <value> (<TOML type>)"``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, cast
+
+from ..errors import ScenarioError
+from ..trajectory import Trajectory
+from .gains import Gain
+from .schema import Table, join, valid_keys, where
+
+__all__ = ["Checker", "found", "short"]
+
+
+def _type_name(value: object) -> str:
+    """The TOML name of a value's type."""
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, int):
+        return "integer"
+    if isinstance(value, float):
+        return "float"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, list | tuple):
+        return "array"
+    if isinstance(value, Mapping):
+        return "table"
+    return type(value).__name__
+
+
+def short(value: object) -> str:
+    """``repr(value)``, cut to 80 characters."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def found(value: object) -> str:
+    """``found <value> (<TOML type>)``, the end of a message."""
+    return f"found {short(value)} ({_type_name(value)})"
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+class Checker:
+    """Value checks whose errors name the source and the key path."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, path: str, message: str) -> ScenarioError:
+        """A :class:`ScenarioError` ``"<source>: <path>: <message>"`` (to raise)."""
+        return ScenarioError(
+            f"{self.source}: {path}: {message}" if path else f"{self.source}: {message}"
+        )
+
+    def table(self, value: object, path: str, schema: Table) -> dict[str, Any]:
+        """A table with no unknown keys and every required key."""
+        if not isinstance(value, Mapping):
+            raise self.fail(path, f"expected a table, {found(value)}")
+        unknown = [k for k in value if k not in schema.keys]
+        if unknown:
+            key = str(unknown[0])
+            raise self.fail(
+                join(path, key),
+                f"unknown key {key!r} {where(path)}; valid keys: {valid_keys(schema)}",
+            )
+        for key in sorted(schema.keys, key=str.lower):
+            if key in schema.required and key not in value:
+                raise self.fail(join(path, key), f"missing required key {key!r} {where(path)}")
+        return dict(value)
+
+    def string(self, value: object, path: str, *, choices: Sequence[str] = ()) -> str:
+        """A non-empty string, one of ``choices`` if given."""
+        if choices:
+            valid = "one of " + ", ".join(repr(c) for c in choices)
+            if not isinstance(value, str) or value not in choices:
+                raise self.fail(path, f"expected {valid}, {found(value)}")
+            return value
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(path, f"expected a non-empty string, {found(value)}")
+        return value
+
+    def boolean(self, value: object, path: str) -> bool:
+        """``true`` or ``false``."""
+        if not isinstance(value, bool):
+            raise self.fail(path, f"expected true or false, {found(value)}")
+        return value
+
+    def number(
+        self,
+        value: object,
+        path: str,
+        *,
+        minimum: float | None = None,
+        strict: bool = False,
+        maximum: float | None = None,
+        maximum_text: str | None = None,
+    ) -> float:
+        """A finite number (an integer or a float, not a boolean) within bounds.
+
+        Args:
+            value: The value to check.
+            path: The key path, for messages.
+            minimum: The lower bound, or None.
+            strict: Whether the lower bound is excluded.
+            maximum: An exclusive upper bound, or None.
+            maximum_text: How to name the upper bound in messages (default: its value).
+        """
+        if _is_number(value):
+            x = float(cast(float, value))
+            above = minimum is None or x > minimum or (x == minimum and not strict)
+            if math.isfinite(x) and above and (maximum is None or x < maximum):
+                return x
+        bound = ""
+        if minimum is not None:
+            bound = f" {'>' if strict else '>='} {minimum:g}"
+        if maximum is not None:
+            bound += f"{' and' if bound else ''} < {maximum_text or format(maximum, 'g')}"
+        raise self.fail(path, f"expected a finite number{bound}, {found(value)}")
+
+    def integer(self, value: object, path: str, *, minimum: int) -> int:
+        """An integer >= ``minimum``."""
+        if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
+            raise self.fail(path, f"expected an integer >= {minimum}, {found(value)}")
+        return value
+
+    def length(self, value: Sequence[object], path: str, length: int, length_text: str) -> None:
+        """Refuse an array that has not ``length`` entries (``length_text`` says which)."""
+        if len(value) != length:
+            why = f" ({length_text})" if length_text else ""
+            raise self.fail(
+                path, f"expected {length} entries{why}, found {len(value)}: {short(value)}"
+            )
+
+    def numbers(
+        self,
+        value: object,
+        path: str,
+        *,
+        length: int | None = None,
+        length_text: str = "",
+        minimum: float | None = None,
+        strict: bool = False,
+        maximum: float | None = None,
+        inclusive_maximum: bool = False,
+    ) -> tuple[float, ...]:
+        """A non-empty array of finite numbers, of a given length if ``length`` is set."""
+        if not isinstance(value, list | tuple):
+            raise self.fail(path, f"expected an array of numbers, {found(value)}")
+        if not value:
+            raise self.fail(path, "expected a non-empty array of numbers, found []")
+        if length is not None:
+            self.length(value, path, length, length_text)
+        out = []
+        for i, item in enumerate(value):
+            sub = f"{path}[{i}]"
+            if inclusive_maximum and maximum is not None:
+                x = self.number(item, sub, minimum=minimum, strict=strict)
+                if x > maximum:
+                    raise self.fail(
+                        sub, f"expected a number in [{minimum:g}, {maximum:g}], {found(item)}"
+                    )
+            else:
+                x = self.number(item, sub, minimum=minimum, strict=strict, maximum=maximum)
+            out.append(x)
+        return tuple(out)
+
+    def gain(
+        self, value: object, path: str, *, strict: bool, length: int | None = None, what: str = ""
+    ) -> Gain:
+        """A gain: a scalar or an array (of ``length`` entries if set), entries > 0 or >= 0."""
+        sign = "> 0" if strict else ">= 0"
+        if isinstance(value, list | tuple):
+            return self.numbers(
+                value, path, length=length, length_text=what, minimum=0.0, strict=strict
+            )
+        if not _is_number(value):
+            count = f" ({length} entries: {what})" if length is not None else ""
+            raise self.fail(
+                path,
+                f"expected a number {sign} or an array of such numbers{count}, {found(value)}",
+            )
+        return self.number(value, path, minimum=0.0, strict=strict)
+
+    def trajectory(
+        self,
+        value: object,
+        path: str,
+        *,
+        length: int,
+        length_text: str,
+        duration: float,
+        jets: bool = False,
+    ) -> Trajectory:
+        """A trajectory of time: an array of numbers or expression strings of ``t``.
+
+        The trajectory is evaluated at ``t = 0`` and ``t = duration``, so that a formula that
+        is undefined there is refused now rather than during the run; with ``jets`` its first
+        and second derivatives too (a reference).
+        """
+        if not isinstance(value, list | tuple):
+            raise self.fail(
+                path,
+                f"expected an array of {length} numbers or expression strings of t "
+                f"({length_text}), {found(value)}",
+            )
+        self.length(value, path, length, length_text)
+        try:
+            trajectory = Trajectory.from_spec(list(value), path)
+            for t in (0.0, duration):
+                if jets:
+                    trajectory.evaluate(t)
+                else:
+                    trajectory.position_at(t)
+        except ScenarioError as exc:  # ExpressionError included: keep the class
+            raise type(exc)(f"{self.source}: {exc}") from exc
+        return trajectory

@@ -1,0 +1,226 @@
+"""Validation of each table of a scenario file into its dataclass (``[[obstacles]]``: see
+:mod:`.obstacle_table`).
+
+Every function takes a :class:`~.checks.Checker` and the table as parsed, and returns the spec with
+the table in its validated form (defaults filled in, keys whose value is None left out), which goes
+into :attr:`~vffnull.scenario.Scenario.raw`. The tables are validated in the order of
+:func:`~vffnull.scenario.scenario_from_dict`, each with what it needs of the earlier ones (the task
+dimension ``m``, the duration, the control rate).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal, cast
+
+from ..trajectory import Trajectory
+from .checks import Checker, found
+from .gains import Gain, resolve_gain
+from .schema import CONTROLLER, EXTERNAL_FORCE, FIELD, METRICS, REFERENCE, ROBOT, SIM
+from .specs import ControllerSpec, ExternalForceSpec, FieldSpec, MetricsSpec, RobotSpec, SimSpec
+
+__all__ = [
+    "XYZ",
+    "Raw",
+    "controller",
+    "external_force",
+    "field",
+    "metrics",
+    "reference",
+    "robot",
+    "sim",
+]
+
+_TASK_LETTERS = "xyz"
+_SINGULARITY_MODES = ("damp", "raise")
+_LAWS = ("paper", "inverse_dynamics")
+_DT_TOLERANCE = 1e-9
+
+#: The length text of a vector of the world frame.
+XYZ = "x, y, z"
+
+#: A table in its validated form.
+Raw = dict[str, Any]
+
+
+def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
+    """``[robot]``; a ``urdf`` path is resolved against ``base_dir`` and must exist."""
+    d = c.table(value, "robot", ROBOT)
+    has_urdf, has_example = "urdf" in d, "example_robot" in d
+    if has_urdf == has_example:
+        which = "both" if has_urdf else "neither"
+        raise c.fail(
+            "robot.urdf",
+            f"exactly one of 'robot.urdf' (a URDF file) and 'robot.example_robot' (a robot "
+            f"name of example-robot-data) is required, found {which}",
+        )
+    raw: Raw = {}
+    urdf: Path | None = None
+    example: str | None = None
+    if has_urdf:
+        text = c.string(d["urdf"], "robot.urdf")
+        urdf = (base_dir / Path(text).expanduser()).resolve()
+        if not urdf.is_file():
+            raise c.fail(
+                "robot.urdf",
+                f"URDF file not found: {text!r} (resolved against the scenario's folder to "
+                f"{str(urdf)!r})",
+            )
+        raw["urdf"] = text
+    else:
+        example = c.string(d["example_robot"], "robot.example_robot")
+        raw["example_robot"] = example
+    tip = c.string(d["tip"], "robot.tip")
+    task = d["task"]
+    if (
+        not isinstance(task, str)
+        or not task
+        or any(ch not in _TASK_LETTERS for ch in task)
+        or len(set(task)) != len(task)
+    ):
+        raise c.fail(
+            "robot.task",
+            f"expected distinct letters from 'xyz' (such as 'xy' or 'xyz'), {found(task)}",
+        )
+    q0 = c.numbers(d["q0"], "robot.q0")
+    q_rest = None
+    if "q_rest" in d:
+        q_rest = c.numbers(d["q_rest"], "robot.q_rest", length=len(q0), length_text="len(q0)")
+    locked_in = d.get("locked", {})
+    if not isinstance(locked_in, Mapping):
+        raise c.fail("robot.locked", f"expected a table of joint name = value, {found(locked_in)}")
+    locked = {
+        str(k): c.number(v, f"robot.locked.{k}")
+        for k, v in cast(Mapping[str, Any], locked_in).items()
+    }
+    gravity = c.numbers(
+        d.get("gravity", [0.0, 0.0, -9.81]), "robot.gravity", length=3, length_text=XYZ
+    )
+    singularity = c.string(
+        d.get("singularity", "damp"), "robot.singularity", choices=_SINGULARITY_MODES
+    )
+    spec = RobotSpec(
+        urdf=urdf,
+        example_robot=example,
+        tip=tip,
+        task=task,
+        q0=q0,
+        q_rest=q_rest,
+        locked=locked,
+        gravity=(gravity[0], gravity[1], gravity[2]),
+        singularity=cast(Literal["damp", "raise"], singularity),
+    )
+    raw.update(tip=tip, task=task, q0=list(q0))
+    if q_rest is not None:
+        raw["q_rest"] = list(q_rest)
+    raw.update(locked=dict(locked), gravity=list(gravity), singularity=singularity)
+    return spec, raw
+
+
+def reference(
+    c: Checker, value: object, spec: RobotSpec, duration: float
+) -> tuple[Trajectory, Raw]:
+    """``[reference]``: one position entry per task component of ``spec``."""
+    d = c.table(value, "reference", REFERENCE)
+    position = c.trajectory(
+        d["position"],
+        "reference.position",
+        length=spec.m,
+        length_text=f"one per task component of robot.task = {spec.task!r}",
+        duration=duration,
+    )
+    return position, {"position": list(d["position"])}
+
+
+def controller(c: Checker, value: object, m: int) -> tuple[ControllerSpec, Raw]:
+    """``[controller]``; ``Ks`` and ``Kp`` have ``m`` entries (the task dimension)."""
+    d = c.table(value, "controller", CONTROLLER)
+    rate = c.number(d.get("rate_hz", 1000.0), "controller.rate_hz", minimum=0.0, strict=True)
+    what = "one per task component, len(robot.task)"
+    ks = c.gain(d["Ks"], "controller.Ks", strict=True, length=m, what=what)
+    kp = c.gain(d["Kp"], "controller.Kp", strict=True, length=m, what=what)
+    k_theta = c.gain(d["K_theta"], "controller.K_theta", strict=True)
+    kv = c.gain(d["Kv"], "controller.Kv", strict=False)
+    law = c.string(d.get("law", "paper"), "controller.law", choices=_LAWS)
+    spec = ControllerSpec(
+        rate_hz=rate,
+        Ks=resolve_gain(ks, m, "controller.Ks", c.source),
+        Kp=resolve_gain(kp, m, "controller.Kp", c.source),
+        K_theta=k_theta,
+        Kv=kv,
+        law=cast(Literal["paper", "inverse_dynamics"], law),
+    )
+
+    def plain(g: Gain) -> float | list[float]:
+        return list(g) if isinstance(g, tuple) else g
+
+    raw = {
+        "rate_hz": rate,
+        "Ks": plain(ks),
+        "Kp": plain(kp),
+        "K_theta": plain(k_theta),
+        "Kv": plain(kv),
+        "law": law,
+    }
+    return spec, raw
+
+
+def field(c: Checker, value: object) -> tuple[FieldSpec, Raw]:
+    """``[field]``; ``eta_min`` is below ``eta0``."""
+    d = c.table(value, "field", FIELD)
+    enabled = c.boolean(d.get("enabled", True), "field.enabled")
+    gamma = c.number(d["gamma"], "field.gamma", minimum=0.0)
+    eta0 = c.number(d["eta0"], "field.eta0", minimum=0.0, strict=True)
+    eta_min = c.number(
+        d["eta_min"],
+        "field.eta_min",
+        minimum=0.0,
+        strict=True,
+        maximum=eta0,
+        maximum_text=f"field.eta0 = {eta0:g}",
+    )
+    f_max = None
+    if "f_max" in d:
+        f_max = c.number(d["f_max"], "field.f_max", minimum=0.0, strict=True)
+    exact = c.boolean(d.get("exact_gradient", True), "field.exact_gradient")
+    spec = FieldSpec(enabled, gamma, eta0, eta_min, f_max, exact)
+    raw: Raw = {"enabled": enabled, "gamma": gamma, "eta0": eta0, "eta_min": eta_min}
+    if f_max is not None:
+        raw["f_max"] = f_max
+    raw["exact_gradient"] = exact
+    return spec, raw
+
+
+def external_force(c: Checker, value: object, duration: float) -> tuple[ExternalForceSpec, Raw]:
+    """``[external_force]``: a force at the tip, unmeasured unless ``measured = true``."""
+    d = c.table(value, "external_force", EXTERNAL_FORCE)
+    force = c.trajectory(
+        d["force"], "external_force.force", length=3, length_text=XYZ, duration=duration
+    )
+    measured = c.boolean(d.get("measured", False), "external_force.measured")
+    return ExternalForceSpec(force, measured), {"force": list(d["force"]), "measured": measured}
+
+
+def sim(c: Checker, value: object, rate_hz: float) -> tuple[SimSpec, Raw]:
+    """``[sim]``; ``dt`` divides the control period ``1 / rate_hz`` [s]."""
+    d = c.table(value, "sim", SIM)
+    period = 1.0 / rate_hz
+    dt = c.number(d.get("dt", period), "sim.dt", minimum=0.0, strict=True)
+    substeps = round(period / dt)
+    if substeps < 1 or abs(substeps * dt - period) > _DT_TOLERANCE * period:
+        raise c.fail(
+            "sim.dt",
+            f"found {dt!r}, which does not divide the control period 1/controller.rate_hz = "
+            f"{period!r} s; expected the period divided by a whole number (such as {period!r}, "
+            f"{period / 2!r} or {period / 10!r})",
+        )
+    log_every = c.integer(d.get("log_every", 10), "sim.log_every", minimum=1)
+    return SimSpec(dt, log_every, substeps), {"dt": dt, "log_every": log_every}
+
+
+def metrics(c: Checker, value: object) -> tuple[MetricsSpec, Raw]:
+    """``[metrics]``: the settle time [s]."""
+    d = c.table(value, "metrics", METRICS)
+    settle = c.number(d.get("settle_time", 2.0), "metrics.settle_time", minimum=0.0)
+    return MetricsSpec(settle), {"settle_time": settle}

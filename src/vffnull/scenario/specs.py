@@ -1,0 +1,259 @@
+"""The validated scenario: frozen dataclasses, one per table of the scenario file.
+
+Units are SI throughout: metres, seconds, radians, newtons, hertz.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+from typing import Any, Literal
+
+from ..trajectory import Trajectory
+from .gains import Gain, resolve_gain
+
+__all__ = [
+    "ControllerSpec",
+    "ExternalForceSpec",
+    "FieldSpec",
+    "MetricsSpec",
+    "ObstacleSpec",
+    "RobotSpec",
+    "Scenario",
+    "SimSpec",
+]
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotSpec:
+    """The robot of a scenario, not yet loaded.
+
+    Attributes:
+        urdf: The URDF file, resolved against the scenario file's folder (it exists), or None
+            when ``example_robot`` is given.
+        example_robot: The name of a robot of the ``example-robot-data`` package, or None when
+            ``urdf`` is given. Exactly one of ``urdf`` and ``example_robot`` is set.
+        tip: The name of the frame whose position is controlled.
+        task: The controlled components of the tip position, distinct letters from ``"xyz"`` in
+            the order of the reference components (for instance ``"xy"``); ``m = len(task)``.
+        q0: The initial configuration [rad or m], one entry per actuated (unlocked) joint; its
+            length is checked against the chain by the assembler.
+        q_rest: The rest configuration of the null-space impedance [rad or m], or None for
+            ``q0`` (see :attr:`rest`); same length as ``q0``.
+        locked: Joints removed from the chain, mapped to the value [rad or m] they are locked
+            at; the names are checked by the assembler.
+        gravity: The gravity vector in the world frame [m/s^2].
+        singularity: What to do when the task Jacobian loses rank: ``"damp"`` (damped least
+            squares) or ``"raise"`` (a :class:`~vffnull.errors.SingularityError`).
+    """
+
+    urdf: Path | None
+    example_robot: str | None
+    tip: str
+    task: str
+    q0: tuple[float, ...]
+    q_rest: tuple[float, ...] | None
+    locked: dict[str, float] = dataclasses.field(hash=False)
+    gravity: tuple[float, float, float]
+    singularity: Literal["damp", "raise"]
+
+    @property
+    def rest(self) -> tuple[float, ...]:
+        """The rest configuration of the null-space impedance [rad or m]: ``q_rest`` or ``q0``."""
+        return self.q0 if self.q_rest is None else self.q_rest
+
+    @property
+    def m(self) -> int:
+        """The task dimension ``len(task)``."""
+        return len(self.task)
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerSpec:
+    """The gains and the control law.
+
+    Attributes:
+        rate_hz: The control rate [Hz]; the control period is ``1 / rate_hz`` [s].
+        Ks: The task-space sliding gain, one positive entry per task component [1/s].
+        Kp: The task-space feedback gain, one positive entry per task component.
+        K_theta: The null-space impedance gain, a positive scalar (for every null-space
+            coordinate) or one entry per null-space coordinate; the redundancy ``r`` is only
+            known once the robot is loaded, see :meth:`K_theta_for`.
+        Kv: The joint damping gain, a non-negative scalar or one entry per joint, see
+            :meth:`Kv_for`.
+        law: ``"paper"`` (the control law as published) or ``"inverse_dynamics"``.
+    """
+
+    rate_hz: float
+    Ks: tuple[float, ...]
+    Kp: tuple[float, ...]
+    K_theta: Gain
+    Kv: Gain
+    law: Literal["paper", "inverse_dynamics"]
+
+    @property
+    def period(self) -> float:
+        """The control period ``1 / rate_hz`` [s]."""
+        return 1.0 / self.rate_hz
+
+    def K_theta_for(self, r: int, source: str = "<scenario>") -> tuple[float, ...]:
+        """``K_theta`` as ``r`` entries (the redundancy of the loaded robot).
+
+        Raises:
+            ScenarioError: A list ``K_theta`` whose length is not ``r``.
+        """
+        return resolve_gain(self.K_theta, r, "controller.K_theta", source, "redundancy r")
+
+    def Kv_for(self, n: int, source: str = "<scenario>") -> tuple[float, ...]:
+        """``Kv`` as ``n`` entries (the number of joints of the loaded robot).
+
+        Raises:
+            ScenarioError: A list ``Kv`` whose length is not ``n``.
+        """
+        return resolve_gain(self.Kv, n, "controller.Kv", source, "number of joints n")
+
+
+@dataclasses.dataclass(frozen=True)
+class FieldSpec:
+    """The virtual repulsive force field.
+
+    Attributes:
+        enabled: Whether the field acts at all.
+        gamma: The field gain (>= 0).
+        eta0: The distance of influence [m]: no force beyond it (> 0).
+        eta_min: The smallest distance the field formula is evaluated at [m]
+            (``0 < eta_min < eta0``).
+        f_max: The force saturation [N], or None for the value of the field at ``eta_min``
+            (continuous saturation).
+        exact_gradient: True for the exact gradient of the potential; False for the formula
+            as printed in the paper (eq. 28), which drops a ``1/eta^2`` factor.
+    """
+
+    enabled: bool
+    gamma: float
+    eta0: float
+    eta_min: float
+    f_max: float | None
+    exact_gradient: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class ObstacleSpec:
+    """One obstacle.
+
+    Cylinders and capsules have their axis along the world z axis; every shape is centred at
+    ``position``.
+
+    Attributes:
+        name: A name unique among the scenario's obstacles.
+        shape: ``"sphere"``, ``"cylinder"``, ``"box"`` or ``"capsule"``.
+        radius: The radius [m] of a sphere, cylinder or capsule; None for a box.
+        length: The length along z [m] of a cylinder, or of the cylindrical part of a capsule
+            (the distance between the centres of its end spheres); None otherwise.
+        size: The edge lengths (x, y, z) [m] of a box; None otherwise.
+        position: The centre [m] as a 3-dimensional trajectory of time.
+        color: An RGB colour with entries in [0, 1] for the viewer, or None for the default.
+    """
+
+    name: str
+    shape: Literal["sphere", "cylinder", "box", "capsule"]
+    radius: float | None
+    length: float | None
+    size: tuple[float, float, float] | None
+    position: Trajectory
+    color: tuple[float, float, float] | None
+
+
+@dataclasses.dataclass(frozen=True)
+class ExternalForceSpec:
+    """A force applied at the tip.
+
+    Attributes:
+        force: The force [N] in the world frame as a 3-dimensional trajectory of time.
+        measured: Whether the controller is given the force (True) or it is an unmodelled
+            disturbance (False).
+    """
+
+    force: Trajectory
+    measured: bool
+
+
+@dataclasses.dataclass(frozen=True)
+class SimSpec:
+    """The integration settings.
+
+    Attributes:
+        dt: The integration step [s]; the control period is ``substeps * dt``.
+        log_every: Log one sample every ``log_every`` integration steps (>= 1).
+        substeps: The number of integration steps per control period (>= 1).
+    """
+
+    dt: float
+    log_every: int
+    substeps: int
+
+
+@dataclasses.dataclass(frozen=True)
+class MetricsSpec:
+    """The settings of the run metrics.
+
+    Attributes:
+        settle_time: The initial transient [s] left out of the steady-state metrics (>= 0).
+    """
+
+    settle_time: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes:
+        name: A safe directory name (letters, digits, ``.``, ``_``, ``-``; starts with a letter
+            or digit), used for the output folder.
+        description: Free text.
+        duration: The simulated time [s] (> 0).
+        robot: The robot, see :class:`RobotSpec`.
+        reference: The task-space reference position [m], a trajectory of dimension
+            ``len(robot.task)``.
+        controller: The gains and law, see :class:`ControllerSpec`.
+        field: The virtual force field, see :class:`FieldSpec`.
+        obstacles: The obstacles, possibly none.
+        external_force: A force at the tip, or None.
+        sim: The integration settings, see :class:`SimSpec`.
+        metrics: The metrics settings, see :class:`MetricsSpec`.
+        raw: The validated dictionary after overrides, with the defaults filled in (keys whose
+            value is None are left out); JSON-serialisable, to be written into the outputs.
+            ``scenario_from_dict(raw, base_dir=base_dir)`` gives back an equivalent scenario.
+        source: Where the scenario came from (the file path, or ``"<dict>"``).
+        base_dir: The folder relative paths (``robot.urdf``) are resolved against.
+    """
+
+    name: str
+    description: str
+    duration: float
+    robot: RobotSpec
+    reference: Trajectory
+    controller: ControllerSpec
+    field: FieldSpec
+    obstacles: tuple[ObstacleSpec, ...]
+    external_force: ExternalForceSpec | None
+    sim: SimSpec
+    metrics: MetricsSpec
+    raw: dict[str, Any] = dataclasses.field(hash=False, repr=False)
+    source: str
+    base_dir: Path
+
+    def with_duration(self, duration: float) -> Scenario:
+        """A copy with another duration [s] (the ``--duration`` option).
+
+        Raises:
+            ScenarioError: A duration that is not a finite number > 0.
+        """
+        from .loader import scenario_from_dict  # the loader builds scenarios: import it late
+
+        raw = copy.deepcopy(self.raw)
+        raw["duration"] = duration
+        # validated again, the duration like the file's; the trajectories are checked at it
+        return scenario_from_dict(raw, base_dir=self.base_dir, source=self.source)
