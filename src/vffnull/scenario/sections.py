@@ -129,6 +129,7 @@ def reference(
         length=spec.m,
         length_text=f"one per task component of robot.task = {spec.task!r}",
         duration=duration,
+        jets=True,
     )
     return position, {"position": list(d["position"])}
 
