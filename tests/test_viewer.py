@@ -444,3 +444,49 @@ def test_tick_throttles_and_paces(tmp_path: Path) -> None:
         elapsed = time.monotonic() - start
     assert all(drawn) and 6 <= len(drawn) <= 8  # 30 Hz of 0.2 s
     assert elapsed >= 0.15  # paced to real time
+
+
+def test_minimal_replay_single_sample(tmp_path: Path) -> None:
+    model, visual = planar_models(tmp_path)
+    rd = ReplayData(model, visual, np.array([0.0]), np.zeros((1, 4)))
+    out = save_replay(tmp_path / "one.html", rd)
+    info = replay_info(out)
+    assert info["duration"] > 0 and info["n_pairs_drawn"] == 0
+    kinds = [c["type"] for c in decode_commands(out)]
+    assert "set_animation" in kinds
+    assert not any(c.get("path") == "/meshcat/vffnull/reference" for c in decode_commands(out))
+
+
+def test_every_obstacle_shape_is_drawn(tmp_path: Path) -> None:
+    model, visual = planar_models(tmp_path)
+    n = 3
+    obs = [
+        ObstacleTrack("ball", "sphere", 0.1, None, None, np.zeros((n, 3))),
+        ObstacleTrack("disk", "cylinder", 0.2, 0.05, None, np.ones((n, 3))),
+        ObstacleTrack("crate", "box", None, None, (0.1, 0.2, 0.3), np.full((n, 3), 2.0)),
+        ObstacleTrack("pill", "capsule", 0.05, 0.3, None, np.full((n, 3), -1.0)),
+    ]
+    rd = ReplayData(model, visual, np.linspace(0, 1, n), np.zeros((n, 4)), obs)
+    cmds = decode_commands(save_replay(tmp_path / "shapes.html", rd))
+    types = {
+        c["path"].rsplit("/", 1)[-1]: c["object"]["geometries"][0]["type"]
+        for c in cmds
+        if c["type"] == "set_object" and "/obstacles/" in c["path"]
+    }
+    assert types == {
+        "ball": "SphereGeometry",
+        "disk": "CylinderGeometry",
+        "crate": "BoxGeometry",
+        "pill": "BufferGeometry",
+    }
+
+
+def test_show_into_a_plain_meshcat_visualizer(planar: ReplayData) -> None:
+    import meshcat
+
+    with LiveViewer(quiet=True) as lv:
+        vis = meshcat.Visualizer(zmq_url=lv.zmq_url)
+        try:
+            assert show(planar, vis["demo"], fps=5).path.lower() == "/meshcat/demo"
+        finally:
+            vis.window.zmq_socket.close(linger=0)

@@ -60,8 +60,10 @@ __all__ = [
     "ViewerError",
     "ViewerStyle",
     "auto_force_scale",
+    "capsule_mesh",
+    "format_force_scale",
+    "sample_frames",
     "save_replay",
-    "scene_camera",
     "show",
 ]
 
@@ -1347,7 +1349,7 @@ def _geometry_aabbs(visual_model: Any) -> list[NDArray[np.float64]]:
     return out
 
 
-def scene_camera(
+def _scene_camera(
     scene: _Scene,
     qs: ArrayLike,
     obstacles: Sequence[tuple[ObstacleShape, NDArray[np.float64]]],
@@ -1445,7 +1447,7 @@ def _replay_scene(
         pairs=pairs,
     )
     sel = _subsample(len(data.t), 60)
-    view, bounds = scene_camera(
+    view, bounds = _scene_camera(
         scene,
         data.q[sel],
         [(o, o.positions) for o in data.obstacles],
@@ -2014,7 +2016,7 @@ class LiveViewer:
         if obstacle_positions is not None:
             pos = np.asarray(obstacle_positions, dtype=float).reshape(-1, 3)
             obs = list(zip(scene.obstacles, pos, strict=False))
-        view, bounds = scene_camera(scene, np.array(qs), obs, reference)
+        view, bounds = _scene_camera(scene, np.array(qs), obs, reference)
         # Restore the current configuration's geometry data (used by later updates).
         scene.robot_placements(q)
         cam_cmds, shift = scene.camera_commands(view, shift_root=True)
