@@ -101,7 +101,7 @@ def save_replay(
         fps: Frame rate the run is subsampled to [1/s].
         style: Colours and sizes (force scale: ``style.force_scale`` m/N, or chosen from the
             largest force); None for the defaults.
-        loop: Loop forever (else play once and stop on the last frame).
+        loop: Loop forever (else play once; meshcat then rewinds to the start).
         compress: Gzip the embedded scene (needs a browser with ``DecompressionStream``:
             Chromium 80+, Firefox 113+, Safari 16.4+); False embeds it raw (larger).
 
