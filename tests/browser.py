@@ -78,7 +78,9 @@ def _base_args(exe: str, profile: str, budget_ms: int, size: tuple[int, int]) ->
         "--mute-audio",
         f"--user-data-dir={profile}",
         f"--window-size={size[0]},{size[1]}",
-        f"--virtual-time-budget={int(budget_ms)}",
+        # a page that streams (the live viewer's websocket) never lets virtual time run out:
+        # budget_ms <= 0 waits wall-clock time instead (see screenshot's wall_ms)
+        *([f"--virtual-time-budget={int(budget_ms)}"] if budget_ms > 0 else []),
     ]
 
 
@@ -104,6 +106,7 @@ def screenshot(
     timeout: float = 120.0,
     size: tuple[int, int] = WINDOW,
     extra_args: list[str] | None = None,
+    wall_ms: int | None = None,
 ) -> Path:
     """Screenshot a page with headless Chromium.
 
@@ -111,6 +114,8 @@ def screenshot(
         url: Page to open (``file://...`` or ``http://127.0.0.1:...``).
         png: Output file; None writes into a temporary folder.
         budget_ms: Virtual time the page gets before the shot [ms].
+        wall_ms: If given, wait this wall-clock time [ms] instead of a virtual-time budget
+            (for pages that keep receiving data, such as the live viewer during a run).
         timeout: Wall-clock limit for Chromium [s].
         size: Window width and height [px].
         extra_args: More Chromium switches.
@@ -124,7 +129,10 @@ def screenshot(
     if out.exists():
         out.unlink()
     with tempfile.TemporaryDirectory(prefix="vffchrome-") as profile:
-        args = [*_base_args(exe, profile, budget_ms, size), *(extra_args or [])]
+        budget = 0 if wall_ms is not None else budget_ms
+        args = [*_base_args(exe, profile, budget, size), *(extra_args or [])]
+        if wall_ms is not None:
+            args.append(f"--timeout={int(wall_ms)}")
         args += [f"--screenshot={out}", url]
         proc = _run(args, timeout)
     if not out.exists() or out.stat().st_size == 0:

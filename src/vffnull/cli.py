@@ -10,8 +10,9 @@ import argparse
 import logging
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from .errors import VffnullError
 
@@ -158,28 +159,29 @@ def _run_one(
     live: bool,
     quiet: bool,
 ) -> tuple[int, dict]:
-    from .runner import run_scenario
+    from .runner import build_run, run_scenario
     from .scenario import load_scenario
 
     scenario = load_scenario(path, overrides)
     if duration is not None:
         scenario = scenario.with_duration(duration)
     out_dir = Path(out) if out else Path("out") / scenario.name
+    run = build_run(scenario)
     progress = _Progress(scenario.name, not quiet)
-    callbacks = [progress]
+    callbacks: list[Callable[[Any], None]] = [progress]
     viewer = None
-    if live:
-        from .live_bridge import start_live
-
-        viewer = start_live(scenario)
-        callbacks.append(viewer.on_tick)
-
-    def on_tick(info: object) -> None:
-        for cb in callbacks:
-            cb(info)
-
     try:
-        output = run_scenario(scenario, out_dir, plots=plots, replay=replay, on_tick=on_tick)
+        if live:
+            from .live_bridge import LiveBridge
+
+            viewer = LiveBridge(run)
+            callbacks.append(viewer.on_tick)
+
+        def on_tick(info: Any) -> None:
+            for cb in callbacks:
+                cb(info)
+
+        output = run_scenario(run, out_dir, plots=plots, replay=replay, on_tick=on_tick)
     finally:
         progress.close()
         if viewer is not None:

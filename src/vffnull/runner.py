@@ -141,7 +141,7 @@ def build_run(scenario: Scenario) -> Run:
 
 
 def run_scenario(
-    scenario: Scenario,
+    scenario: Scenario | Run,
     out_dir: str | Path | None = None,
     *,
     plots: bool = True,
@@ -151,13 +151,14 @@ def run_scenario(
     """Assemble, simulate and (if ``out_dir``) write the outputs of a scenario.
 
     Args:
-        scenario: The scenario.
+        scenario: The scenario, or a run already assembled by :func:`build_run`.
         out_dir: Output folder (created), or None to write nothing.
         plots: Write the figures.
         replay: Write replay.html.
         on_tick: Called after every control tick (progress bar, live viewer).
     """
-    run = build_run(scenario)
+    run = scenario if isinstance(scenario, Run) else build_run(scenario)
+    scenario = run.scenario
     ext = scenario.external_force
     result = simulate(
         run.controller,
