@@ -1737,7 +1737,7 @@ class LiveViewer:
             return self
         self._log = tempfile.TemporaryFile()  # noqa: SIM115 (closed in close())
         env = dict(os.environ)
-        src = str(Path(__file__).resolve().parents[1])
+        src = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         cmd = [
             sys.executable,
