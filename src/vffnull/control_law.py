@@ -139,24 +139,33 @@ def compute_torque(
         tau_e: The field's joint torque [N m], (n,).
         f_hat: Measured external tip force, task components [N], (m,); None: zero.
     """
-    dx = terms.J @ terms.v
+    J = terms.J
+    dx = J.dot(terms.v)
     e = terms.x - x_r
-    dx_s = dx_r - gains.Ks @ e
+    dx_s = dx_r - gains.Ks.dot(e)
     s = dx - dx_s
-    ddx_s = ddx_r - gains.Ks @ (dx - dx_r)
+    ddx_s = ddx_r - gains.Ks.dot(dx - dx_r)
     theta = dec.theta
-    F_x = dec.Lambda @ ddx_s + dec.mu11 @ dx_s - gains.Kp @ s + dec.mu12 @ theta
+    # mu11 dx_s + mu12 theta and mu21 dx: products, without forming mu_e (see decomposition)
+    F_x = dec.Lambda.dot(ddx_s) - gains.Kp.dot(s) + dec.task_coupling(dx_s, theta)
     if f_hat is not None:
         F_x = F_x - f_hat
-    JN_t_tau_e = dec.J_N.T @ tau_e
-    F_theta = -gains.K_theta @ theta - dec.J_N.T @ (gains.Kv @ q_err) + JN_t_tau_e + dec.mu21 @ dx
-    tau_task = terms.g + terms.J.T @ F_x
-    tau_null = dec.J_N_sharp.T @ F_theta
+    J_N_t = dec.J_N.T
+    JN_t_tau_e = J_N_t.dot(tau_e)
+    F_theta = (
+        JN_t_tau_e
+        - J_N_t.dot(gains.Kv.dot(q_err))
+        - gains.K_theta.dot(theta)
+        + dec.null_coupling(dx)
+    )
+    tau_task = terms.g + J.T.dot(F_x)
+    J_N_sharp_t = dec.J_N_sharp.T
+    tau_null = J_N_sharp_t.dot(F_theta)
     return ControlTorque(
         tau=tau_task + tau_null,
         tau_task=tau_task,
         tau_null=tau_null,
-        tau_field=dec.J_N_sharp.T @ JN_t_tau_e,
+        tau_field=J_N_sharp_t.dot(JN_t_tau_e),
         e=e,
         s=s,
         F_x=F_x,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +71,7 @@ class Controller:
         self.terms = TermsComputer(robot)
         self.basis: NullSpaceBasis | None = None
         self._zero_n = np.zeros(robot.nv)
+        self._no_obstacles = np.zeros((0, 3))
 
     def reset(self) -> None:
         """Forget the null-space basis (it restarts from the SVD at the next step)."""
@@ -105,10 +107,12 @@ class Controller:
         result = None
         tau_e = self._zero_n
         if self.field is not None:
-            positions = obstacle_positions if obstacle_positions is not None else np.zeros((0, 3))
-            result = self.field.compute(self.terms.data, positions, t)
+            positions = obstacle_positions if obstacle_positions is not None else self._no_obstacles
+            # q given: distances the force does not need are computed only when read
+            result = self.field.compute(self.terms.data, positions, t, q=terms.q)
             tau_e = result.tau_e
         q_err = pin.difference(self.robot.model, self.q_rest, terms.q)
         torque = compute_torque(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
-        leakage = float(np.linalg.norm(terms.J @ (terms.Minv @ torque.tau_null)))
+        leak = terms.J.dot(terms.Minv.dot(torque.tau_null))
+        leakage = math.sqrt(leak.dot(leak))
         return ControllerStep(torque, terms, dec, result, leakage)

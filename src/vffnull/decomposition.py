@@ -27,14 +27,37 @@ of Nakamura and Maciejewski is used: with lambda^2 = lambda_max^2 (1 - (sigma/th
 which bounds every term (the task and null-space dynamics are then only approximately
 decoupled, and the tip tracks less exactly). With ``policy="raise"`` a
 :class:`~vffnull.errors.SingularityError` is raised instead.
+
+Cost (see ``vffnull bench``): a step computes only what the control law needs, with as few
+numpy calls as it can, each exact to round-off:
+
+- the m x m systems (m <= 3: JJ^T, its smallest eigenvalue, Lambda) have closed forms (the
+  adjugate of a symmetric matrix; the eigenvalues of a symmetric 2 x 2 or 3 x 3);
+- the r x r system of Xi is solved by LAPACK's Cholesky solver (dposv) called directly, for
+  J_N# = Xi^-1 J_N^T M without forming Xi^-1;
+- J_e, J_e^-1, dJ_e, d(J_N#)/dt and mu_e are formed only when read (they are properties of
+  :class:`Decomposition` computed on first access from the step's terms); the control law uses
+  the products it needs, :meth:`Decomposition.task_coupling` = [mu11 mu12] [dx_s; theta] and
+  :meth:`Decomposition.null_coupling` = mu21 dx. Away from singularities (no damping) they
+  have closed forms that need neither d(J_N#)/dt nor mu_e: with J J_N = 0, J J# = I and
+  M J# = J^T Lambda,
+
+      [mu11 mu12] [dx_s; theta] = J#^T C u - Lambda dJ u,   u = J# dx_s + J_N theta
+      mu21 dx                   = -dJ_N^T J^T Lambda dx - J_N^T C^T J# dx
+
+  (the terms with d(J_N#)/dt vanish: J#^T M J_N = Lambda J J_N = 0 and J_N# J# = 0). With
+  damping these identities hold only approximately, so mu_e is formed in full.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from .errors import SingularityError
 from .nullspace import NullSpaceBasis, NullSpaceFrame
@@ -80,9 +103,14 @@ class SingularityPolicy:
         return self.damping**2 * (1.0 - (sigma_min / self.threshold) ** 2)
 
 
+_LAZY = ("dJ_N_sharp", "J_e", "J_e_inv", "dJ_e", "mu_e")
+
+
 @dataclass(frozen=True)
 class Decomposition:
     """All the terms of the decomposition at one step (shapes: n joints, m task, r = n - m).
+
+    ``dJ_N_sharp``, ``J_e``, ``J_e_inv``, ``dJ_e`` and ``mu_e`` are computed on first access.
 
     Attributes:
         J_N: Null-space basis, (n, r).
@@ -116,6 +144,32 @@ class Decomposition:
     sigma_min: float
     damping2: float
 
+    def __getattr__(self, name: str) -> Any:
+        # only called for attributes not yet in __dict__: the lazily formed matrices
+        if name in _LAZY and "_terms" in self.__dict__:
+            self._complete()
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def _complete(self) -> None:
+        """Form d(J_N#)/dt, J_e, J_e^-1, dJ_e and mu_e (the design note's formulas)."""
+        d = self.__dict__
+        terms: Terms = d.pop("_terms")
+        M, C, dJ = terms.M, terms.C, terms.dJ
+        J_N, dJ_N, J_N_sharp = self.J_N, self.dJ_N, self.J_N_sharp
+        MJ_N = M @ J_N
+        Xi_inv = _spd_inv(self.Xi)
+        dM = C + C.T
+        dXi = dJ_N.T @ MJ_N + J_N.T @ dM @ J_N + MJ_N.T @ dJ_N
+        dJ_N_sharp = Xi_inv @ (dJ_N.T @ M + J_N.T @ dM - dXi @ J_N_sharp)
+        J_e_inv = np.hstack((self.J_sharp, J_N))
+        dJ_e = np.vstack((dJ, dJ_N_sharp))
+        d["dJ_N_sharp"] = dJ_N_sharp
+        d["J_e"] = np.vstack((terms.J, J_N_sharp))
+        d["J_e_inv"] = J_e_inv
+        d["dJ_e"] = dJ_e
+        d["mu_e"] = J_e_inv.T @ (C - M @ J_e_inv @ dJ_e) @ J_e_inv
+
     @property
     def m(self) -> int:
         """Task dimension."""
@@ -146,6 +200,30 @@ class Decomposition:
         """Extended inertia diag(Lambda, Xi), (n, n) (eq. 16)."""
         return sla.block_diag(self.Lambda, self.Xi)
 
+    def task_coupling(self, dx_s: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """[mu11 mu12] [dx_s; theta] = mu11 dx_s + mu12 theta, (m,) (module docstring)."""
+        terms: Terms | None = self.__dict__.get("_terms")
+        if terms is None or self.damping2 != 0.0:
+            return self.mu11.dot(dx_s) + self.mu12.dot(theta)
+        u = self.J_sharp.dot(dx_s) + self.J_N.dot(theta)
+        return self._CtJ_sharp().T.dot(u) - self.Lambda.dot(terms.dJ.dot(u))
+
+    def null_coupling(self, dx: np.ndarray) -> np.ndarray:
+        """mu21 dx, (r,) (module docstring)."""
+        terms: Terms | None = self.__dict__.get("_terms")
+        if terms is None or self.damping2 != 0.0:
+            return self.mu21.dot(dx)
+        y = terms.J.T.dot(self.Lambda.dot(dx))
+        return -(self.dJ_N.T.dot(y) + self.J_N.T.dot(self._CtJ_sharp().dot(dx)))
+
+    def _CtJ_sharp(self) -> np.ndarray:
+        """C^T J# (n, m), computed once per step."""
+        d = self.__dict__
+        W = d.get("_CtJs")
+        if W is None:
+            W = d["_CtJs"] = d["_terms"].C.T.dot(self.J_sharp)
+        return W
+
 
 def compute_decomposition(
     terms: Terms,
@@ -165,52 +243,121 @@ def compute_decomposition(
     Raises:
         SingularityError: Near a singularity with the ``"raise"`` policy.
     """
-    policy = policy or SingularityPolicy()
-    J, dJ, M, Minv, C = terms.J, terms.dJ, terms.M, terms.Minv, terms.C
-    m = J.shape[0]
-    sigma = np.linalg.svd(J, compute_uv=False)
-    sigma_min = float(sigma[-1])
+    policy = policy or _DEFAULT_POLICY
+    J, dJ, M, Minv = terms.J, terms.dJ, terms.M, terms.Minv
+    JJt = J.dot(J.T)
+    sigma_min = _sigma_min(J, JJt)
     lam2 = policy.damping_squared(sigma_min)
-    JJt = J @ J.T
-    J_pinv = J.T @ _spd_inv(JJt + lam2 * np.eye(m))
+    if lam2 != 0.0:
+        JJt = JJt + lam2 * np.eye(J.shape[0])
+    J_pinv = J.T.dot(_spd_inv(JJt))
     frame: NullSpaceFrame = (basis.advance if advance else basis.peek)(J, dJ, J_pinv)
     J_N, dJ_N = frame.J_N, frame.dJ_N
-    JMinv = J @ Minv
-    # damping of the task inertia: lambda^2 scaled by the inertia seen by the task
-    scale = float(np.trace(JMinv @ J.T)) / max(float(np.trace(JJt)), 1e-300)
-    Lambda = _spd_inv(JMinv @ J.T + lam2 * scale * np.eye(m))
-    J_sharp = JMinv.T @ Lambda
-    MJ_N = M @ J_N
-    Xi = J_N.T @ MJ_N
-    Xi_inv = _spd_inv(Xi)
-    J_N_sharp = Xi_inv @ MJ_N.T
-    dM = C + C.T
-    dXi = dJ_N.T @ MJ_N + J_N.T @ dM @ J_N + MJ_N.T @ dJ_N
-    dJ_N_sharp = Xi_inv @ (dJ_N.T @ M + J_N.T @ dM - dXi @ J_N_sharp)
-    J_e = np.vstack((J, J_N_sharp))
-    J_e_inv = np.hstack((J_sharp, J_N))
-    dJ_e = np.vstack((dJ, dJ_N_sharp))
-    mu_e = J_e_inv.T @ (C - M @ J_e_inv @ dJ_e) @ J_e_inv
-    return Decomposition(
+    JMinv = J.dot(Minv)
+    Lambda_inv = JMinv.dot(J.T)
+    if lam2 != 0.0:
+        # damping of the task inertia: lambda^2 scaled by the inertia seen by the task
+        scale = float(np.trace(Lambda_inv)) / max(float(np.trace(np.dot(J, J.T))), 1e-300)
+        Lambda_inv = Lambda_inv + lam2 * scale * np.eye(J.shape[0])
+    Lambda = _spd_inv(Lambda_inv)
+    J_sharp = JMinv.T.dot(Lambda)
+    MJ_N = M.dot(J_N)
+    Xi = J_N.T.dot(MJ_N)
+    _, J_N_sharp, info = lapack.dposv(Xi, MJ_N.T)
+    if info != 0:
+        J_N_sharp = np.linalg.solve(Xi, MJ_N.T)
+    dec = object.__new__(Decomposition)
+    dec.__dict__.update(
         J_N=J_N,
         dJ_N=dJ_N,
         Lambda=Lambda,
         J_sharp=J_sharp,
         Xi=Xi,
         J_N_sharp=J_N_sharp,
-        dJ_N_sharp=dJ_N_sharp,
-        J_e=J_e,
-        J_e_inv=J_e_inv,
-        dJ_e=dJ_e,
-        mu_e=mu_e,
-        theta=J_N_sharp @ terms.v,
+        theta=J_N_sharp.dot(terms.v),
         sigma_min=sigma_min,
         damping2=lam2,
+        _terms=terms,
     )
+    return dec
+
+
+_DEFAULT_POLICY = SingularityPolicy()
+
+
+def _sigma_min(J: np.ndarray, JJt: np.ndarray) -> float:
+    """Smallest singular value of J (m x n, m <= n) from the eigenvalues of JJ^T."""
+    m = JJt.shape[0]
+    if m == 1:
+        return math.sqrt(JJt.item(0, 0))
+    if m == 2:
+        (a, b), (_, d) = JJt.tolist()
+        big = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
+        det = a * d - b * b
+        return math.sqrt(max(det / big, 0.0)) if big > 0.0 else 0.0
+    if m == 3:
+        lo = _sym3_smallest_eigenvalue(JJt)
+        if lo is not None:
+            return math.sqrt(lo)
+    return float(np.linalg.svd(J, compute_uv=False)[-1])
+
+
+def _sym3_smallest_eigenvalue(A: np.ndarray) -> float | None:
+    """Smallest eigenvalue of a symmetric positive semi-definite 3 x 3 (None if unreliable).
+
+    The three eigenvalues come from the trigonometric solution of the characteristic cubic;
+    the smallest is then det(A) / (l1 l2), which keeps its relative accuracy when it is much
+    smaller than the others.
+    """
+    (a, b, c), (_, d, e), (_, _, f) = A.tolist()
+    p1 = b * b + c * c + e * e
+    qq = (a + d + f) / 3.0
+    a0, d0, f0 = a - qq, d - qq, f - qq
+    p2 = a0 * a0 + d0 * d0 + f0 * f0 + 2.0 * p1
+    if p2 <= 0.0:
+        return max(qq, 0.0)
+    p = (p2 / 6.0) ** 0.5
+    det0 = a0 * (d0 * f0 - e * e) - b * (b * f0 - e * c) + c * (b * e - d0 * c)
+    half = det0 / (2.0 * p * p * p)
+    half = min(max(half, -1.0), 1.0)
+    phi = math.acos(half) / 3.0
+    l1 = qq + 2.0 * p * math.cos(phi)
+    l3 = qq + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    l2 = 3.0 * qq - l1 - l3
+    det = a * (d * f - e * e) - b * (b * f - e * c) + c * (b * e - d * c)
+    if l1 <= 0.0 or l2 <= 1e-8 * l1:
+        return None
+    return max(float(det / (l1 * l2)), 0.0)
 
 
 def _spd_inv(A: np.ndarray) -> np.ndarray:
-    """Inverse of a symmetric positive definite matrix through its Cholesky factor."""
-    c = sla.cho_factor(A)
-    inv = sla.cho_solve(c, np.eye(A.shape[0]))
-    return 0.5 * (inv + inv.T)
+    """Inverse of a symmetric positive definite matrix (its upper triangle is read).
+
+    m <= 3: the adjugate over the determinant (exactly symmetric); larger: LAPACK's Cholesky
+    inverse (dpotrf, dpotri) called directly.
+    """
+    m = A.shape[0]
+    if m == 1:
+        return np.array(((1.0 / A.item(0, 0),),))
+    if m == 2:
+        (a, b), (_, d) = A.tolist()
+        k = 1.0 / (a * d - b * b)
+        return np.array(((k * d, -k * b), (-k * b, k * a)))
+    if m == 3:
+        (a, b, c), (_, d, e), (_, _, f) = A.tolist()
+        c00, c01, c02 = d * f - e * e, c * e - b * f, b * e - c * d
+        c11, c12, c22 = a * f - c * c, b * c - a * e, a * d - b * b
+        k = 1.0 / (a * c00 + b * c01 + c * c02)
+        return np.array(
+            (
+                (k * c00, k * c01, k * c02),
+                (k * c01, k * c11, k * c12),
+                (k * c02, k * c12, k * c22),
+            )
+        )
+    c, info = lapack.dpotrf(A)
+    if info == 0:
+        inv, info = lapack.dpotri(c)
+    if info != 0:
+        return np.linalg.inv(0.5 * (A + A.T))
+    return np.triu(inv) + np.triu(inv, 1).T

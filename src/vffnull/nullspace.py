@@ -21,9 +21,11 @@ The basis depends on the path taken (it has a state); that is fine for a control
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg import lapack
 
 from .errors import SingularityError
 
@@ -61,9 +63,25 @@ def orthonormal_kernel(J: np.ndarray) -> np.ndarray:
 
 
 def polar_factor(A: np.ndarray) -> np.ndarray:
-    """The orthonormal polar factor A (A^T A)^-1/2 of a full-column-rank A, shape of A."""
-    w, V = np.linalg.eigh(A.T @ A)
-    return A @ (V / np.sqrt(w)) @ V.T
+    """The orthonormal polar factor A (A^T A)^-1/2 of a full-column-rank A, shape of A.
+
+    S = A^T A is r x r. For r = 1 and r = 2 its inverse square root has a closed form (for 2 x 2,
+    with s = sqrt(det S) and t = sqrt(tr S + 2 s), S^-1/2 = (adj S + s I) / (s t)); otherwise it
+    comes from LAPACK's symmetric eigensolver (dsyevd) called directly.
+    """
+    r = A.shape[1]
+    S = A.T.dot(A)
+    if r == 1:
+        return A / math.sqrt(S.item(0, 0))
+    if r == 2:
+        (a, b), (_, d) = S.tolist()
+        s = math.sqrt(a * d - b * b)
+        k = 1.0 / (s * math.sqrt(a + d + 2.0 * s))
+        return A.dot(np.array(((k * (d + s), -k * b), (-k * b, k * (a + s)))))
+    w, V, info = lapack.dsyevd(S)
+    if info != 0 or w[0] <= 0.0:
+        w, V = np.linalg.eigh(S)
+    return A.dot((V / np.sqrt(w)).dot(V.T))
 
 
 class NullSpaceBasis:
@@ -85,8 +103,7 @@ class NullSpaceBasis:
     @staticmethod
     def project(J: np.ndarray, J_pinv: np.ndarray, J_N: np.ndarray) -> np.ndarray:
         """Project ``J_N`` onto ker J and re-orthonormalise it (the transport step)."""
-        A = J_N - J_pinv @ (J @ J_N)
-        return polar_factor(A)
+        return polar_factor(J_N - J_pinv.dot(J.dot(J_N)))
 
     def peek(self, J: np.ndarray, dJ: np.ndarray, J_pinv: np.ndarray) -> NullSpaceFrame:
         """The basis and its derivative at a new state, without moving the state.
@@ -98,7 +115,7 @@ class NullSpaceBasis:
                 singularity), shape (n, m).
         """
         J_N = self.project(J, J_pinv, self.J_N)
-        return NullSpaceFrame(J_N, -J_pinv @ (dJ @ J_N), J_pinv)
+        return NullSpaceFrame(J_N, -J_pinv.dot(dJ.dot(J_N)), J_pinv)
 
     def advance(self, J: np.ndarray, dJ: np.ndarray, J_pinv: np.ndarray) -> NullSpaceFrame:
         """Transport the basis to a new state and return it (see :meth:`peek`)."""

@@ -13,10 +13,15 @@ One call of :meth:`TermsComputer.compute` runs exactly these Pinocchio algorithm
 The task Jacobian J and its derivative dJ are the task rows of
 ``getFrameJacobian(tip, LOCAL_WORLD_ALIGNED)`` and ``getFrameJacobianTimeVariation``, read
 from the joint Jacobians computed in step 1; nle = C v + g is a product, not another pass.
+
+Pinocchio's Python bindings (pin >= 3) return M and M^-1 with both triangles filled; this is
+checked once per robot, and only bindings that fill the upper triangle alone pay for the
+symmetrisation.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,7 +90,13 @@ class TermsComputer:
         self.model = robot.model
         self.data = robot.model.createData()
         self._rows = list(robot.task.rows)
+        rows = robot.task.rows
+        contiguous = rows == tuple(range(rows[0], rows[0] + len(rows)))
+        self._row_index: slice | list[int] = (
+            slice(rows[0], rows[0] + len(rows)) if contiguous else list(rows)
+        )
         self._tip = robot.tip_id
+        self._symmetrise = not _returns_full_matrices(robot)
 
     def compute(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> Terms:
         """Run the algorithms listed in the module docstring at (q, v).
@@ -99,31 +110,56 @@ class TermsComputer:
             StateError: q or v has the wrong length or non-finite entries.
         """
         model, data = self.model, self.data
-        if check:
+        if check and not (_finite(q, model.nq) and _finite(v, model.nv)):
             q = check_vector(q, model.nq, "q", "the configuration")
             v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
+        q = np.array(q, dtype=float)
+        v = np.array(v, dtype=float)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         pin.updateFramePlacement(model, data, self._tip)
         M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
         Minv = pin.computeMinverse(model, data, q)
-        Minv = np.triu(Minv) + np.triu(Minv, 1).T
-        C = pin.computeCoriolisMatrix(model, data, q, v).copy()
-        g = pin.computeGeneralizedGravity(model, data, q).copy()
+        if self._symmetrise:
+            M = np.triu(M) + np.triu(M, 1).T
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        g = pin.computeGeneralizedGravity(model, data, q)
         J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
         dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
         tip = data.oMf[self._tip].translation.copy()
+        rows = self._row_index
         return Terms(
-            q=np.array(q, dtype=float),
-            v=np.array(v, dtype=float),
+            q=q,
+            v=v,
             M=M,
             Minv=Minv,
             C=C,
             g=g,
-            nle=C @ v + g,
-            J=J6[self._rows, :],
-            dJ=dJ6[self._rows, :],
-            J_tip=J6[:3, :].copy(),
-            x=tip[self._rows],
+            nle=C.dot(v) + g,
+            J=J6[rows],
+            dJ=dJ6[rows],
+            J_tip=J6[:3],
+            x=tip[rows],
             tip_position=tip,
         )
+
+
+def _finite(x: object, size: int) -> bool:
+    """Fast check: a float64 vector of the given size with finite entries."""
+    return (
+        isinstance(x, np.ndarray)
+        and x.dtype == np.float64
+        and x.shape == (size,)
+        and math.isfinite(x.dot(x))
+    ) or False
+
+
+def _returns_full_matrices(robot: Robot) -> bool:
+    """Whether ``pin.crba`` and ``pin.computeMinverse`` return both triangles (checked once)."""
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    q = robot.random_configuration(rng)
+    M = pin.crba(model, data, q)
+    Minv = pin.computeMinverse(model, data, q)
+    return bool(np.array_equal(M, M.T) and np.array_equal(Minv, Minv.T))
