@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from .control_law import Gains
 from .decomposition import SingularityPolicy
-from .field import FieldParams
+from .field import FieldParams, geometry_data
 from .obstacles import Obstacle
 from .robot import Robot
 
@@ -76,9 +76,7 @@ class NaiveController:
                     self.pair_index[(kl, ko)] = len(self.pair_index)
                     gm.addCollisionPair(pin.CollisionPair(kl, ko))
         self.gm = gm
-        self.gd = pin.GeometryData(gm)
-        for req in self.gd.distanceRequests:
-            req.gjk_tolerance = 1e-9
+        self.gd = geometry_data(gm)  # same solver settings as the field
 
     def field_torque(self, positions: np.ndarray) -> np.ndarray:
         """tau_e = sum_i J_i^T f_i over every link-obstacle pair (the kinematics must be set)."""

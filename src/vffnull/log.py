@@ -3,6 +3,7 @@ over every tick."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,20 +95,39 @@ class RunningMetrics:
         tau: np.ndarray,
         tau_e: np.ndarray,
         leakage: float,
-        clearance: np.ndarray,
+        clearance: np.ndarray | None,
         sigma_min: float,
     ) -> None:
-        """Fold one tick into the metrics (error [m], torques [N m], clearance [m])."""
+        """Fold one tick into the metrics (error [m], torques [N m], clearance [m]).
+
+        ``clearance`` None: the caller folds it in with :meth:`update_clearance_bounded`.
+        """
         self.ticks += 1
         self.sum_sq_error += error * error
         if t >= self.settle_time:
             self.max_error_after_settle = max(self.max_error_after_settle, error)
         self.final_error = error
-        self.max_abs_torque = max(self.max_abs_torque, float(np.max(np.abs(tau))))
-        self.max_abs_field_torque = max(self.max_abs_field_torque, float(np.max(np.abs(tau_e))))
+        self.max_abs_torque = max(self.max_abs_torque, float(np.abs(tau).max()))
+        self.max_abs_field_torque = max(self.max_abs_field_torque, float(np.abs(tau_e).max()))
         self.max_leakage = max(self.max_leakage, leakage)
         self.min_sigma = min(self.min_sigma, sigma_min)
-        np.minimum(self.min_clearance_per_link, clearance, out=self.min_clearance_per_link)
+        if clearance is not None:
+            np.minimum(self.min_clearance_per_link, clearance, out=self.min_clearance_per_link)
+
+    def update_clearance_bounded(
+        self, lower_bound: np.ndarray, exact: Callable[[int], float]
+    ) -> None:
+        """Fold in a tick's clearance given lower bounds of it, (L,) [m].
+
+        A link whose bound is at least its running minimum cannot lower that minimum, so its
+        exact clearance ``exact(link)`` is asked for only when the bound is below it: the
+        minimum stays exact.
+        """
+        mins = self.min_clearance_per_link
+        for i in np.flatnonzero(lower_bound < mins):
+            value = exact(int(i))
+            if value < mins[i]:
+                mins[i] = value
 
     @property
     def rms_error(self) -> float:

@@ -3,6 +3,7 @@ the plant integrated with RK4 (see :mod:`vffnull.plant`)."""
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -115,12 +116,20 @@ def simulate(
     status, error, k = "ok", None, 0
     start = time.perf_counter()
     no_pairs = np.zeros((n_links, len(obstacles)))
+    zero_n = np.zeros(robot.nv)
+    # constant references and obstacles are evaluated once
+    fixed_ref = reference.evaluate(0.0) if reference.is_constant else None
+    moving = any(not o.trajectory.is_constant for o in obstacles)
+    fixed_positions = np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 3)
     t = 0.0
     try:
         for k in range(n_ticks + 1):
             t = k * control_period
-            ref = reference.evaluate(t)
-            positions = np.array([o.position(t) for o in obstacles]).reshape(len(obstacles), 3)
+            ref = fixed_ref if fixed_ref is not None else reference.evaluate(t)
+            if moving:
+                positions = np.array([o.position(t) for o in obstacles]).reshape(len(obstacles), 3)
+            else:
+                positions = fixed_positions
             f_hat = None
             if force is not None and force_measured:
                 f_hat = force.position_at(t)[list(rows)]
@@ -133,12 +142,13 @@ def simulate(
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
                 raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
             fr = step.field
-            clearance = fr.clearance if fr is not None else np.zeros(0)
-            tau_e = fr.tau_e if fr is not None else np.zeros(robot.nv)
-            err = float(np.linalg.norm(step.torque.e))
-            metrics.update(
-                t, err, tau, tau_e, step.leakage, clearance, step.decomposition.sigma_min
-            )
+            tau_e = fr.tau_e if fr is not None else zero_n
+            e = step.torque.e
+            err = math.sqrt(float(np.dot(e, e)))
+            metrics.update(t, err, tau, tau_e, step.leakage, None, step.decomposition.sigma_min)
+            if fr is not None:
+                # exact running minimum without computing the distances the law did not need
+                metrics.update_clearance_bounded(fr.clearance_lower_bound(), fr.link_clearance)
             if k % log_every == 0 or k == n_ticks:
                 log.append(
                     t=t,
@@ -151,7 +161,7 @@ def simulate(
                     x=step.terms.x,
                     x_ref=ref.position,
                     tip_position=step.terms.tip_position,
-                    clearance=clearance,
+                    clearance=fr.clearance if fr is not None else np.zeros(0),
                     eta=fr.eta if fr is not None else no_pairs,
                     obstacle_position=positions,
                     witness_link=fr.witness_link if fr is not None else no_pairs[..., None],
