@@ -157,7 +157,11 @@ def _time_calls(fn: Callable[[int], object], order: list[int], warmup: int) -> n
 def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]], None]:
     """A function making the Pinocchio and coal calls of one ``controller.step`` at a state.
 
-    The second argument names the link-obstacle pairs whose distance the step computed there.
+    They are: the six algorithms and two Jacobian reads of the per-step terms
+    (:mod:`vffnull.terms`), ``pin.difference`` for q_err, and for the field
+    ``updateGeometryPlacements``, the obstacles' placements and one ``computeDistance`` per
+    coal pair the step queried at that state (the second argument, from
+    ``ForceField.last_pairs``). Reading the distance results and ``data.J`` is left out.
     """
     model = controller.robot.model
     data = model.createData()
@@ -166,6 +170,8 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
     field = controller.field
     gm = field.geometry_model if field is not None else None
     gd = field.geometry_data if field is not None else None
+    obstacle_ids = list(field._obstacle_objects) if field is not None else []
+    eye = np.eye(3)
 
     def calls(state: BenchState, pairs: tuple[int, ...]) -> None:
         q, v = state.q, state.v
@@ -178,18 +184,14 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
         pin.getFrameJacobian(model, data, tip, _LWA)
         pin.getFrameJacobianTimeVariation(model, data, tip, _LWA)
         pin.difference(model, q_rest, q)
-        if gm is not None and pairs:
+        if gm is not None and gd is not None and obstacle_ids:
             pin.updateGeometryPlacements(model, data, gm, gd)
-            pin.computeDistances(gm, gd)
+            for o, ko in enumerate(obstacle_ids):
+                gd.oMg[ko] = pin.SE3(eye, state.positions[o])
+            for k in pairs:
+                pin.computeDistance(gm, gd, k)
 
     return calls
-
-
-def _pairs_computed(controller: Controller, state: BenchState) -> tuple[int, ...]:
-    field = controller.field
-    if field is None:
-        return ()
-    return tuple(range(len(field.geometry_model.collisionPairs)))
 
 
 def _naive(run: Run) -> NaiveController:
@@ -225,17 +227,17 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         s = states[i]
         return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
 
-    active = []
+    active, pairs = [], []
+    assert controller.field is not None
     for s in states:
         st = controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
+        pairs.append(controller.field.last_pairs)
         assert st.field is not None
         active.append(int(np.sum(st.field.eta <= eta0)))
     controller.reset()
     step_us = _time_calls(step, order, warmup)
 
-    fc = load_bench_run(robot).controller
-    pairs = [_pairs_computed(fc, s) for s in states]
-    floor = floor_calls(fc)
+    floor = floor_calls(load_bench_run(robot).controller)
     floor_us = _time_calls(lambda i: floor(states[i], pairs[i]), order, warmup)
 
     naive = _naive(load_bench_run(robot))
@@ -255,6 +257,7 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         "states": len(states),
         "window_s": [states[0].t, states[-1].t],
         "pairs_within_eta0": [min(active), max(active)],
+        "coal_queries_per_step": [min(map(len, pairs)), max(map(len, pairs))],
         "calls": calls,
         "step_us_median": med,
         "step_us_p99": float(np.percentile(step_us, 99)),
