@@ -159,9 +159,10 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
 
     They are: the six algorithms and two Jacobian reads of the per-step terms
     (:mod:`vffnull.terms`), ``pin.difference`` for q_err, and for the field
-    ``updateGeometryPlacements``, the obstacles' placements and one ``computeDistance`` per
-    coal pair the step queried at that state (the second argument, from
-    ``ForceField.last_pairs``). Reading the distance results and ``data.J`` is left out.
+    ``updateGeometryPlacements``, the obstacles' placements, the one ``computeDistances`` over
+    the cheap pairs (primitives and mesh hulls) and one ``computeDistance`` per mesh pair the
+    step queried at that state (the second argument, from ``ForceField.last_pairs``). Reading
+    the distance results and ``data.J`` is left out.
     """
     model = controller.robot.model
     data = model.createData()
@@ -171,7 +172,7 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
     gm = field.geometry_model if field is not None else None
     gd = field.geometry_data if field is not None else None
     obstacle_ids = list(field._obstacle_objects) if field is not None else []
-    eye = np.eye(3)
+    cheap = set(field._cheap_pairs) if field is not None else set()
 
     def calls(state: BenchState, pairs: tuple[int, ...]) -> None:
         q, v = state.q, state.v
@@ -186,10 +187,13 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
         pin.difference(model, q_rest, q)
         if gm is not None and gd is not None and obstacle_ids:
             pin.updateGeometryPlacements(model, data, gm, gd)
+            oMg = gd.oMg
             for o, ko in enumerate(obstacle_ids):
-                gd.oMg[ko] = pin.SE3(eye, state.positions[o])
+                oMg[ko].translation = state.positions[o]
+            pin.computeDistances(gm, gd)
             for k in pairs:
-                pin.computeDistance(gm, gd, k)
+                if k not in cheap:
+                    pin.computeDistance(gm, gd, k)
 
     return calls
 

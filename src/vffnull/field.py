@@ -23,7 +23,8 @@ How the distances are computed (exactly, and only as far as needed):
   bound of the mesh's. When that bound exceeds eta0 (less a 1e-6 m margin for GJK's tolerance)
   the pair's force is exactly zero and its mesh distance is *deferred*: it is not needed by the
   law. A link's pair is resolved when its exact distance is at most eta0 or when none of its
-  objects is deferred.
+  objects is deferred. A pair without force (beyond eta0, or a disabled field) keeps only its
+  distance (exact, or the bound) at the step; its witness points and normal are read later.
 - Deferred distances are still exact wherever they are read: the first access to ``eta``,
   ``clearance``, the witness points, normals or forces of a :class:`FieldResult` computes them
   at the configuration of that step (forward kinematics on the field's own data). The
@@ -397,7 +398,8 @@ class ForceField:
                     d = res.min_distance
                     if best is None or d < best_d:
                         best, best_d = res, d
-                if best is None or (best_d > eta0 and bound < math.inf):
+                if best is None or ((best_d > eta0 or not enabled) and (defer or bound < math.inf)):
+                    # no force: its witness points and normal are read only if asked for
                     pending[(i, o)] = min(bound, best_d)
                     continue
                 n0, n1, n2 = best.normal.tolist()
