@@ -7,6 +7,7 @@ Chromium runs with a fresh profile, no sandbox (tests run as root in CI), softwa
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import subprocess
@@ -22,6 +23,7 @@ __all__ = [
     "color_mask",
     "dump_dom",
     "load_png",
+    "meshcat_servers_of",
     "require_chromium",
     "screenshot",
 ]
@@ -404,3 +406,17 @@ def window_fraction(mask: np.ndarray, col: float, row: float, half: int) -> floa
     c0, c1 = max(0, int(col) - half), min(mask.shape[1], int(col) + half + 1)
     win = mask[r0:r1, c0:c1]
     return float(win.mean()) if win.size else 0.0
+
+
+def meshcat_servers_of(pid: int) -> list[int]:
+    """Live (not zombie) meshcat server processes started by process ``pid``, even orphaned."""
+    import psutil
+
+    found = []
+    for proc in psutil.process_iter(["pid", "cmdline"]):
+        cmd = " ".join(proc.info["cmdline"] or ())
+        if "_serve_main" in cmd and f"--parent-pid {pid}" in cmd:
+            with contextlib.suppress(psutil.Error):
+                if proc.status() != psutil.STATUS_ZOMBIE:
+                    found.append(proc.info["pid"])
+    return found

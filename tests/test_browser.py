@@ -10,7 +10,6 @@ pixel checks look where the camera the page reports projects the robot and the o
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
 from pathlib import Path
@@ -23,6 +22,7 @@ from browser import (
     color_mask,
     dump_dom,
     load_png,
+    meshcat_servers_of,
     panda_replay_data,
     planar_models,
     planar_replay_data,
@@ -187,12 +187,5 @@ def test_live_viewer_page(chromium_exe: str, tmp_path: Path) -> None:
         assert color_mask(img, RED).sum() > 500, "no obstacle on the live page"
         assert color_mask(img, (242, 0, 191)).sum() > 20, "no force arrow on the live page"
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
-    leftovers = []
-    for proc in psutil.process_iter(["pid", "cmdline"]):
-        cmd = " ".join(proc.info["cmdline"] or ())
-        # Servers this test process started, even if orphaned since.
-        if "_serve_main" in cmd and f"--parent-pid {os.getpid()}" in cmd:
-            with contextlib.suppress(psutil.Error):
-                if proc.status() != psutil.STATUS_ZOMBIE:
-                    leftovers.append(proc.info["pid"])
+    leftovers = meshcat_servers_of(os.getpid())
     assert not leftovers, f"meshcat server processes left: {leftovers}"

@@ -9,7 +9,6 @@ Without Chromium these tests skip, except under ``CI=true`` where they fail (see
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
 import subprocess
@@ -18,9 +17,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-import psutil
 import pytest
-from browser import color_mask, load_png, require_chromium, screenshot
+from browser import color_mask, load_png, meshcat_servers_of, require_chromium, screenshot
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE1 = ROOT / "scenarios" / "paper_case1.toml"
@@ -57,17 +55,6 @@ def test_replay_of_a_real_run(chromium_exe: str, tmp_path: Path) -> None:
     )
 
 
-def _servers_of(pid: int) -> list[int]:
-    found = []
-    for proc in psutil.process_iter(["pid", "cmdline"]):
-        cmd = " ".join(proc.info["cmdline"] or ())
-        if "_serve_main" in cmd and f"--parent-pid {pid}" in cmd:
-            with contextlib.suppress(psutil.Error):
-                if proc.status() != psutil.STATUS_ZOMBIE:
-                    found.append(proc.info["pid"])
-    return found
-
-
 def test_live_page_during_a_run(chromium_exe: str, tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
@@ -90,7 +77,7 @@ def test_live_page_during_a_run(chromium_exe: str, tmp_path: Path) -> None:
         _not_blank(img)
         assert color_mask(img, RED).sum() > 300, "no disk on the live page"
         assert proc.poll() is None, "the run ended before the screenshot: not a live view"
-        servers = _servers_of(proc.pid)
+        assert meshcat_servers_of(proc.pid), "no meshcat server during the live run"
         proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
@@ -98,8 +85,6 @@ def test_live_page_during_a_run(chromium_exe: str, tmp_path: Path) -> None:
             proc.wait()
     assert proc.returncode == 0
     deadline = time.monotonic() + 5
-    while _servers_of(proc.pid) and time.monotonic() < deadline:
+    while meshcat_servers_of(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert not _servers_of(proc.pid), "a meshcat server outlived `vffnull run --live`"
-    assert not [p for p in servers if psutil.pid_exists(p) and
-                psutil.Process(p).status() != psutil.STATUS_ZOMBIE]  # fmt: skip
+    assert not meshcat_servers_of(proc.pid), "a meshcat server outlived `vffnull run --live`"

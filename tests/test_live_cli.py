@@ -10,19 +10,9 @@ import sys
 import time
 from pathlib import Path
 
-import psutil
+from browser import meshcat_servers_of
 
 CASE1 = Path(__file__).resolve().parents[1] / "scenarios" / "paper_case1.toml"
-
-
-def _servers_of(pid: int) -> list[int]:
-    found = []
-    for proc in psutil.process_iter(["pid", "cmdline", "status"]):
-        cmd = " ".join(proc.info["cmdline"] or ())
-        ours = "_serve_main" in cmd and f"--parent-pid {pid}" in cmd
-        if ours and proc.info["status"] != psutil.STATUS_ZOMBIE:
-            found.append(proc.info["pid"])
-    return found
 
 
 def test_ctrl_c_stops_the_run_and_its_server(tmp_path: Path) -> None:
@@ -37,7 +27,7 @@ def test_ctrl_c_stops_the_run_and_its_server(tmp_path: Path) -> None:
         line = proc.stdout.readline()
         assert re.search(r"http://127\.0\.0\.1:\d+/", line), line
         time.sleep(1.0)
-        assert _servers_of(proc.pid), "no live server is running during the run"
+        assert meshcat_servers_of(proc.pid), "no live server is running during the run"
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:
@@ -47,6 +37,6 @@ def test_ctrl_c_stops_the_run_and_its_server(tmp_path: Path) -> None:
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     deadline = time.monotonic() + 5
-    while _servers_of(proc.pid) and time.monotonic() < deadline:
+    while meshcat_servers_of(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert not _servers_of(proc.pid), "the meshcat server outlived the interrupted command"
+    assert not meshcat_servers_of(proc.pid), "the meshcat server outlived the interrupted command"
