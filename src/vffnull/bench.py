@@ -13,7 +13,8 @@ process:
   else, timed alone (same call count, same warm-up);
 - **naive**: the same law written the straightforward way (:mod:`vffnull.bench_naive`);
 - **sim**: the real-time factor of simulating the whole scenario (RK4 plant, logging, metrics and
-  field included; no plots, no replay).
+  field included; no plots, no replay), after an untimed 0.05 s warm-up run that loads (or
+  compiles, on a cold cache) the numba kernels of :mod:`vffnull.kernel`.
 
 Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
 timing (it is re-enabled after each measurement).
@@ -208,6 +209,8 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     """All the figures of one robot (see the module docstring)."""
     run = load_bench_run(robot)
     scen = run.scenario
+    warm = load_bench_run(robot)  # untimed: loads (or compiles) the numba kernels
+    simulate(warm.controller, warm.q0, scen.reference, warm.obstacles, 0.05)
     sim = simulate(
         run.controller,
         run.q0,
@@ -353,7 +356,10 @@ def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
     report = {
         "command": "vffnull bench " + " ".join(sys.argv[2:]) if len(sys.argv) > 1 else "",
         "calls": calls,
-        "timing": "perf_counter_ns per call, GC disabled while timing, warm-up calls // 10",
+        "timing": (
+            "perf_counter_ns per call, GC disabled while timing, warm-up calls // 10 "
+            "(numba compilation / cache load excluded: done before any timing)"
+        ),
         "machine": machine(),
         "versions": package_versions(),
         "robots": robots,

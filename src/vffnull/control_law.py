@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -113,6 +114,29 @@ class ControlTorque:
     s: np.ndarray
     F_x: np.ndarray
     F_theta: np.ndarray
+
+    @classmethod
+    def _from_buffer(
+        cls, buf: np.ndarray, views: dict[str, tuple[int, int, tuple[int, ...] | None]]
+    ) -> ControlTorque:
+        """A torque whose arrays are views of the step kernel's buffer, made when first read
+        (see :mod:`vffnull.kernel`)."""
+        self = object.__new__(cls)
+        self.__dict__.update(_buf=buf, _views=views)
+        return self
+
+    def __getattr__(self, name: str) -> Any:
+        # only called for attributes not yet in __dict__: views of a kernel's buffer
+        d = self.__dict__
+        if name in _BUFFER_FIELDS and "_buf" in d:
+            start, stop, _ = d["_views"][name]
+            value = d["_buf"][start:stop]
+            d[name] = value
+            return value
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+
+_BUFFER_FIELDS = ("tau", "tau_task", "tau_null", "tau_field", "e", "s", "F_x", "F_theta")
 
 
 def compute_torque(

@@ -1,4 +1,15 @@
-"""The controller step: per-step terms, decomposition, force field and control law."""
+"""The controller step: per-step terms, decomposition, force field and control law.
+
+A step makes the Pinocchio calls of :mod:`vffnull.terms`, then the field's coal queries, then
+one call of the compiled :func:`vffnull.kernel.step_kernel` for the decomposition and the
+control law together (the undamped path). Near a singularity (or if a factorisation fails) it
+takes the numpy path instead: :func:`~vffnull.decomposition.compute_decomposition` and
+:func:`~vffnull.control_law.compute_torque`, which handle the damping. Both give the same
+results to round-off; the step's :class:`~vffnull.terms.Terms`,
+:class:`~vffnull.decomposition.Decomposition` and :class:`~vffnull.control_law.ControlTorque`
+are the same either way (on the compiled path their arrays are views of the kernel's output,
+made when first read).
+"""
 
 from __future__ import annotations
 
@@ -11,6 +22,7 @@ import pinocchio as pin
 from .control_law import ControlTorque, Gains, compute_torque
 from .decomposition import Decomposition, SingularityPolicy, compute_decomposition
 from .field import FieldResult, ForceField
+from .kernel import STATUS_OK, STATUS_SINGULAR, layout, step_kernel
 from .nullspace import NullSpaceBasis
 from .robot import Robot
 from .state import check_vector
@@ -71,11 +83,32 @@ class Controller:
         self.terms = TermsComputer(robot)
         self.basis: NullSpaceBasis | None = None
         self._zero_n = np.zeros(robot.nv)
+        self._zero_m = np.zeros(robot.task.dim)
         self._no_obstacles = np.zeros((0, 3))
+        n, m = robot.nv, robot.task.dim
+        self._rows = np.array(robot.task.rows, dtype=np.int64)
+        lay = layout(n, m)
+        self._size = lay.pop("size")[0]
+        self._views = {
+            name: (off, off + int(np.prod(shape)), shape if len(shape) > 1 else None)
+            for name, (off, shape) in lay.items()
+        }
+        self._packed: tuple[Gains, tuple[np.ndarray, ...]] | None = None
 
     def reset(self) -> None:
         """Forget the null-space basis (it restarts from the SVD at the next step)."""
         self.basis = None
+
+    def _gains(self) -> tuple[np.ndarray, ...]:
+        """The gain matrices as float64 C arrays for the kernel (repacked if gains change)."""
+        gains = self.gains
+        if self._packed is None or self._packed[0] is not gains:
+            arrays = tuple(
+                np.ascontiguousarray(k, dtype=float)
+                for k in (gains.Ks, gains.Kp, gains.K_theta, gains.Kv)
+            )
+            self._packed = (gains, arrays)
+        return self._packed[1]
 
     def step(
         self,
@@ -100,19 +133,81 @@ class Controller:
             f_hat: Measured external tip force, task components [N], (m,).
             t: Time [s] (for messages).
         """
-        terms = self.terms.compute(q, v)
+        q, v, M, Minv, C, g, J6, dJ6, tip = self.terms.raw(q, v)
         if self.basis is None:
-            self.basis = NullSpaceBasis(terms.J)
-        dec = compute_decomposition(terms, self.basis, self.policy)
+            self.basis = NullSpaceBasis(J6[list(self.robot.task.rows)])
         result = None
         tau_e = self._zero_n
         if self.field is not None:
             positions = obstacle_positions if obstacle_positions is not None else self._no_obstacles
             # q given: distances the force does not need are computed only when read
-            result = self.field.compute(self.terms.data, positions, t, q=terms.q)
+            result = self.field.compute(self.terms.data, positions, t, q=q)
             tau_e = result.tau_e
-        q_err = pin.difference(self.robot.model, self.q_rest, terms.q)
-        torque = compute_torque(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
-        leak = terms.J.dot(terms.Minv.dot(torque.tau_null))
-        leakage = math.sqrt(leak.dot(leak))
-        return ControllerStep(torque, terms, dec, result, leakage)
+        q_err = pin.difference(self.robot.model, self.q_rest, q)
+        x_r = np.asarray(x_r, dtype=float)
+        dx_r = np.asarray(dx_r, dtype=float)
+        ddx_r = np.asarray(ddx_r, dtype=float)
+        f = self._zero_m if f_hat is None else np.asarray(f_hat, dtype=float)
+        m = self._zero_m.shape
+        buf = np.empty(self._size)
+        views = self._views
+        status = -1
+        if x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m:
+            Ks, Kp, K_theta, Kv = self._gains()
+            status = step_kernel(
+                M,
+                Minv,
+                C,
+                g,
+                J6,
+                dJ6,
+                tip,
+                self._rows,
+                v,
+                self.basis.J_N,
+                x_r,
+                dx_r,
+                ddx_r,
+                q_err,
+                tau_e,
+                f,
+                Ks,
+                Kp,
+                K_theta,
+                Kv,
+                self.policy.threshold,
+                buf,
+            )
+        if status == STATUS_OK:
+            terms = Terms._from_buffer(q, v, M, Minv, C, g, J6, tip, buf, views)
+            sigma_min, leakage = buf[-2:].tolist()
+            dec = Decomposition._from_buffer(terms, buf, views, sigma_min)
+            self.basis.J_N = dec.J_N
+            torque = ControlTorque._from_buffer(buf, views)
+        else:
+            if status == STATUS_SINGULAR:
+                self.policy.damping_squared(float(buf[-2]))  # raises with mode "raise"
+            rows = self.terms._row_index
+            terms = Terms(
+                q=q,
+                v=v,
+                M=M,
+                Minv=Minv,
+                C=C,
+                g=g,
+                nle=C.dot(v) + g,
+                J=J6[rows],
+                dJ=dJ6[rows],
+                J_tip=J6[:3],
+                x=tip[rows],
+                tip_position=tip,
+            )
+            dec = compute_decomposition(terms, self.basis, self.policy)
+            torque = compute_torque(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
+            leak = terms.J.dot(terms.Minv.dot(torque.tau_null))
+            leakage = math.sqrt(leak.dot(leak))
+        out = object.__new__(ControllerStep)
+        out.__dict__.update(
+            torque=torque, terms=terms, decomposition=dec, field=result, leakage=leakage
+        )
+        return out

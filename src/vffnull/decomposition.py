@@ -104,6 +104,7 @@ class SingularityPolicy:
 
 
 _LAZY = ("dJ_N_sharp", "J_e", "J_e_inv", "dJ_e", "mu_e")
+_BUFFER_FIELDS = ("J_N", "dJ_N", "Lambda", "J_sharp", "Xi", "J_N_sharp", "theta")
 
 
 @dataclass(frozen=True)
@@ -144,11 +145,36 @@ class Decomposition:
     sigma_min: float
     damping2: float
 
+    @classmethod
+    def _from_buffer(
+        cls,
+        terms: Terms,
+        buf: np.ndarray,
+        views: dict[str, tuple[int, int, tuple[int, ...] | None]],
+        sigma_min: float,
+    ) -> Decomposition:
+        """A decomposition of the regular path (no damping) whose arrays are views of the step
+        kernel's buffer, made when first read (see :mod:`vffnull.kernel`)."""
+        self = object.__new__(cls)
+        self.__dict__.update(
+            sigma_min=sigma_min, damping2=0.0, _terms=terms, _buf=buf, _views=views
+        )
+        return self
+
     def __getattr__(self, name: str) -> Any:
-        # only called for attributes not yet in __dict__: the lazily formed matrices
-        if name in _LAZY and "_terms" in self.__dict__:
+        # only called for attributes not yet in __dict__: the lazily formed matrices, and the
+        # views of a kernel's buffer
+        d = self.__dict__
+        if name in _BUFFER_FIELDS and "_buf" in d:
+            start, stop, shape = d["_views"][name]
+            value = d["_buf"][start:stop]
+            if shape is not None:
+                value = value.reshape(shape)
+            d[name] = value
+            return value
+        if name in _LAZY and "_terms" in d:
             self._complete()
-            return self.__dict__[name]
+            return d[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _complete(self) -> None:

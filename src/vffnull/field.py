@@ -38,7 +38,8 @@ How the distances are computed (exactly, and only as far as needed):
   tolerance from one history to another).
 - tau_e = sum_i J_i^T f_i is evaluated as J_w^T [f_i; p_i x f_i] with the world-frame joint
   Jacobian ``data.J`` restricted to the joints that move link i (the same product as the point
-  Jacobian's, without building it).
+  Jacobian's, without building it); the wrenches of a link are summed first, and the products
+  are one compiled call (:func:`vffnull.kernel.wrench_torque`).
 """
 
 from __future__ import annotations
@@ -55,6 +56,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ScenarioError
+from .kernel import wrench_torque
 from .obstacles import Obstacle
 from .robot import Robot
 
@@ -156,14 +158,20 @@ class FieldResult:
         pending: dict[tuple[int, int], float],
         q: np.ndarray | None,
         positions: np.ndarray,
+        exact: set[tuple[int, int]] | None = None,
     ) -> FieldResult:
-        """A result whose arrays are built on first access (see :meth:`__getattr__`)."""
+        """A result whose arrays are built on first access (see :meth:`__getattr__`).
+
+        ``exact``: the pending pairs whose value in ``pending`` is their exact distance
+        (computed at the step, only the witness points were not read).
+        """
         self = object.__new__(cls)
         d = self.__dict__
         d["tau_e"] = tau_e
         d["_field"] = field
         d["_pairs"] = pairs
         d["_pending"] = pending
+        d["_exact"] = exact if exact is not None else set()
         d["_q"] = q
         d["_positions"] = positions
         return self
@@ -207,7 +215,7 @@ class FieldResult:
         d["normal"] = normal
         d["force"] = force
         d["clearance"] = eta.min(axis=1) if O else np.full(L, np.inf)
-        for key in ("_field", "_pairs", "_pending", "_q", "_positions"):
+        for key in ("_field", "_pairs", "_pending", "_exact", "_q", "_positions"):
             del d[key]
 
     def clearance_lower_bound(self) -> np.ndarray:
@@ -229,8 +237,12 @@ class FieldResult:
         if "_field" not in d:
             return float(d["clearance"][link])
         field: ForceField = d["_field"]
-        self._resolve([(link, o) for o in range(len(field.obstacles))])
+        keys = [(link, o) for o in range(len(field.obstacles))]
+        pending, exact = d["_pending"], d["_exact"]
+        # a pending pair whose distance was computed at the step needs no new query
+        self._resolve([k for k in keys if k in pending and k not in exact])
         values = [rec[0] for (i, _), rec in d["_pairs"].items() if i == link]
+        values += [pending[k] for k in keys if k in pending]
         return float(min(values)) if values else math.inf
 
     @property
@@ -303,6 +315,8 @@ class ForceField:
             self._plan.append(per_obstacle)
         self.geometry_model = gm
         self.geometry_data = geometry_data(gm)
+        # the result of each pair, read in place after each query (the vector is not resized)
+        self._results = [self.geometry_data.distanceResults[k] for k in range(len(self._pairs))]
         self._lazy_data = self.model.createData()
         self._lazy_geometry = geometry_data(gm)
         # one computeDistances call covers the cheap pairs: primitives and hulls; a mesh's own
@@ -374,11 +388,11 @@ class ForceField:
         self._place_obstacles(gd, positions)
         pin.computeDistances(gm, gd)
         used = list(self._cheap_pairs)
-        results = gd.distanceResults
+        results = self._results
         defer = q is not None
         enabled = params.enabled
-        wrenches: list[tuple[float, ...]] = []
-        links: list[int] = []
+        wrench: list[float] | None = None
+        exact_pending: set[tuple[int, int]] = set()
         for i, per_obstacle in enumerate(self._plan):
             for o, plan in enumerate(per_obstacle):
                 best = None
@@ -400,7 +414,11 @@ class ForceField:
                         best, best_d = res, d
                 if best is None or ((best_d > eta0 or not enabled) and (defer or bound < math.inf)):
                     # no force: its witness points and normal are read only if asked for
-                    pending[(i, o)] = min(bound, best_d)
+                    if bound < best_d:
+                        pending[(i, o)] = bound
+                    else:
+                        pending[(i, o)] = best_d
+                        exact_pending.add((i, o))
                     continue
                 n0, n1, n2 = best.normal.tolist()
                 nrm = (-n0, -n1, -n2)
@@ -414,17 +432,25 @@ class ForceField:
                     self._warn(t, i, o, best_d, magnitude)
                 f0, f1, f2 = -magnitude * n0, -magnitude * n1, -magnitude * n2
                 x, y, z = p1.tolist()
-                wrenches.append((f0, f1, f2, y * f2 - z * f1, z * f0 - x * f2, x * f1 - y * f0))
-                links.append(i)
-        if wrenches:
-            # tau_e = sum_k (J_w^T w_k) restricted to the joints that move link k
-            support = self._support_t[links]
-            tau_e = (support * np.array(wrenches).dot(data.J)).sum(axis=0)
+                if wrench is None:
+                    wrench = [0.0] * (6 * self.n_links)
+                k = 6 * i
+                wrench[k] += f0
+                wrench[k + 1] += f1
+                wrench[k + 2] += f2
+                wrench[k + 3] += y * f2 - z * f1
+                wrench[k + 4] += z * f0 - x * f2
+                wrench[k + 5] += x * f1 - y * f0
+        if wrench is not None:
+            # tau_e = sum_i (J_w^T w_i) restricted to the joints that move link i, w_i the sum
+            # of link i's wrenches [f; p x f] (compiled: vffnull.kernel.wrench_torque)
+            tau_e = np.zeros(self.model.nv)
+            wrench_torque(data.J, self._support_t, np.array(wrench), tau_e)
         else:
             tau_e = np.zeros(self.model.nv)
         self.last_pairs = tuple(used)
         qq = None if q is None else np.array(q, dtype=float)
-        result = FieldResult._lazy(self, tau_e, pairs, pending, qq, positions)
+        result = FieldResult._lazy(self, tau_e, pairs, pending, qq, positions, exact_pending)
         if q is None:
             result._materialise()
         return result

@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .kernel import max_abs
+
 __all__ = ["RunLog", "RunningMetrics"]
 
 _SERIES = {
@@ -64,6 +66,13 @@ class RunLog:
         return {name: array[: self.rows].copy() for name, array in self.arrays.items()}
 
 
+def _max_abs(x: np.ndarray) -> float:
+    """max |x_i| (compiled for a float64 vector)."""
+    if isinstance(x, np.ndarray) and x.ndim == 1 and x.dtype == np.float64 and x.size:
+        return float(max_abs(x))
+    return float(np.abs(x).max())
+
+
 @dataclass
 class RunningMetrics:
     """Metrics updated at every control tick (not only the logged ones).
@@ -107,8 +116,8 @@ class RunningMetrics:
         if t >= self.settle_time:
             self.max_error_after_settle = max(self.max_error_after_settle, error)
         self.final_error = error
-        self.max_abs_torque = max(self.max_abs_torque, float(np.abs(tau).max()))
-        self.max_abs_field_torque = max(self.max_abs_field_torque, float(np.abs(tau_e).max()))
+        self.max_abs_torque = max(self.max_abs_torque, _max_abs(tau))
+        self.max_abs_field_torque = max(self.max_abs_field_torque, _max_abs(tau_e))
         self.max_leakage = max(self.max_leakage, leakage)
         self.min_sigma = min(self.min_sigma, sigma_min)
         if clearance is not None:

@@ -9,7 +9,8 @@ One step of length h from (q, v) with the torque held constant:
     v'  = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
 
 The stages are taken in the tangent space at q (``pin.integrate``), so continuous joints stay
-on the unit circle.
+on the unit circle. The final weighted sums are one compiled call
+(:func:`vffnull.kernel.rk4_combine`, the same operations in the same order).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
+from .kernel import rk4_combine
 from .robot import Robot
 
 __all__ = ["Plant"]
@@ -61,6 +63,7 @@ class Plant:
         a3 = self.acceleration(t + 0.5 * h, pin.integrate(model, q, 0.5 * h * v2), v3, tau)
         v4 = v + h * a3
         a4 = self.acceleration(t + h, pin.integrate(model, q, h * v3), v4, tau)
-        q_next = pin.integrate(model, q, h * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0)
-        v_next = v + h * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0
-        return np.asarray(q_next), v_next
+        dq = np.empty_like(v)
+        v_next = np.empty_like(v)
+        rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next)
+        return np.asarray(pin.integrate(model, q, dq)), v_next

@@ -66,6 +66,11 @@ class SimulationResult:
     sim_time: float
 
 
+def _all_finite(x: np.ndarray) -> bool:
+    """Whether every entry of x is finite (x.x is, unless it overflows: then look at each)."""
+    return math.isfinite(x.dot(x)) or bool(np.all(np.isfinite(x)))
+
+
 def simulate(
     controller: Controller,
     q0: np.ndarray,
@@ -138,7 +143,7 @@ def simulate(
             except StateError as exc:
                 raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
             tau = step.tau
-            if not np.all(np.isfinite(tau)):
+            if not _all_finite(tau):
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
                 raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
             fr = step.field
@@ -176,7 +181,7 @@ def simulate(
                 break
             for j in range(substeps):
                 q, v = plant.step(t + j * h, q, v, tau, h)
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            if not (_all_finite(q) and _all_finite(v)):
                 what = "q" if not np.all(np.isfinite(q)) else "v"
                 raise DivergenceError(
                     f"t = {t + control_period:.4f} s: the plant state {what} is not finite"

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -67,6 +68,43 @@ class Terms:
     x: np.ndarray
     tip_position: np.ndarray
 
+    @classmethod
+    def _from_buffer(
+        cls,
+        q: np.ndarray,
+        v: np.ndarray,
+        M: np.ndarray,
+        Minv: np.ndarray,
+        C: np.ndarray,
+        g: np.ndarray,
+        J6: np.ndarray,
+        tip: np.ndarray,
+        buf: np.ndarray,
+        views: dict[str, tuple[int, int, tuple[int, ...] | None]],
+    ) -> Terms:
+        """Terms whose J, dJ, x and nle are read from the step kernel's buffer when first
+        accessed, and J_tip from J6 (see :mod:`vffnull.kernel`)."""
+        self = object.__new__(cls)
+        self.__dict__.update(
+            q=q, v=v, M=M, Minv=Minv, C=C, g=g, tip_position=tip, _J6=J6, _buf=buf, _views=views
+        )
+        return self
+
+    def __getattr__(self, name: str) -> Any:
+        # only called for attributes not yet in __dict__: those read from the kernel's buffer
+        d = self.__dict__
+        if name in _BUFFER_FIELDS and "_buf" in d:
+            if name == "J_tip":
+                value = d["_J6"][:3]
+            else:
+                start, stop, shape = d["_views"][name]
+                value = d["_buf"][start:stop]
+                if shape is not None:
+                    value = value.reshape(shape)
+            d[name] = value
+            return value
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     @property
     def dx(self) -> np.ndarray:
         """Task velocity dx = J v [m/s], shape (m,)."""
@@ -76,6 +114,9 @@ class Terms:
     def dM(self) -> np.ndarray:
         """dM/dt = C + C^T, shape (n, n)."""
         return self.C + self.C.T
+
+
+_BUFFER_FIELDS = ("J", "dJ", "x", "nle", "J_tip")
 
 
 class TermsComputer:
@@ -109,24 +150,7 @@ class TermsComputer:
         Raises:
             StateError: q or v has the wrong length or non-finite entries.
         """
-        model, data = self.model, self.data
-        if check and not (_finite(q, model.nq) and _finite(v, model.nv)):
-            q = check_vector(q, model.nq, "q", "the configuration")
-            v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
-        q = np.array(q, dtype=float)
-        v = np.array(v, dtype=float)
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacement(model, data, self._tip)
-        M = pin.crba(model, data, q)
-        Minv = pin.computeMinverse(model, data, q)
-        if self._symmetrise:
-            M = np.triu(M) + np.triu(M, 1).T
-            Minv = np.triu(Minv) + np.triu(Minv, 1).T
-        C = pin.computeCoriolisMatrix(model, data, q, v)
-        g = pin.computeGeneralizedGravity(model, data, q)
-        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
-        dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
-        tip = data.oMf[self._tip].translation.copy()
+        q, v, M, Minv, C, g, J6, dJ6, tip = self.raw(q, v, check=check)
         rows = self._row_index
         return Terms(
             q=q,
@@ -142,6 +166,32 @@ class TermsComputer:
             x=tip[rows],
             tip_position=tip,
         )
+
+    def raw(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> tuple[np.ndarray, ...]:
+        """The algorithms' outputs, not yet assembled: (q, v, M, Minv, C, g, J6, dJ6, tip).
+
+        J6 and dJ6 are the tip frame's full (6, n) Jacobian and its derivative
+        (LOCAL_WORLD_ALIGNED), tip its position (3,); q and v are copies (see :meth:`compute`).
+        """
+        model, data = self.model, self.data
+        if check and not (_finite(q, model.nq) and _finite(v, model.nv)):
+            q = check_vector(q, model.nq, "q", "the configuration")
+            v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
+        q = np.array(q, dtype=float)
+        v = np.array(v, dtype=float)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        # (the returned placement is a copy: its translation is the step's own)
+        tip = pin.updateFramePlacement(model, data, self._tip).translation
+        M = pin.crba(model, data, q)
+        Minv = pin.computeMinverse(model, data, q)
+        if self._symmetrise:
+            M = np.triu(M) + np.triu(M, 1).T
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        g = pin.computeGeneralizedGravity(model, data, q)
+        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
+        dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
+        return q, v, M, Minv, C, g, J6, dJ6, tip
 
 
 def _finite(x: object, size: int) -> bool:
