@@ -172,6 +172,20 @@ class FieldResult:
         d["_pairs"] = pairs
         d["_pending"] = pending
         d["_exact"] = exact if exact is not None else set()
+        # per link: the smallest value over its pairs (exact unless a pair has only a bound)
+        low = [math.inf] * field.n_links
+        inexact: set[int] = set()
+        for (i, _), value in pending.items():
+            if value < low[i]:
+                low[i] = value
+        for (i, _), rec in pairs.items():
+            if rec[0] < low[i]:
+                low[i] = rec[0]
+        for key in pending:
+            if key not in d["_exact"]:
+                inexact.add(key[0])
+        d["_low"] = low
+        d["_inexact"] = inexact
         d["_q"] = q
         d["_positions"] = positions
         return self
@@ -215,7 +229,16 @@ class FieldResult:
         d["normal"] = normal
         d["force"] = force
         d["clearance"] = eta.min(axis=1) if O else np.full(L, np.inf)
-        for key in ("_field", "_pairs", "_pending", "_exact", "_q", "_positions"):
+        for key in (
+            "_field",
+            "_pairs",
+            "_pending",
+            "_exact",
+            "_low",
+            "_inexact",
+            "_q",
+            "_positions",
+        ):
             del d[key]
 
     def clearance_lower_bound(self) -> np.ndarray:
@@ -223,19 +246,15 @@ class FieldResult:
         d = self.__dict__
         if "_field" not in d:
             return np.asarray(d["clearance"])
-        field: ForceField = d["_field"]
-        out = np.full(field.n_links, np.inf)
-        for (i, _), value in d["_pending"].items():
-            out[i] = min(out[i], value)
-        for (i, _), rec in d["_pairs"].items():
-            out[i] = min(out[i], rec[0])
-        return out
+        return np.array(d["_low"])
 
     def link_clearance(self, link: int) -> float:
         """The exact clearance [m] of one link (computing only its deferred pairs)."""
         d = self.__dict__
         if "_field" not in d:
             return float(d["clearance"][link])
+        if link not in d["_inexact"]:
+            return float(d["_low"][link])
         field: ForceField = d["_field"]
         keys = [(link, o) for o in range(len(field.obstacles))]
         pending, exact = d["_pending"], d["_exact"]
