@@ -16,7 +16,7 @@ __all__ = ["compute_summary", "package_versions"]
 def package_versions() -> dict[str, str]:
     """Versions of vffnull and the libraries it computes with."""
     out = {}
-    for name in ("vffnull", "pin", "coal", "numpy", "scipy", "meshcat"):
+    for name in ("vffnull", "pin", "coal", "numpy", "scipy", "numba", "meshcat"):
         try:
             out[name] = version(name)
         except PackageNotFoundError:
