@@ -83,3 +83,27 @@ def test_differs_from_the_paper_law_in_the_null_space() -> None:
     paper = compute_torque(*args)
     inv = compute_torque_inverse_dynamics(*args)
     assert np.max(np.abs(paper.tau - inv.tau)) > 1e-3
+
+
+def test_controller_runs_the_chosen_law() -> None:
+    from vffnull.controller import Controller
+    from vffnull.errors import ScenarioError
+
+    robot = load_case("panda")
+    gains = Gains.from_values(3, 7, Ks=8.0, Kp=30.0, K_theta=10.0, Kv=2.0)
+    state = random_states(robot, 1, "id-controller")[0]
+    q_rest = robot.neutral()
+    ref = (np.array([0.3, 0.1, 0.5]), np.zeros(3), np.zeros(3))
+    by_law = {}
+    for law in ("paper", "inverse_dynamics"):
+        controller = Controller(robot, gains, q_rest, law=law)
+        by_law[law] = controller.step(state.q, state.v, *ref)
+    step = by_law["inverse_dynamics"]
+    q_err = pin.difference(robot.model, q_rest, state.q)
+    direct = compute_torque_inverse_dynamics(
+        step.terms, step.decomposition, gains, *ref, q_err, np.zeros(7)
+    )
+    assert np.allclose(step.tau, direct.tau, rtol=1e-12, atol=1e-12)
+    assert np.max(np.abs(step.tau - by_law["paper"].tau)) > 1e-6
+    with pytest.raises(ScenarioError, match=r"controller\.law"):
+        Controller(robot, gains, q_rest, law="pd")

@@ -21,7 +21,9 @@ import pinocchio as pin
 
 from .control_law import ControlTorque, Gains, compute_torque
 from .decomposition import Decomposition, SingularityPolicy, compute_decomposition
+from .errors import ScenarioError
 from .field import FieldResult, ForceField
+from .inverse_dynamics_law import compute_torque_inverse_dynamics
 from .kernel import STATUS_OK, STATUS_SINGULAR, layout, step_kernel
 from .nullspace import NullSpaceBasis
 from .robot import Robot
@@ -29,6 +31,8 @@ from .state import check_vector
 from .terms import Terms, TermsComputer
 
 __all__ = ["Controller", "ControllerStep"]
+
+_LAWS = {"paper": compute_torque, "inverse_dynamics": compute_torque_inverse_dynamics}
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,11 @@ class Controller:
         q_rest: Stiffness reference configuration, (nq,).
         field: The force field, or None.
         policy: What to do near singularities of the task Jacobian.
+        law: ``"paper"`` (the design note's law, compiled) or ``"inverse_dynamics"`` (see
+            :mod:`vffnull.inverse_dynamics_law`; numpy path).
+
+    Raises:
+        ScenarioError: An unknown law.
     """
 
     def __init__(
@@ -74,7 +83,12 @@ class Controller:
         q_rest: np.ndarray,
         field: ForceField | None = None,
         policy: SingularityPolicy | None = None,
+        law: str = "paper",
     ) -> None:
+        if law not in _LAWS:
+            raise ScenarioError(f"controller.law = {law!r}; valid: {', '.join(map(repr, _LAWS))}")
+        self.law = law
+        self._law = _LAWS[law]
         self.robot = robot
         self.gains = gains
         self.q_rest = check_vector(q_rest, robot.nq, "q_rest", "a configuration")
@@ -152,7 +166,8 @@ class Controller:
         buf = np.empty(self._size)
         views = self._views
         status = -1
-        if x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m:
+        shapes_ok = x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m
+        if self.law == "paper" and shapes_ok:
             Ks, Kp, K_theta, Kv = self._gains()
             status = step_kernel(
                 M,
@@ -203,7 +218,7 @@ class Controller:
                 tip_position=tip,
             )
             dec = compute_decomposition(terms, self.basis, self.policy)
-            torque = compute_torque(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
+            torque = self._law(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
             leak = terms.J.dot(terms.Minv.dot(torque.tau_null))
             leakage = math.sqrt(leak.dot(leak))
         out = object.__new__(ControllerStep)

@@ -109,10 +109,6 @@ def build_run(scenario: Scenario) -> Run:
         K_theta=c.K_theta_for(robot.redundancy, src),
         Kv=c.Kv_for(robot.nv, src),
     )
-    if c.law != "paper":
-        raise ScenarioError(
-            f"{src}: controller.law = {c.law!r} is not implemented yet; valid: 'paper'"
-        )
     obstacles = tuple(
         Obstacle(
             name=o.name,
@@ -136,7 +132,7 @@ def build_run(scenario: Scenario) -> Run:
     )
     field = ForceField(robot, obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
-    controller = Controller(robot, gains, q_rest, field, policy)
+    controller = Controller(robot, gains, q_rest, field, policy, law=c.law)
     return Run(scenario, robot, obstacles, field, controller, q0)
 
 
