@@ -3,7 +3,7 @@
 The data flow, one module per stage::
 
     URDF -> robot (robot.py) -> per-step terms (terms.py) -> decomposition (nullspace.py,
-    decomposition.py) -> control law + force field (control_law.py, field.py, controller.py)
+    decomposition.py) -> control law + force field (control_law.py, field/, controller.py)
     -> plant (plant.py, simulator.py) -> log (log.py) -> summary, plots, viewer
 
 Scenario files (scenario/) and the command line (cli.py) sit outside it and assemble it

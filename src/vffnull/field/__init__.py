@@ -1,0 +1,50 @@
+"""The virtual repulsive force field on the links (the paper's eqs. 27-29, corrected).
+
+For every pair of a controlled link i and an obstacle, coal gives the distance eta_i between
+the link's collision geometry and the obstacle (surface to surface), the link's witness point
+p_i and the unit normal n_i pointing from the obstacle to the link (grad eta_i). Then
+
+    U_i   = 1/2 gamma (1/eta_i - 1/eta0)^2            eta_min < eta_i <= eta0   (27)
+    f_i   = gamma (1/eta_i - 1/eta0) / eta_i^2 n_i    = -dU_i/dp_i              (28, corrected)
+    f_i   = f_max n_i                                  eta_i <= eta_min (saturated)
+    tau_e = + sum_i J_i^T f_i                          (29, sign corrected)
+
+with J_i the translational Jacobian of the point p_i on link i. The paper's eq. (28) drops the
+1/eta^2 factor (``exact_gradient=False`` reproduces the printed law), and its (29) carries a
+minus sign that would pull the links into the obstacle. f_max defaults to the force at eta_min,
+so the field is continuous there.
+
+How the distances are computed (exactly, and only as far as needed):
+
+- Every pair is a link's collision object and an obstacle; coal computes its distance
+  (``pin.computeDistance`` on the field's own GeometryModel).
+- A mesh (BVH) object costs 10-30 us a distance; a primitive about 1 us. Each mesh object also
+  gets its convex hull, which contains it, so the hull's distance (about 1.5 us) is a lower
+  bound of the mesh's. When that bound exceeds eta0 (less a 1e-6 m margin for GJK's tolerance)
+  the pair's force is exactly zero and its mesh distance is *deferred*: it is not needed by the
+  law. A link's pair is resolved when its exact distance is at most eta0 or when none of its
+  objects is deferred. A pair without force (beyond eta0, or a disabled field) keeps only its
+  distance (exact, or the bound) at the step; its witness points and normal are read later.
+- Deferred distances are still exact wherever they are read: the first access to ``eta``,
+  ``clearance``, the witness points, normals or forces of a :class:`FieldResult` computes them
+  at the configuration of that step (forward kinematics on the field's own data). The
+  simulator's minimum-clearance metric uses :meth:`FieldResult.link_clearance` only for links
+  whose lower bound is below the running minimum, so it stays exact as well.
+- Deferral needs the configuration: ``compute(..., q=q)`` (the controller passes it). Without
+  ``q`` everything is computed at once.
+- coal's GJK starts every query from its default guess, not from the one cached by the previous
+  query (Pinocchio's default), so that a distance depends only on the current placements and
+  not on which queries ran before (with the cached guess, results differed at the solver's
+  tolerance from one history to another).
+- tau_e = sum_i J_i^T f_i is evaluated as J_w^T [f_i; p_i x f_i] with the world-frame joint
+  Jacobian ``data.J`` restricted to the joints that move link i (the same product as the point
+  Jacobian's, without building it); the wrenches of a link are summed first, and the products
+  are one compiled call (:func:`vffnull.kernel.wrench_torque`).
+"""
+
+from .force_field import ForceField
+from .geometry import geometry_data as geometry_data
+from .params import FieldParams
+from .result import FieldResult
+
+__all__ = ["FieldParams", "FieldResult", "ForceField"]

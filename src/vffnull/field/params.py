@@ -1,0 +1,63 @@
+"""The field's parameters: gamma, eta0, eta_min, f_max and the force law (eqs. 27-28)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import ScenarioError
+
+__all__ = ["FieldParams"]
+
+
+@dataclass(frozen=True)
+class FieldParams:
+    """Parameters of the force field.
+
+    Attributes:
+        gamma: Intensity gamma [N m^2] (exact gradient) or [N m] (printed law).
+        eta0: Range eta0 [m]: no force beyond it.
+        eta_min: Saturation distance [m]: the force is f_max below it.
+        f_max: Saturated force [N]; None: the force at eta_min (continuous field).
+        enabled: False: distances are still computed (for the clearance) but no force acts.
+        exact_gradient: True: f = -grad U; False: the paper's printed eq. (28).
+    """
+
+    gamma: float
+    eta0: float
+    eta_min: float
+    f_max: float | None = None
+    enabled: bool = True
+    exact_gradient: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.gamma >= 0:
+            raise ScenarioError(f"field.gamma must be >= 0, got {self.gamma}")
+        if not 0 < self.eta_min < self.eta0:
+            raise ScenarioError(
+                f"field: need 0 < eta_min < eta0, got eta_min={self.eta_min}, eta0={self.eta0}"
+            )
+        if self.f_max is not None and not self.f_max > 0:
+            raise ScenarioError(f"field.f_max must be > 0, got {self.f_max}")
+
+    def _unsaturated(self, eta: float) -> float:
+        gain = self.gamma * (1.0 / eta - 1.0 / self.eta0)
+        return gain / eta**2 if self.exact_gradient else gain
+
+    @property
+    def saturation(self) -> float:
+        """The force magnitude below eta_min [N]."""
+        return self.f_max if self.f_max is not None else self._unsaturated(self.eta_min)
+
+    def force_magnitude(self, eta: float) -> float:
+        """|f| [N] at distance eta [m] (eq. 28 corrected, saturated below eta_min)."""
+        if not self.enabled or eta > self.eta0:
+            return 0.0
+        if eta <= self.eta_min:
+            return self.saturation
+        return self._unsaturated(eta)
+
+    def potential(self, eta: float) -> float:
+        """U [J] at distance eta [m] for eta > eta_min (eq. 27)."""
+        if eta > self.eta0:
+            return 0.0
+        return 0.5 * self.gamma * (1.0 / eta - 1.0 / self.eta0) ** 2
