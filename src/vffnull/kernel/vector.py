@@ -1,0 +1,58 @@
+"""Compiled vector helpers outside the step kernel: the field torque, RK4's last stage, max |x|."""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = ["max_abs", "rk4_combine", "wrench_torque"]
+
+
+@njit(cache=True, error_model="numpy")
+def wrench_torque(Jw, support_t, wrench, tau):
+    """tau = sum_i support_i * (Jw^T w_i), w_i = wrench[6 i : 6 i + 6] (the field's torque).
+
+    Jw is the world-frame joint Jacobian (6, n), support_t (L, n) the 0/1 masks of the joints
+    that move each link, wrench (6 L,) the links' summed wrenches [f; p x f] (world frame);
+    tau (n,) must be zero on entry (outputs are arguments: returning an array costs more).
+    """
+    L, n = support_t.shape
+    for i in range(L):
+        k = 6 * i
+        if (
+            wrench[k] == 0.0
+            and wrench[k + 1] == 0.0
+            and wrench[k + 2] == 0.0
+            and wrench[k + 3] == 0.0
+            and wrench[k + 4] == 0.0
+            and wrench[k + 5] == 0.0
+        ):
+            continue
+        for j in range(n):
+            if support_t[i, j] != 0.0:
+                t = 0.0
+                for c in range(6):
+                    t += Jw[c, j] * wrench[k + c]
+                tau[j] += t
+
+
+@njit(cache=True, error_model="numpy")
+def rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next):
+    """RK4's last stage: dq = h (v + 2 v2 + 2 v3 + v4) / 6, v_next = v + h (a1 + 2 a2 + 2 a3 +
+    a4) / 6, written into the given arrays."""
+    n = v.shape[0]
+    for i in range(n):
+        dq[i] = h * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
+        v_next[i] = v[i] + h * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) / 6.0
+
+
+@njit(cache=True, error_model="numpy")
+def max_abs(x):
+    """max |x_i| (NaN if some x_i is NaN, as numpy's), 0 for an empty x."""
+    out = 0.0
+    for i in range(x.shape[0]):
+        a = abs(x[i])
+        if a > out or a != a:
+            out = a
+            if a != a:
+                return a
+    return out
