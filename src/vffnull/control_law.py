@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from .decomposition import Decomposition
 from .errors import ScenarioError
 from .terms import Terms
 
-__all__ = ["ControlTorque", "Gains", "compute_torque"]
+__all__ = ["ControlTorque", "Gains", "SlidingErrors", "compute_sliding_errors", "compute_torque"]
 
 
 def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) -> np.ndarray:
@@ -139,6 +139,36 @@ class ControlTorque:
 _BUFFER_FIELDS = ("tau", "tau_task", "tau_null", "tau_field", "e", "s", "F_x", "F_theta")
 
 
+class SlidingErrors(NamedTuple):
+    """The task errors of eqs. 19-20 at one step, each (m,).
+
+    Attributes:
+        dx: Tip velocity J v [m/s].
+        e: Task error x - x_r [m].
+        dx_s: Reference of the sliding variable dx_r - Ks e [m/s].
+        s: Sliding variable dx - dx_s [m/s].
+        ddx_s: Its derivative's reference ddx_r - Ks (dx - dx_r) [m/s^2].
+    """
+
+    dx: np.ndarray
+    e: np.ndarray
+    dx_s: np.ndarray
+    s: np.ndarray
+    ddx_s: np.ndarray
+
+
+def compute_sliding_errors(
+    terms: Terms, gains: Gains, x_r: np.ndarray, dx_r: np.ndarray, ddx_r: np.ndarray
+) -> SlidingErrors:
+    """e, dx_s, s and ddx_s from the reference (eqs. 19-20, the module docstring's signs)."""
+    dx = terms.J.dot(terms.v)
+    e = terms.x - x_r
+    dx_s = dx_r - gains.Ks.dot(e)
+    s = dx - dx_s
+    ddx_s = ddx_r - gains.Ks.dot(dx - dx_r)
+    return SlidingErrors(dx, e, dx_s, s, ddx_s)
+
+
 def compute_torque(
     terms: Terms,
     dec: Decomposition,
@@ -164,11 +194,7 @@ def compute_torque(
         f_hat: Measured external tip force, task components [N], (m,); None: zero.
     """
     J = terms.J
-    dx = J.dot(terms.v)
-    e = terms.x - x_r
-    dx_s = dx_r - gains.Ks.dot(e)
-    s = dx - dx_s
-    ddx_s = ddx_r - gains.Ks.dot(dx - dx_r)
+    dx, e, dx_s, s, ddx_s = compute_sliding_errors(terms, gains, x_r, dx_r, ddx_r)
     theta = dec.theta
     # mu11 dx_s + mu12 theta and mu21 dx: products, without forming mu_e (see decomposition)
     F_x = dec.Lambda.dot(ddx_s) - gains.Kp.dot(s) + dec.task_coupling(dx_s, theta)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .control_law import ControlTorque, Gains
+from .control_law import ControlTorque, Gains, compute_sliding_errors
 from .decomposition import Decomposition
 from .terms import Terms
 
@@ -47,10 +47,7 @@ def compute_torque_inverse_dynamics(
     ``F_theta`` hold the desired task acceleration [m/s^2] and null-space acceleration.
     """
     v = terms.v
-    dx = terms.J @ v
-    e = terms.x - x_r
-    s = dx - (dx_r - gains.Ks @ e)
-    ddx_s = ddx_r - gains.Ks @ (dx - dx_r)
+    _, e, _, s, ddx_s = compute_sliding_errors(terms, gains, x_r, dx_r, ddx_r)
     ddx_des = ddx_s - np.linalg.solve(dec.Lambda, gains.Kp @ s)
     JN_t_tau_e = dec.J_N.T @ tau_e
     rhs = -gains.K_theta @ dec.theta - dec.J_N.T @ (gains.Kv @ q_err) + JN_t_tau_e
