@@ -39,7 +39,7 @@ import pinocchio as pin
 from .bench_naive import NaiveController
 from .controller import Controller
 from .errors import VffnullError
-from .runner import Run, build_run
+from .runner import Run, build_run, simulate_run
 from .scenario import load_scenario
 from .simulator import TickInfo, simulate
 from .summary import package_versions
@@ -115,18 +115,7 @@ def capture_states(robot: str) -> list[BenchState]:
                 )
             )
 
-    simulate(
-        run.controller,
-        run.q0,
-        scen.reference,
-        run.obstacles,
-        start + WINDOW - 0.5 * scen.controller.period,
-        control_period=scen.controller.period,
-        substeps=scen.sim.substeps,
-        log_every=scen.sim.log_every,
-        settle_time=scen.metrics.settle_time,
-        on_tick=keep,
-    )
+    simulate_run(run, keep, duration=start + WINDOW - 0.5 * scen.controller.period)
     return states
 
 
@@ -211,17 +200,7 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     scen = run.scenario
     warm = load_bench_run(robot)  # untimed: loads (or compiles) the numba kernels
     simulate(warm.controller, warm.q0, scen.reference, warm.obstacles, 0.05)
-    sim = simulate(
-        run.controller,
-        run.q0,
-        scen.reference,
-        run.obstacles,
-        scen.duration,
-        control_period=scen.controller.period,
-        substeps=scen.sim.substeps,
-        log_every=scen.sim.log_every,
-        settle_time=scen.metrics.settle_time,
-    )
+    sim = simulate_run(run)
     rtf = sim.sim_time / sim.wall_time
     states = capture_states(robot)
     order = _order(len(states), calls)

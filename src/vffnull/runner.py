@@ -25,7 +25,7 @@ from .scenario import Scenario
 from .simulator import SimulationResult, TickInfo, simulate
 from .summary import compute_summary
 
-__all__ = ["Run", "RunOutput", "build_run", "run_scenario", "write_outputs"]
+__all__ = ["Run", "RunOutput", "build_run", "run_scenario", "simulate_run", "write_outputs"]
 
 
 @dataclass(frozen=True)
@@ -136,6 +136,38 @@ def build_run(scenario: Scenario) -> Run:
     return Run(scenario, robot, obstacles, field, controller, q0)
 
 
+def simulate_run(
+    run: Run,
+    on_tick: Callable[[TickInfo], None] | None = None,
+    *,
+    duration: float | None = None,
+) -> SimulationResult:
+    """Simulate an assembled run with its scenario's settings (period, substeps, logging,
+    metrics, external force).
+
+    Args:
+        run: The run, from :func:`build_run`.
+        on_tick: Called after every control tick.
+        duration: Simulated time [s]; None: the scenario's duration.
+    """
+    scenario = run.scenario
+    ext = scenario.external_force
+    return simulate(
+        run.controller,
+        run.q0,
+        scenario.reference,
+        run.obstacles,
+        scenario.duration if duration is None else duration,
+        control_period=scenario.controller.period,
+        substeps=scenario.sim.substeps,
+        log_every=scenario.sim.log_every,
+        settle_time=scenario.metrics.settle_time,
+        force=ext.force if ext is not None else None,
+        force_measured=ext.measured if ext is not None else False,
+        on_tick=on_tick,
+    )
+
+
 def run_scenario(
     scenario: Scenario | Run,
     out_dir: str | Path | None = None,
@@ -154,22 +186,7 @@ def run_scenario(
         on_tick: Called after every control tick (progress bar, live viewer).
     """
     run = scenario if isinstance(scenario, Run) else build_run(scenario)
-    scenario = run.scenario
-    ext = scenario.external_force
-    result = simulate(
-        run.controller,
-        run.q0,
-        scenario.reference,
-        run.obstacles,
-        scenario.duration,
-        control_period=scenario.controller.period,
-        substeps=scenario.sim.substeps,
-        log_every=scenario.sim.log_every,
-        settle_time=scenario.metrics.settle_time,
-        force=ext.force if ext is not None else None,
-        force_measured=ext.measured if ext is not None else False,
-        on_tick=on_tick,
-    )
+    result = simulate_run(run, on_tick=on_tick)
     summary = compute_summary(run, result)
     files: tuple[Path, ...] = ()
     path = Path(out_dir) if out_dir is not None else None
