@@ -202,21 +202,7 @@ class Controller:
         else:
             if status == STATUS_SINGULAR:
                 self.policy.damping_squared(float(buf[-2]))  # raises with mode "raise"
-            rows = self.terms._row_index
-            terms = Terms(
-                q=q,
-                v=v,
-                M=M,
-                Minv=Minv,
-                C=C,
-                g=g,
-                nle=C.dot(v) + g,
-                J=J6[rows],
-                dJ=dJ6[rows],
-                J_tip=J6[:3],
-                x=tip[rows],
-                tip_position=tip,
-            )
+            terms = self.terms.assemble(q, v, M, Minv, C, g, J6, dJ6, tip)
             dec = compute_decomposition(terms, self.basis, self.policy)
             torque = self._law(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
             leak = terms.J.dot(terms.Minv.dot(torque.tau_null))

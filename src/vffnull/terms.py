@@ -150,7 +150,21 @@ class TermsComputer:
         Raises:
             StateError: q or v has the wrong length or non-finite entries.
         """
-        q, v, M, Minv, C, g, J6, dJ6, tip = self.raw(q, v, check=check)
+        return self.assemble(*self.raw(q, v, check=check))
+
+    def assemble(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        M: np.ndarray,
+        Minv: np.ndarray,
+        C: np.ndarray,
+        g: np.ndarray,
+        J6: np.ndarray,
+        dJ6: np.ndarray,
+        tip: np.ndarray,
+    ) -> Terms:
+        """:class:`Terms` from the outputs of :meth:`raw` (task rows picked, nle = C v + g)."""
         rows = self._row_index
         return Terms(
             q=q,
