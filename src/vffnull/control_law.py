@@ -29,6 +29,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .buffers import buffer_view
 from .decomposition import Decomposition
 from .errors import ScenarioError
 from .terms import Terms
@@ -129,9 +130,7 @@ class ControlTorque:
         # only called for attributes not yet in __dict__: views of a kernel's buffer
         d = self.__dict__
         if name in _BUFFER_FIELDS and "_buf" in d:
-            start, stop, _ = d["_views"][name]
-            value = d["_buf"][start:stop]
-            d[name] = value
+            value = d[name] = buffer_view(d["_buf"], d["_views"], name)
             return value
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 

@@ -59,6 +59,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
+from .buffers import buffer_view
 from .errors import SingularityError
 from .nullspace import NullSpaceBasis, NullSpaceFrame
 from .terms import Terms
@@ -166,11 +167,7 @@ class Decomposition:
         # views of a kernel's buffer
         d = self.__dict__
         if name in _BUFFER_FIELDS and "_buf" in d:
-            start, stop, shape = d["_views"][name]
-            value = d["_buf"][start:stop]
-            if shape is not None:
-                value = value.reshape(shape)
-            d[name] = value
+            value = d[name] = buffer_view(d["_buf"], d["_views"], name)
             return value
         if name in _LAZY and "_terms" in d:
             self._complete()

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from .buffers import buffer_view
 from .robot import Robot
 from .state import check_vector
 
@@ -94,13 +95,8 @@ class Terms:
         # only called for attributes not yet in __dict__: those read from the kernel's buffer
         d = self.__dict__
         if name in _BUFFER_FIELDS and "_buf" in d:
-            if name == "J_tip":
-                value = d["_J6"][:3]
-            else:
-                start, stop, shape = d["_views"][name]
-                value = d["_buf"][start:stop]
-                if shape is not None:
-                    value = value.reshape(shape)
+            tip_rows = name == "J_tip"
+            value = d["_J6"][:3] if tip_rows else buffer_view(d["_buf"], d["_views"], name)
             d[name] = value
             return value
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
