@@ -166,6 +166,7 @@ def _run_one(
     if duration is not None:
         scenario = scenario.with_duration(duration)
     out_dir = Path(out) if out else Path("out") / scenario.name
+    _compile_notice()
     run = build_run(scenario)
     progress = _Progress(scenario.name, not quiet)
     callbacks: list[Callable[[Any], None]] = [progress]
@@ -190,6 +191,18 @@ def _run_one(
     return (0 if s["status"] == "ok" else EXIT_DIVERGED), s | {"out_dir": str(out_dir)}
 
 
+def _compile_notice() -> None:
+    """Say so on stderr when this run must first compile the step's numba kernels."""
+    from .kernel.cache import cache_present
+
+    if not cache_present():
+        print(
+            "vffnull: compiling the controller's numba kernels first (once; about 20-30 s, "
+            "cached afterwards)",
+            file=sys.stderr,
+        )
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     code, s = _run_one(
         args.scenario,
@@ -212,10 +225,12 @@ def _fmt(x: object, spec: str = ".3g") -> str:
 
 
 def _format_summary(s: dict) -> str:
+    first = s.get("first_tick_wall_s") or 0.0
+    compile_note = f" incl. {first:.1f} s of kernel loading" if first >= 1.0 else ""
     lines = [
         f"scenario {s['scenario']}: {s['status']}  ({s['robot']}, task {s['task']}, "
-        f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall, x{_fmt(s['real_time_factor'])} "
-        "real time)",
+        f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall{compile_note}, "
+        f"x{_fmt(s['real_time_factor'])} real time)",
         f"  final tip error          {_fmt(s['final_tracking_error_m'])} m",
         f"  max tip error after {s['settle_time_s']:g} s "
         f"{_fmt(s['max_tracking_error_after_settle_m'])} m",

@@ -55,6 +55,9 @@ class SimulationResult:
         ticks: Control ticks computed.
         wall_time: Wall-clock time of the loop [s].
         sim_time: Simulated time reached [s].
+        first_tick_time: Wall-clock time of the first control tick and plant step [s]: it
+            includes loading or compiling the numba kernels, so timing figures leave it out.
+        timed_sim_time: Simulated time after the first tick [s].
     """
 
     series: dict[str, np.ndarray]
@@ -64,6 +67,16 @@ class SimulationResult:
     ticks: int
     wall_time: float
     sim_time: float
+    first_tick_time: float = 0.0
+    timed_sim_time: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float | None:
+        """Simulated per wall-clock time after the first tick (None if there is no such time)."""
+        timed = self.wall_time - self.first_tick_time
+        if self.timed_sim_time <= 0.0 or timed <= 0.0:
+            return None
+        return self.timed_sim_time / timed
 
 
 def _all_finite(x: np.ndarray) -> bool:
@@ -127,6 +140,7 @@ def simulate(
     moving = any(not o.trajectory.is_constant for o in obstacles)
     fixed_positions = np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 3)
     t = 0.0
+    first_tick_end = None
     try:
         for k in range(n_ticks + 1):
             t = k * control_period
@@ -181,6 +195,8 @@ def simulate(
                 break
             for j in range(substeps):
                 q, v = plant.step(t + j * h, q, v, tau, h)
+            if first_tick_end is None:
+                first_tick_end = time.perf_counter()
             if not (_all_finite(q) and _all_finite(v)):
                 what = "q" if not np.all(np.isfinite(q)) else "v"
                 raise DivergenceError(
@@ -188,12 +204,16 @@ def simulate(
                 )
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
+    end = time.perf_counter()
+    first = (first_tick_end if first_tick_end is not None else end) - start
     return SimulationResult(
         series=log.series(),
         metrics=metrics,
         status=status,
         error=error,
         ticks=metrics.ticks,
-        wall_time=time.perf_counter() - start,
+        wall_time=end - start,
         sim_time=t,
+        first_tick_time=first,
+        timed_sim_time=max(t - control_period, 0.0) if first_tick_end is not None else 0.0,
     )

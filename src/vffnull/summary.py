@@ -74,6 +74,8 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "max_task_leakage": _num(m.max_leakage),
         "min_jacobian_singular_value": _num(m.min_sigma),
         "wall_time_s": result.wall_time,
-        "real_time_factor": result.sim_time / result.wall_time if result.wall_time > 0 else None,
+        "first_tick_wall_s": result.first_tick_time,
+        # after the first tick, which may load or compile the numba kernels
+        "real_time_factor": result.real_time_factor,
         "versions": package_versions(),
     }

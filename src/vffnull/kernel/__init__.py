@@ -22,6 +22,7 @@ then takes the numpy path, which handles the damping. ``cache=True`` keeps the c
 across processes.
 """
 
+from .cache import cache_present
 from .layout import STATUS_FAILED, STATUS_OK, STATUS_SINGULAR, layout
 from .polar import _jacobi_eigh as _jacobi_eigh
 from .polar import _polar as _polar
@@ -36,6 +37,7 @@ __all__ = [
     "STATUS_FAILED",
     "STATUS_OK",
     "STATUS_SINGULAR",
+    "cache_present",
     "layout",
     "max_abs",
     "rk4_combine",
