@@ -1,0 +1,42 @@
+"""How run timings are reported: the first tick (kernel loading) is left out of the factor."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from vffnull.kernel.cache import cache_present
+from vffnull.log import RunningMetrics
+from vffnull.simulator import SimulationResult
+
+
+def _result(wall: float, first: float, timed: float) -> SimulationResult:
+    return SimulationResult(
+        series={},
+        metrics=RunningMetrics(2.0, 0),
+        status="ok",
+        error=None,
+        ticks=1001,
+        wall_time=wall,
+        sim_time=1.0,
+        first_tick_time=first,
+        timed_sim_time=timed,
+    )
+
+
+def test_real_time_factor_leaves_out_the_first_tick() -> None:
+    assert _result(10.0, 8.0, 4.0).real_time_factor == pytest.approx(2.0)
+    assert _result(1.0, 1.0, 0.999).real_time_factor is None
+    assert _result(1.0, 0.0, 0.0).real_time_factor is None
+
+
+def test_cache_present_looks_in_numba_cache_dir(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert not cache_present()
+    folder = tmp_path / "kernel_abc"
+    folder.mkdir()
+    (folder / "step.step_kernel-17.py311.1.nbc").write_bytes(b"")
+    assert cache_present()
