@@ -16,7 +16,7 @@ from __future__ import annotations
 import zlib
 from collections.abc import Callable
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pytest
@@ -127,3 +127,33 @@ def robot_case(request: pytest.FixtureRequest) -> RobotCase:
 def draw_states() -> Callable[..., list[State]]:
     """The :func:`random_states` helper, for tests that prefer a fixture to an import."""
     return random_states
+
+
+def pytest_terminal_summary(terminalreporter: Any) -> None:
+    """Report the residuals and values the checks measured (each test asserts its own bound)."""
+    import sys
+
+    lines: list[str] = []
+    decomposition = sys.modules.get("test_decomposition")
+    if decomposition is not None and decomposition.RESIDUALS:
+        checks = [
+            c for c in (*decomposition.CHECKS, *decomposition.PATH_CHECKS)
+            if c in decomposition.RESIDUALS
+        ]  # fmt: skip
+        robots = [
+            r for r in ROBOT_NAMES if any(r in row for row in decomposition.RESIDUALS.values())
+        ]
+        lines += ["checks 1-4 (largest residual per robot):"]
+        lines += decomposition.residual_table(decomposition.RESIDUALS, robots, checks).splitlines()
+    for module, label in (("test_control", "check 5"), ("test_field", "check 6")):
+        mod = sys.modules.get(module)
+        for check, row in getattr(mod, "RESIDUALS", {}).items():
+            cells = ", ".join(f"{robot} {value:.2e}" for robot, value in row.items())
+            lines.append(f"{label}: {check}: {cells}")
+    simulation = sys.modules.get("test_simulation")
+    for check, value in getattr(simulation, "RESULTS", {}).items():
+        lines.append(f"simulation: {check}: {value:.3e}")
+    if lines:
+        terminalreporter.section("measured by the checks")
+        for line in lines:
+            terminalreporter.write_line(line)

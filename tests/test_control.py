@@ -17,7 +17,7 @@ configuration q_rest != q and a sphere close enough to some links that tau_e != 
 
 The controller's step advances its transported basis, so the residuals use the decomposition
 the step itself used (``step.decomposition``). The largest residual of each check is kept in
-:data:`RESIDUALS` and printed by ``test_report_residuals`` (``pytest -s``).
+:data:`RESIDUALS` and reported at the end of the test run (tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -375,10 +375,3 @@ def test_check5_residuals_are_sensitive(name: str, request) -> None:
     assert task_residual(step, dv, gains, case) > 1e-3
     step, dv = run_step(robot, field, gains, case)
     assert null_residual(robot.model, step, dv, gains, case, tau_e_sign=-1.0) > 1e-3
-
-
-def test_report_residuals() -> None:
-    """Print the largest residual of each check (run with ``pytest -s``)."""
-    for check, row in RESIDUALS.items():
-        cells = ", ".join(f"{robot} {value:.2e}" for robot, value in row.items())
-        print(f"check 5: {check}: {cells}")

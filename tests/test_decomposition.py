@@ -15,7 +15,7 @@ fixed column split is singular), and the singularity policy at the stretched pla
 
 The residual functions are plain functions of (robot, q, v, tau) so that
 ``scripts/residuals.py`` prints the same numbers; the tests record the largest residual of each
-check in :data:`RESIDUALS` and ``test_report_residuals`` prints them (``pytest -s``).
+check in :data:`RESIDUALS` and the end of the test run reports them (tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -496,11 +496,3 @@ def test_singularity_policy_damp(planar, where: str) -> None:
     else:
         assert dec.damping2 > 0.0
         assert dec.sigma_min < policy.threshold
-
-
-def test_report_residuals() -> None:
-    """Print the largest residual of each check per robot (``pytest -s`` shows it)."""
-    if not RESIDUALS:
-        pytest.skip("no residuals recorded (run the whole module)")
-    print()
-    print(residual_table(RESIDUALS, ("planar", "panda", "spatial"), [*CHECKS, *PATH_CHECKS]))

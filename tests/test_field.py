@@ -16,7 +16,7 @@
   stretched planar arm.
 
 The largest residual of each check is kept in :data:`RESIDUALS` and printed by
-``test_report_residuals`` (``pytest -s``).
+the end-of-run report (tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -444,10 +444,3 @@ def test_clearance_is_the_minimum_over_obstacles(planar: Robot) -> None:
     # no obstacle: infinite clearance, no torque
     empty = evaluate(planar, ForceField(planar, [], PARAMS), q, np.zeros((0, 3)))
     assert np.all(np.isinf(empty.clearance)) and not np.any(empty.tau_e)
-
-
-def test_report_residuals() -> None:
-    """Print the largest residual of each check (run with ``pytest -s``)."""
-    for check, row in RESIDUALS.items():
-        cells = ", ".join(f"{robot} {value:.2e}" for robot, value in row.items())
-        print(f"check 6: {check}: {cells}")

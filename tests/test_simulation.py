@@ -17,7 +17,7 @@ simulator and plant.
   Lambda ds/dt + (Kp + mu11) s = f, s = de + Ks e.
 
 The largest (or smallest) value of each check is kept in :data:`RESULTS` and printed by
-``test_report_results`` (``pytest -s``).
+the end-of-run report (tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -277,9 +277,3 @@ def test_measured_force_is_rejected_unmeasured_gives_the_predicted_offset(planar
     assert measured_max < 1e-6
     np.testing.assert_allclose(offset, predicted, rtol=1e-2)
     assert measured_max < 1e-3 * np.linalg.norm(offset)
-
-
-def test_report_results() -> None:
-    """Print the values measured by the tests above (run with ``pytest -s``)."""
-    for check, value in RESULTS.items():
-        print(f"{check}: {value:.3e}")
