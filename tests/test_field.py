@@ -30,6 +30,7 @@ import pytest
 
 from vffnull.errors import ScenarioError
 from vffnull.field import FieldParams, FieldResult, ForceField
+from vffnull.kernel import select_pairs
 from vffnull.obstacles import Obstacle
 from vffnull.robot import Robot
 from vffnull.terms import TermsComputer
@@ -170,6 +171,36 @@ def test_explicit_f_max_saturates() -> None:
         FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=0.0)
     with pytest.raises(ScenarioError):
         FieldParams(gamma=0.05, eta0=0.5, eta_min=0.6)
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02),
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, exact_gradient=False),
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=40.0),
+        FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, enabled=False),
+    ],
+    ids=["exact", "printed", "f_max", "disabled"],
+)
+def test_compiled_force_law_is_the_reference_law(params: FieldParams, planar: Robot) -> None:
+    """The step's compiled magnitudes equal FieldParams.force_magnitude, bit for bit."""
+    eta = np.concatenate(([-0.1, 0.0, 0.02, 0.5, 0.5000001, 3.0], np.linspace(0.001, 0.6, 997)))
+    G = eta.size
+    ptr = np.arange(G + 1, dtype=np.int64)
+    best, mags = np.empty(G), np.empty(G)
+    best_k, active = np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64)
+    state = np.empty(G, dtype=np.int8)
+    consts = ForceField(planar, [], params)._consts
+    # mode 0: every group is read (as without deferral), so every magnitude is computed
+    k = select_pairs(eta, ptr, np.ones(G, bool), consts, 0, best, best_k, state, active, mags)
+    assert k == G and np.array_equal(best, eta) and np.array_equal(active, np.arange(G))
+    expected = np.array([params.force_magnitude(float(e)) for e in eta])
+    assert np.array_equal(mags, expected)
+    assert (np.count_nonzero(mags) > 800) == params.enabled
+    # mode 1 reads only the pairs within eta0 (all of them, enabled or not: their force may be 0)
+    k = select_pairs(eta, ptr, np.ones(G, bool), consts, 1, best, best_k, state, active, mags)
+    assert np.array_equal(active[:k], np.flatnonzero(eta <= params.eta0))
 
 
 def test_printed_law_with_exact_gradient_false() -> None:

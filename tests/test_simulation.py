@@ -238,6 +238,21 @@ def test_rk4_is_fourth_order(planar: Robot, draw_states) -> None:
     assert 12.0 < ratio < 20.0
 
 
+@pytest.mark.parametrize("name", ["planar", "spatial"])
+def test_plant_fast_path_equals_the_force_path(name: str, request, draw_states) -> None:
+    """Without a force the plant skips the force's calls: the same numbers, bit for bit."""
+    robot = request.getfixturevalue(name)
+    plain = Plant(robot)
+    zero = Plant(robot, lambda t: np.zeros(3))
+    rng = np.random.default_rng(3)
+    for state in draw_states(robot, 5, f"fast-plant-{name}"):
+        tau = rng.normal(size=robot.nv)
+        q1, v1 = plain.step(0.1, state.q, state.v, tau, 1e-3)
+        q2, v2 = zero.step(0.1, state.q, state.v, tau, 1e-3)
+        assert np.array_equal(q1, q2) and np.array_equal(v1, v2)
+        assert not np.array_equal(v1, state.v)
+
+
 # --- external force --------------------------------------------------------------------------
 
 

@@ -19,6 +19,7 @@ import pinocchio as pin
 from .control_law import Gains
 from .decomposition import SingularityPolicy
 from .field import FieldParams, geometry_data
+from .field.geometry import hull_object
 from .obstacles import Obstacle
 from .robot import Robot
 
@@ -60,8 +61,12 @@ class NaiveController:
         gm = pin.GeometryModel()
         self.links: list[tuple[int, list[int]]] = []
         objects = robot.collision_model.geometryObjects
+        use_hulls = params is not None and params.meshes == "convex_hull"
         for indices in robot.link_geometries().values():
-            ids = [gm.addGeometryObject(objects[k]) for k in indices]
+            ids = []
+            for k in indices:
+                hull = hull_object(objects[k]) if use_hulls else None
+                ids.append(gm.addGeometryObject(hull if hull is not None else objects[k]))
             self.links.append((int(objects[indices[0]].parentJoint), ids))
         self.obstacle_ids = [
             gm.addGeometryObject(

@@ -111,17 +111,33 @@ class RunningMetrics:
 
         ``clearance`` None: the caller folds it in with :meth:`update_clearance_bounded`.
         """
-        self.ticks += 1
-        self.sum_sq_error += error * error
-        if t >= self.settle_time:
-            self.max_error_after_settle = max(self.max_error_after_settle, error)
-        self.final_error = error
-        self.max_abs_torque = max(self.max_abs_torque, _max_abs(tau))
-        self.max_abs_field_torque = max(self.max_abs_field_torque, _max_abs(tau_e))
-        self.max_leakage = max(self.max_leakage, leakage)
-        self.min_sigma = min(self.min_sigma, sigma_min)
+        self.update_scalars(t, error, _max_abs(tau), _max_abs(tau_e), leakage, sigma_min)
         if clearance is not None:
             np.minimum(self.min_clearance_per_link, clearance, out=self.min_clearance_per_link)
+
+    def update_scalars(
+        self,
+        t: float,
+        error: float,
+        max_abs_torque: float,
+        max_abs_field_torque: float,
+        leakage: float,
+        sigma_min: float,
+    ) -> None:
+        """Fold one tick in from its scalars: |e| [m], max |tau_i| and max |tau_e_i| [N m]."""
+        self.ticks += 1
+        self.sum_sq_error += error * error
+        if t >= self.settle_time and error > self.max_error_after_settle:
+            self.max_error_after_settle = error
+        self.final_error = error
+        if max_abs_torque > self.max_abs_torque:
+            self.max_abs_torque = max_abs_torque
+        if max_abs_field_torque > self.max_abs_field_torque:
+            self.max_abs_field_torque = max_abs_field_torque
+        if leakage > self.max_leakage:
+            self.max_leakage = leakage
+        if sigma_min < self.min_sigma:
+            self.min_sigma = sigma_min
 
     def update_clearance_bounded(
         self, lower_bound: np.ndarray, exact: Callable[[int], float]

@@ -129,6 +129,7 @@ def build_run(scenario: Scenario) -> Run:
         f_max=f.f_max,
         enabled=f.enabled,
         exact_gradient=f.exact_gradient,
+        meshes=f.meshes,
     )
     field = ForceField(robot, obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)

@@ -12,6 +12,7 @@ import numpy as np
 
 from .controller import Controller, ControllerStep
 from .errors import DivergenceError, SingularityError, StateError
+from .kernel import tick_norms
 from .log import RunLog, RunningMetrics
 from .obstacles import Obstacle
 from .plant import Plant
@@ -156,18 +157,19 @@ def simulate(
                 step = controller.step(q, v, *ref, positions, f_hat, t)
             except StateError as exc:
                 raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
-            tau = step.tau
-            if not _all_finite(tau):
-                bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
-                raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
+            torque = step.torque
+            tau = torque.tau
             fr = step.field
             tau_e = fr.tau_e if fr is not None else zero_n
-            e = step.torque.e
-            err = math.sqrt(float(np.dot(e, e)))
-            metrics.update(t, err, tau, tau_e, step.leakage, None, step.decomposition.sigma_min)
+            err, max_tau, max_tau_e = tick_norms(torque.e, tau, tau_e)
+            if not math.isfinite(max_tau):
+                bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
+                raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
+            sigma = step.decomposition.sigma_min
+            metrics.update_scalars(t, err, max_tau, max_tau_e, step.leakage, sigma)
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
-                metrics.update_clearance_bounded(fr.clearance_lower_bound(), fr.link_clearance)
+                fr.fold_clearance(metrics.min_clearance_per_link)
             if k % log_every == 0 or k == n_ticks:
                 log.append(
                     t=t,

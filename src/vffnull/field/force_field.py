@@ -15,10 +15,10 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..kernel import wrench_torque
+from ..kernel import FIELD_BOUND, FIELD_EXACT, field_forces, select_pairs
 from ..obstacles import Obstacle
 from ..robot import Robot
-from .geometry import _convex_hull, geometry_data
+from .geometry import geometry_data, hull_object
 from .params import FieldParams
 from .result import FieldResult
 
@@ -52,23 +52,27 @@ class ForceField:
         self._joint_of_link: list[int] = []
         hulls: dict[int, int] = {}
         objects = robot.collision_model.geometryObjects
-        for indices in groups.values():
+        use_hulls = params.meshes == "convex_hull"
+        for name, indices in groups.items():
             own = []
             for k in indices:
                 obj = objects[k]
+                hobj = hull_object(obj)
+                if use_hulls and hobj is not None:
+                    # the hull is the link's geometry: no mesh query at all
+                    own.append(gm.addGeometryObject(hobj))
+                    continue
+                if use_hulls and isinstance(obj.geometry, coal.BVHModelBase):
+                    _LOG.warning(
+                        "link %s: the convex hull of mesh %s could not be built; its exact "
+                        "mesh distance is used",
+                        name,
+                        obj.name,
+                    )
                 kl = gm.addGeometryObject(obj)
                 own.append(kl)
-                if isinstance(obj.geometry, coal.BVHModelBase):
-                    hull = _convex_hull(obj.geometry)
-                    if hull is not None:
-                        hobj = pin.GeometryObject(
-                            f"{obj.name}:hull",
-                            obj.parentJoint,
-                            obj.parentFrame,
-                            obj.placement,
-                            hull,
-                        )
-                        hulls[kl] = gm.addGeometryObject(hobj)
+                if hobj is not None:
+                    hulls[kl] = gm.addGeometryObject(hobj)
             self._link_objects.append(own)
             self._joint_of_link.append(int(objects[indices[0]].parentJoint))
         self._obstacle_objects = []
@@ -84,31 +88,37 @@ class ForceField:
             self._pairs[(a, b)] = len(self._pairs)
             return self._pairs[(a, b)]
 
-        # per (link, obstacle): [(exact pair, hull pair or -1), ...] over the link's objects
-        self._plan: list[list[list[tuple[int, int]]]] = []
+        # one group per (link i, obstacle o), g = i O + o: [(exact pair, hull pair or -1), ...]
+        # over the link's objects; a group's pairs are consecutive
+        self._plan: list[list[tuple[int, int]]] = []
+        ptr = [0]
         for own in self._link_objects:
-            per_obstacle = []
             for ko in self._obstacle_objects:
-                per_obstacle.append(
+                self._plan.append(
                     [(pair(kl, ko), pair(hulls[kl], ko) if kl in hulls else -1) for kl in own]
                 )
-            self._plan.append(per_obstacle)
+                ptr.append(len(self._pairs))
         self.geometry_model = gm
         self.geometry_data = geometry_data(gm)
         # the result of each pair, read in place after each query (the vector is not resized)
         self._results = [self.geometry_data.distanceResults[k] for k in range(len(self._pairs))]
         self._lazy_data = self.model.createData()
         self._lazy_geometry = geometry_data(gm)
+        self._placements: dict[int, list[pin.SE3]] = {}
         # one computeDistances call covers the cheap pairs: primitives and hulls; a mesh's own
         # pair is queried alone, when its hull does not prove it beyond eta0
-        for per_obstacle in self._plan:
-            for plan in per_obstacle:
-                for exact, hull in plan:
-                    if hull >= 0:
-                        self.geometry_data.deactivateCollisionPair(exact)
+        for plan in self._plan:
+            for exact, hull in plan:
+                if hull >= 0:
+                    self.geometry_data.deactivateCollisionPair(exact)
         self._cheap_pairs = tuple(
             k for k in range(len(self._pairs)) if self.geometry_data.activeCollisionPairs[k]
         )
+        # "simple" groups (no hull-bounded mesh): their minimum is one compiled call
+        self._ptr = np.array(ptr, dtype=np.int64)
+        self._simple = np.array([all(h < 0 for _, h in plan) for plan in self._plan])
+        self._bounded = [(g, plan) for g, plan in enumerate(self._plan) if not self._simple[g]]
+        self._link_of_group = np.repeat(np.arange(self.n_links), len(self._obstacle_objects))
         # support masks: joint velocity indices that move each link (world-frame Jacobian)
         n = self.model.nv
         self._support_t = np.zeros((max(self.n_links, 1), n))
@@ -117,6 +127,18 @@ class ForceField:
                 if j > 0:
                     jm = self.model.joints[j]
                     self._support_t[i, jm.idx_v : jm.idx_v + jm.nv] = 1.0
+        G = self.n_links * len(self._obstacle_objects)
+        self._scratch = (
+            np.empty(G, dtype=np.int64),
+            np.empty(G, dtype=np.int64),
+            np.empty((G, 3)),
+            np.empty(G),
+        )
+        p = params
+        # the field's parameters as the compiled force law takes them
+        self._consts = np.array(
+            [p.gamma, p.eta0, p.eta_min, p.saturation, float(p.exact_gradient), float(p.enabled)]
+        )
         self._warned: set[tuple[int, int]] = set()
         self.last_pairs: tuple[int, ...] = ()
         """The coal pairs (indices in ``geometry_model.collisionPairs``) of the last compute."""
@@ -127,9 +149,13 @@ class ForceField:
         return len(self.link_names)
 
     def _place_obstacles(self, gd: pin.GeometryData, positions: np.ndarray) -> None:
-        oMg = gd.oMg
-        for o, ko in enumerate(self._obstacle_objects):
-            oMg[ko].translation = positions[o]  # rotation stays the identity
+        # the obstacles' placements in gd.oMg, held once (the vector is never resized)
+        placements = self._placements.get(id(gd))
+        if placements is None:
+            placements = [gd.oMg[ko] for ko in self._obstacle_objects]
+            self._placements[id(gd)] = placements
+        for o, placement in enumerate(placements):
+            placement.translation = positions[o]  # rotation stays the identity
 
     def compute(
         self,
@@ -151,91 +177,96 @@ class ForceField:
                 distance is computed now.
         """
         O = len(self._obstacle_objects)
-        pairs: dict[tuple[int, int], tuple[Any, ...]] = {}
-        pending: dict[tuple[int, int], float] = {}
+        G = self.n_links * O
+        tau_e = np.zeros(self.model.nv)
         if not O:
             self.last_pairs = ()
-            result = FieldResult._lazy(
-                self, np.zeros(self.model.nv), pairs, pending, None, np.zeros((0, 3))
-            )
-            result._materialise()
-            return result
+            empty = np.zeros(0)
+            return FieldResult._lazy(self, tau_e, empty, np.zeros(0, np.int8), {}, None, empty)
         gm, gd = self.geometry_model, self.geometry_data
-        params = self.params
-        eta0 = params.eta0
-        positions = np.array(obstacle_positions, dtype=float).reshape(O, 3)
+        positions = np.array(obstacle_positions, dtype=float)
+        if positions.shape != (O, 3):
+            positions = positions.reshape(O, 3)
         pin.updateGeometryPlacements(self.model, data, gm, gd)
         self._place_obstacles(gd, positions)
         pin.computeDistances(gm, gd)
-        used = list(self._cheap_pairs)
         results = self._results
+        ds = np.array([r.min_distance for r in results])
+        best = np.empty(G)  # (best and state go to the result; the rest is scratch)
+        best_k, active, points, mags = self._scratch
+        state = np.empty(G, dtype=np.int8)
         defer = q is not None
-        enabled = params.enabled
-        wrench: list[float] | None = None
-        exact_pending: set[tuple[int, int]] = set()
-        for i, per_obstacle in enumerate(self._plan):
-            for o, plan in enumerate(per_obstacle):
-                best = None
-                best_d = math.inf
-                bound = math.inf
-                for exact, hull in plan:
-                    if hull >= 0:
-                        if defer:
-                            h = results[hull].min_distance - _HULL_MARGIN
-                            if h > eta0:
-                                if h < bound:
-                                    bound = h
-                                continue
-                        pin.computeDistance(gm, gd, exact)
-                        used.append(exact)
-                    res = results[exact]
-                    d = res.min_distance
-                    if best is None or d < best_d:
-                        best, best_d = res, d
-                if best is None or ((best_d > eta0 or not enabled) and (defer or bound < math.inf)):
-                    # no force: its witness points and normal are read only if asked for
-                    if bound < best_d:
-                        pending[(i, o)] = bound
-                    else:
-                        pending[(i, o)] = best_d
-                        exact_pending.add((i, o))
-                    continue
-                n0, n1, n2 = best.normal.tolist()
-                nrm = (-n0, -n1, -n2)
-                p1 = best.getNearestPoint1()
-                if best_d > eta0 or not enabled:
-                    pairs[(i, o)] = (best_d, p1, best.getNearestPoint2(), nrm, 0.0)
-                    continue
-                magnitude = params.force_magnitude(best_d)
-                pairs[(i, o)] = (best_d, p1, best.getNearestPoint2(), nrm, magnitude)
-                if best_d <= 0.0 and (i, o) not in self._warned:
-                    self._warn(t, i, o, best_d, magnitude)
-                f0, f1, f2 = -magnitude * n0, -magnitude * n1, -magnitude * n2
-                x, y, z = p1.tolist()
-                if wrench is None:
-                    wrench = [0.0] * (6 * self.n_links)
-                k = 6 * i
-                wrench[k] += f0
-                wrench[k + 1] += f1
-                wrench[k + 2] += f2
-                wrench[k + 3] += y * f2 - z * f1
-                wrench[k + 4] += z * f0 - x * f2
-                wrench[k + 5] += x * f1 - y * f0
-        if wrench is not None:
-            # tau_e = sum_i (J_w^T w_i) restricted to the joints that move link i, w_i the sum
-            # of link i's wrenches [f; p x f] (compiled: vffnull.kernel.wrench_torque)
-            tau_e = np.zeros(self.model.nv)
-            wrench_torque(data.J, self._support_t, np.array(wrench), tau_e)
-        else:
-            tau_e = np.zeros(self.model.nv)
-        self.last_pairs = tuple(used)
+        used = self._cheap_pairs
+        if self._bounded:
+            used = self._bounded_groups(ds, defer, best, best_k, state)
+        self.last_pairs = used
+        # the groups read now: those with a force (all of them without q)
+        mode = 2 if not self.params.enabled and defer else int(defer)
+        k = select_pairs(
+            ds, self._ptr, self._simple, self._consts, mode, best, best_k, state, active, mags
+        )
+        pairs: dict[int, tuple[Any, ...]] = {}
+        if k:
+            active = active[:k]
+            normals = np.empty((k, 3))
+            points = points[:k]
+            mags = mags[:k]
+            for j, (g, mag) in enumerate(zip(active.tolist(), mags.tolist(), strict=True)):
+                res = results[best_k[g]]
+                normals[j] = res.normal  # (negated in place by field_forces)
+                p1 = res.getNearestPoint1()
+                points[j] = p1
+                pairs[g] = (p1, res.getNearestPoint2(), normals[j], mag)
+            contacts = field_forces(
+                data.J, self._support_t, O, active, best, normals, points, mags, tau_e
+            )
+            if contacts:
+                for g, (_, _, _, mag) in pairs.items():
+                    if best[g] <= 0.0 and mag != 0.0:
+                        self._warn(t, g // O, g % O, float(best[g]), mag)
         qq = None if q is None else np.array(q, dtype=float)
-        result = FieldResult._lazy(self, tau_e, pairs, pending, qq, positions, exact_pending)
-        if q is None:
-            result._materialise()
-        return result
+        return FieldResult._lazy(self, tau_e, best, state, pairs, qq, positions)
+
+    def _bounded_groups(
+        self,
+        ds: np.ndarray,
+        defer: bool,
+        best: np.ndarray,
+        best_k: np.ndarray,
+        state: np.ndarray,
+    ) -> tuple[int, ...]:
+        """Distances of the groups with hull-bounded meshes (``best``, ``best_k``, ``state``).
+
+        A mesh whose hull distance ``ds[hull]`` exceeds eta0 (less the margin) keeps only
+        that bound when ``defer``; otherwise its exact distance is queried. Returns the coal
+        pairs queried in all (the cheap ones and these).
+        """
+        gm, gd, results = self.geometry_model, self.geometry_data, self._results
+        eta0 = self.params.eta0
+        queried = list(self._cheap_pairs)
+        for g, plan in self._bounded:
+            d_g, k_g, bound = math.inf, -1, math.inf
+            for exact, hull in plan:
+                if hull >= 0 and defer:
+                    h = float(ds[hull]) - _HULL_MARGIN
+                    if h > eta0:
+                        bound = min(bound, h)
+                        continue
+                if hull >= 0:
+                    pin.computeDistance(gm, gd, exact)
+                    queried.append(exact)
+                d = results[exact].min_distance
+                if d < d_g:
+                    d_g, k_g = d, exact
+            if bound < d_g:
+                best[g], best_k[g], state[g] = bound, -1, FIELD_BOUND
+            else:
+                best[g], best_k[g], state[g] = d_g, k_g, FIELD_EXACT
+        return tuple(queried)
 
     def _warn(self, t: float, i: int, o: int, eta: float, magnitude: float) -> None:
+        if (i, o) in self._warned:
+            return
         self._warned.add((i, o))
         _LOG.warning(
             "t = %.3f s: link %s is in contact with obstacle %s (distance %.3g m); "
@@ -257,10 +288,11 @@ class ForceField:
         pin.updateGeometryPlacements(model, data, gm, gd)
         self._place_obstacles(gd, positions)
         out: dict[tuple[int, int], tuple[Any, ...]] = {}
+        O = len(self._obstacle_objects)
         # (this GeometryData keeps every pair active: only computeDistance is called on it)
         for i, o in keys:
             best = None
-            for exact, _ in self._plan[i][o]:
+            for exact, _ in self._plan[i * O + o]:
                 pin.computeDistance(gm, gd, exact)
                 res = gd.distanceResults[exact]
                 if best is None or res.min_distance < best.min_distance:

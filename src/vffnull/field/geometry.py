@@ -8,7 +8,7 @@ from typing import Any
 import coal
 import pinocchio as pin
 
-__all__ = ["geometry_data"]
+__all__ = ["geometry_data", "hull_object"]
 
 _GJK_TOLERANCE = 1e-9
 
@@ -33,3 +33,19 @@ def _convex_hull(mesh: Any) -> Any:
         return clone.convex
     except (RuntimeError, ValueError, AttributeError):
         return None
+
+
+def hull_object(obj: pin.GeometryObject) -> pin.GeometryObject | None:
+    """A copy of a mesh's geometry object with the mesh's convex hull as its shape.
+
+    Same joint, frame and placement, named ``"<name>:hull"``; None if ``obj`` is not a mesh
+    (BVH) or its hull cannot be built.
+    """
+    if not isinstance(obj.geometry, coal.BVHModelBase):
+        return None
+    hull = _convex_hull(obj.geometry)
+    if hull is None:
+        return None
+    return pin.GeometryObject(
+        f"{obj.name}:hull", obj.parentJoint, obj.parentFrame, obj.placement, hull
+    )

@@ -6,7 +6,10 @@ from dataclasses import dataclass
 
 from ..errors import ScenarioError
 
-__all__ = ["FieldParams"]
+__all__ = ["MESH_MODES", "FieldParams"]
+
+#: valid values of :attr:`FieldParams.meshes`
+MESH_MODES = ("exact", "convex_hull")
 
 
 @dataclass(frozen=True)
@@ -20,6 +23,10 @@ class FieldParams:
         f_max: Saturated force [N]; None: the force at eta_min (continuous field).
         enabled: False: distances are still computed (for the clearance) but no force acts.
         exact_gradient: True: f = -grad U; False: the paper's printed eq. (28).
+        meshes: How link meshes enter the distances: ``"exact"`` (coal's distance to the mesh
+            itself) or ``"convex_hull"`` (to the mesh's convex hull: a lower bound of the mesh
+            distance, a few times cheaper, and differentiable outside the hull, where a
+            non-convex mesh's distance gradient can jump). Primitives are used as they are.
     """
 
     gamma: float
@@ -28,6 +35,7 @@ class FieldParams:
     f_max: float | None = None
     enabled: bool = True
     exact_gradient: bool = True
+    meshes: str = "exact"
 
     def __post_init__(self) -> None:
         if not self.gamma >= 0:
@@ -38,6 +46,9 @@ class FieldParams:
             )
         if self.f_max is not None and not self.f_max > 0:
             raise ScenarioError(f"field.f_max must be > 0, got {self.f_max}")
+        if self.meshes not in MESH_MODES:
+            valid = ", ".join(repr(m) for m in MESH_MODES)
+            raise ScenarioError(f"field.meshes must be one of {valid}, got {self.meshes!r}")
 
     def _unsaturated(self, eta: float) -> float:
         gain = self.gamma * (1.0 / eta - 1.0 / self.eta0)

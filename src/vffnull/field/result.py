@@ -9,9 +9,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+
+from ..kernel import FIELD_ACTIVE, FIELD_BOUND, FIELD_EXACT, fold_clearance
 
 if TYPE_CHECKING:
     from .force_field import ForceField
@@ -46,45 +48,35 @@ class FieldResult:
     tau_e: np.ndarray
     clearance: np.ndarray
 
+    #: states of a pair (one link and one obstacle) in a lazily built result
+    ACTIVE: ClassVar[int] = FIELD_ACTIVE  # read at the step (witness points, normal, force)
+    EXACT: ClassVar[int] = FIELD_EXACT  # exact distance known, witness points not read
+    BOUND: ClassVar[int] = FIELD_BOUND  # only a lower bound of the distance known (a hull's)
+    RESOLVED: ClassVar[int] = 3  # computed after the step, when read
+
     @classmethod
     def _lazy(
         cls,
         field: ForceField,
         tau_e: np.ndarray,
-        pairs: dict[tuple[int, int], tuple[Any, ...]],
-        pending: dict[tuple[int, int], float],
+        best: np.ndarray,
+        state: np.ndarray,
+        pairs: dict[int, tuple[Any, ...]],
         q: np.ndarray | None,
         positions: np.ndarray,
-        exact: set[tuple[int, int]] | None = None,
     ) -> FieldResult:
         """A result whose arrays are built on first access (see :meth:`__getattr__`).
 
-        ``exact``: the pending pairs whose value in ``pending`` is their exact distance
-        (computed at the step, only the witness points were not read).
+        Pair g = i O + o (link i, obstacle o): ``best[g]`` its distance [m] (exact, or a lower
+        bound if ``state[g]`` is BOUND), ``pairs[g]`` = (p_link, p_obstacle, normal, |f|) for
+        the pairs read at the step (state ACTIVE). Without q (no deferral) every pair
+        must be ACTIVE.
         """
         self = object.__new__(cls)
-        d = self.__dict__
-        d["tau_e"] = tau_e
-        d["_field"] = field
-        d["_pairs"] = pairs
-        d["_pending"] = pending
-        d["_exact"] = exact if exact is not None else set()
-        # per link: the smallest value over its pairs (exact unless a pair has only a bound)
-        low = [math.inf] * field.n_links
-        inexact: set[int] = set()
-        for (i, _), value in pending.items():
-            if value < low[i]:
-                low[i] = value
-        for (i, _), rec in pairs.items():
-            if rec[0] < low[i]:
-                low[i] = rec[0]
-        for key in pending:
-            if key not in d["_exact"]:
-                inexact.add(key[0])
-        d["_low"] = low
-        d["_inexact"] = inexact
-        d["_q"] = q
-        d["_positions"] = positions
+        self.__dict__.update(
+            tau_e=tau_e, _field=field, _best=best, _state=state, _pairs=pairs, _q=q,
+            _positions=positions,
+        )  # fmt: skip
         return self
 
     def __getattr__(self, name: str) -> Any:
@@ -94,27 +86,42 @@ class FieldResult:
             return self.__dict__[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
-    def _resolve(self, keys: Sequence[tuple[int, int]]) -> None:
-        """Compute the exact distances of deferred pairs ``keys``."""
+    @property
+    def n_bounded(self) -> int:
+        """Pairs whose distance the step only bounded from below (deferred mesh distances)."""
         d = self.__dict__
-        todo = [k for k in keys if k in d["_pending"]]
-        if todo:
-            d["_pairs"].update(d["_field"]._deferred(d["_q"], d["_positions"], todo))
-            for k in todo:
-                del d["_pending"][k]
+        return int(np.count_nonzero(d["_state"] == self.BOUND)) if "_field" in d else 0
+
+    def _resolve(self, groups: Sequence[int]) -> None:
+        """Read or compute what the step left out for pairs ``groups`` (g = i O + o)."""
+        d = self.__dict__
+        state, best = d["_state"], d["_best"]
+        todo = [g for g in groups if state[g] == self.EXACT or state[g] == self.BOUND]
+        if not todo:
+            return
+        O = len(d["_field"].obstacles)
+        keys = [(g // O, g % O) for g in todo]
+        out = d["_field"]._deferred(d["_q"], d["_positions"], keys)
+        for g, key in zip(todo, keys, strict=True):
+            dist, p1, p2, nrm, mag = out[key]
+            d["_pairs"][g] = (p1, p2, nrm, mag)
+            best[g] = dist
+            state[g] = self.RESOLVED
 
     def _materialise(self) -> None:
         d = self.__dict__
         field: ForceField = d["_field"]
-        self._resolve(list(d["_pending"]))
         L, O = field.n_links, len(field.obstacles)
+        self._resolve(range(L * O))
         eta = np.full((L, O), np.inf)
         p_link = np.zeros((L, O, 3))
         p_obs = np.zeros((L, O, 3))
         normal = np.zeros((L, O, 3))
         force = np.zeros((L, O, 3))
-        for (i, o), (dist, p1, p2, nrm, mag) in d["_pairs"].items():
-            eta[i, o] = dist
+        best = d["_best"]
+        for g, (p1, p2, nrm, mag) in d["_pairs"].items():
+            i, o = divmod(g, O)
+            eta[i, o] = best[g]
             p_link[i, o] = p1
             p_obs[i, o] = p2
             normal[i, o] = nrm
@@ -126,16 +133,7 @@ class FieldResult:
         d["normal"] = normal
         d["force"] = force
         d["clearance"] = eta.min(axis=1) if O else np.full(L, np.inf)
-        for key in (
-            "_field",
-            "_pairs",
-            "_pending",
-            "_exact",
-            "_low",
-            "_inexact",
-            "_q",
-            "_positions",
-        ):
+        for key in ("_field", "_best", "_state", "_pairs", "_q", "_positions"):
             del d[key]
 
     def clearance_lower_bound(self) -> np.ndarray:
@@ -143,23 +141,44 @@ class FieldResult:
         d = self.__dict__
         if "_field" not in d:
             return np.asarray(d["clearance"])
-        return np.array(d["_low"])
+        field: ForceField = d["_field"]
+        L, O = field.n_links, len(field.obstacles)
+        if not O:
+            return np.full(L, np.inf)
+        return np.asarray(d["_best"].reshape(L, O).min(axis=1))
 
     def link_clearance(self, link: int) -> float:
         """The exact clearance [m] of one link (computing only its deferred pairs)."""
         d = self.__dict__
         if "_field" not in d:
             return float(d["clearance"][link])
-        if link not in d["_inexact"]:
-            return float(d["_low"][link])
-        field: ForceField = d["_field"]
-        keys = [(link, o) for o in range(len(field.obstacles))]
-        pending, exact = d["_pending"], d["_exact"]
-        # a pending pair whose distance was computed at the step needs no new query
-        self._resolve([k for k in keys if k in pending and k not in exact])
-        values = [rec[0] for (i, _), rec in d["_pairs"].items() if i == link]
-        values += [pending[k] for k in keys if k in pending]
-        return float(min(values)) if values else math.inf
+        O = len(d["_field"].obstacles)
+        if not O:
+            return math.inf
+        groups = range(link * O, (link + 1) * O)
+        state = d["_state"]
+        # a pair whose exact distance is known needs no new query
+        self._resolve([g for g in groups if state[g] == self.BOUND])
+        return float(d["_best"][link * O : (link + 1) * O].min())
+
+    def fold_clearance(self, mins: np.ndarray) -> None:
+        """Lower running minima by this step's clearance, exactly: mins (L,) [m], in place.
+
+        Equivalent to ``np.minimum(mins, self.clearance, out=mins)`` but computes a deferred
+        distance only where its lower bound is below the link's minimum (one compiled call
+        otherwise).
+        """
+        d = self.__dict__
+        if "_field" not in d:
+            np.minimum(mins, d["clearance"], out=mins)
+            return
+        O = len(d["_field"].obstacles)
+        if not O or not fold_clearance(d["_best"], d["_state"], O, mins):
+            return
+        for i in range(mins.shape[0]):
+            groups = range(i * O, (i + 1) * O)
+            if any(d["_state"][g] == self.BOUND and d["_best"][g] < mins[i] for g in groups):
+                mins[i] = min(mins[i], self.link_clearance(i))
 
     @property
     def active(self) -> np.ndarray:

@@ -23,6 +23,14 @@ across processes.
 """
 
 from .cache import cache_present
+from .field import (
+    FIELD_ACTIVE,
+    FIELD_BOUND,
+    FIELD_EXACT,
+    field_forces,
+    fold_clearance,
+    select_pairs,
+)
 from .layout import STATUS_FAILED, STATUS_OK, STATUS_SINGULAR, layout
 from .polar import _jacobi_eigh as _jacobi_eigh
 from .polar import _polar as _polar
@@ -31,16 +39,23 @@ from .spd import _cholesky_solve as _cholesky_solve
 from .spd import _sigma_min as _sigma_min
 from .spd import _spd_inv as _spd_inv
 from .step import step_kernel
-from .vector import max_abs, rk4_combine, wrench_torque
+from .vector import max_abs, rk4_combine, tick_norms, wrench_torque
 
 __all__ = [
+    "FIELD_ACTIVE",
+    "FIELD_BOUND",
+    "FIELD_EXACT",
     "STATUS_FAILED",
     "STATUS_OK",
     "STATUS_SINGULAR",
     "cache_present",
+    "field_forces",
+    "fold_clearance",
     "layout",
     "max_abs",
     "rk4_combine",
+    "select_pairs",
     "step_kernel",
+    "tick_norms",
     "wrench_torque",
 ]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["max_abs", "rk4_combine", "wrench_torque"]
+__all__ = ["max_abs", "rk4_combine", "tick_norms", "wrench_torque"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -56,3 +56,12 @@ def max_abs(x):
             if a != a:
                 return a
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def tick_norms(e, tau, tau_e):
+    """(|e|, max |tau_i|, max |tau_e_i|) of one control tick (NaN propagates as in max_abs)."""
+    s = 0.0
+    for i in range(e.shape[0]):
+        s += e[i] * e[i]
+    return s**0.5, max_abs(tau), max_abs(tau_e)

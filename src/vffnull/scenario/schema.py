@@ -103,6 +103,7 @@ FIELD = Table(
         "eta_min": _V,
         "f_max": _V,
         "exact_gradient": _V,
+        "meshes": _V,
     },
     frozenset({"gamma", "eta0", "eta_min"}),
 )

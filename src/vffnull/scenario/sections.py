@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
 
+from ..field.params import MESH_MODES
 from ..trajectory import Trajectory
 from .checks import Checker, found
 from .gains import Gain, resolve_gain
@@ -185,11 +186,13 @@ def field(c: Checker, value: object) -> tuple[FieldSpec, Raw]:
     if "f_max" in d:
         f_max = c.number(d["f_max"], "field.f_max", minimum=0.0, strict=True)
     exact = c.boolean(d.get("exact_gradient", True), "field.exact_gradient")
-    spec = FieldSpec(enabled, gamma, eta0, eta_min, f_max, exact)
+    meshes = c.string(d.get("meshes", "exact"), "field.meshes", choices=MESH_MODES)
+    spec = FieldSpec(enabled, gamma, eta0, eta_min, f_max, exact, meshes)
     raw: Raw = {"enabled": enabled, "gamma": gamma, "eta0": eta0, "eta_min": eta_min}
     if f_max is not None:
         raw["f_max"] = f_max
     raw["exact_gradient"] = exact
+    raw["meshes"] = meshes
     return spec, raw
 
 

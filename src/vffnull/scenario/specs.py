@@ -128,6 +128,8 @@ class FieldSpec:
             (continuous saturation).
         exact_gradient: True for the exact gradient of the potential; False for the formula
             as printed in the paper (eq. 28), which drops a ``1/eta^2`` factor.
+        meshes: ``"exact"`` (distances to the link meshes) or ``"convex_hull"`` (to their
+            convex hulls); see :class:`vffnull.field.FieldParams`.
     """
 
     enabled: bool
@@ -136,6 +138,7 @@ class FieldSpec:
     eta_min: float
     f_max: float | None
     exact_gradient: bool
+    meshes: str = "exact"
 
 
 @dataclasses.dataclass(frozen=True)

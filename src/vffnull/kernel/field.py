@@ -1,0 +1,178 @@
+"""Compiled parts of the force field: choosing the pairs with a force, their forces and torque.
+
+A *group* is one (link i, obstacle o) pair, g = i O + o; its entries are the distances of the
+link's collision objects to the obstacle (consecutive coal pairs).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = [
+    "FIELD_ACTIVE",
+    "FIELD_BOUND",
+    "FIELD_EXACT",
+    "field_forces",
+    "fold_clearance",
+    "select_pairs",
+]
+
+#: group states (see :class:`vffnull.field.FieldResult`)
+FIELD_ACTIVE = 0
+FIELD_EXACT = 1
+FIELD_BOUND = 2
+
+
+@njit(cache=True, error_model="numpy")
+def select_pairs(ds, ptr, simple, params, mode, best, best_k, state, active, mags):
+    """Each group's distance, and the groups whose force the step needs.
+
+    Args:
+        ds: Distances of the coal pairs [m], (P,).
+        ptr: Group g's pairs are ``ptr[g] : ptr[g + 1]``, (G + 1,) int.
+        simple: Groups whose pairs were all computed (no hull-bounded mesh), (G,) bool; the
+            others' ``best``, ``best_k`` and ``state`` are set by the caller beforehand.
+        params: (gamma, eta0, eta_min, f_sat, exact, enabled) as floats; f_sat the saturated
+            force [N], exact 1 for the exact gradient and 0 for the printed law.
+        mode: 0: every group is active (no deferral); 1: groups with an exact distance
+            <= eta0; 2: none (the field is disabled).
+        best: Output: the group's smallest distance [m], (G,).
+        best_k: Output: its pair, (G,) int.
+        state: Output: FIELD_EXACT for simple groups, then FIELD_ACTIVE for the active ones.
+        active: Output: the active groups, in order (its first k entries), (G,) int.
+        mags: Output: their force magnitudes |f| [N] (first k entries), (G,).
+
+    Returns:
+        k, the number of active groups.
+
+    |f| = gamma (1/eta - 1/eta0) / eta^2 (eq. 28 corrected; without the 1/eta^2 for the
+    printed law), f_sat below eta_min, 0 beyond eta0 or with the field disabled.
+    """
+    eta0 = params[1]
+    k = 0
+    for g in range(simple.shape[0]):
+        if simple[g]:
+            j0 = ptr[g]
+            d = ds[j0]
+            for j in range(j0 + 1, ptr[g + 1]):
+                if ds[j] < d:
+                    d = ds[j]
+                    j0 = j
+            best[g] = d
+            best_k[g] = j0
+            state[g] = FIELD_EXACT
+        if mode == 0 or (mode == 1 and state[g] != FIELD_BOUND and best[g] <= eta0):
+            state[g] = FIELD_ACTIVE
+            active[k] = g
+            mags[k] = _magnitude(best[g], params)
+            k += 1
+    return k
+
+
+@njit(cache=True, error_model="numpy")
+def _magnitude(e, params):
+    """|f| [N] at distance e [m] (see :func:`select_pairs`)."""
+    gamma, eta0, eta_min, f_sat, exact, enabled = (
+        params[0], params[1], params[2], params[3], params[4], params[5]
+    )  # fmt: skip
+    if enabled == 0.0 or e > eta0:
+        return 0.0
+    if e <= eta_min:
+        return f_sat
+    mag = gamma * (1.0 / e - 1.0 / eta0)
+    if exact != 0.0:
+        mag = mag / (e * e)
+    return mag
+
+
+@njit(cache=True, error_model="numpy")
+def field_forces(Jw, support_t, n_obstacles, active, best, normals, points, mags, tau):
+    """The joint torque tau = sum_j J_j^T f_j of the k active groups' forces (eq. 29).
+
+    Args:
+        Jw: World-frame joint Jacobian (6, n) (``data.J``).
+        support_t: 0/1 masks of the joints that move each link, (L, n).
+        n_obstacles: O (group g is link g // O).
+        active: The active groups, (k,) int.
+        best: Distances of all groups [m], (G,).
+        normals: coal's unit normals (link towards obstacle) of the active groups, (k, 3);
+            negated in place, so that they point from the obstacle to the link.
+        points: Their witness points on the links [m], world frame, (k, 3).
+        mags: Their force magnitudes [N], (k,) (from :func:`select_pairs`).
+        tau: Output [N m], (n,), zero on entry.
+
+    Returns:
+        The number of active pairs in contact (eta <= 0) with a force.
+
+    f_j = |f_j| n_j; each link's wrenches [f; p x f] are summed, then
+    tau = sum_i support_i * (Jw^T w_i).
+    """
+    L, n = support_t.shape
+    wrench = [0.0] * (6 * L)
+    used = [False] * L
+    contacts = 0
+    for j in range(active.shape[0]):
+        for c in range(3):
+            normals[j, c] = -normals[j, c]
+        mag = mags[j]
+        if mag == 0.0:
+            continue
+        g = active[j]
+        if best[g] <= 0.0:
+            contacts += 1
+        f0 = mag * normals[j, 0]
+        f1 = mag * normals[j, 1]
+        f2 = mag * normals[j, 2]
+        x = points[j, 0]
+        y = points[j, 1]
+        z = points[j, 2]
+        i = g // n_obstacles
+        b = 6 * i
+        used[i] = True
+        wrench[b] += f0
+        wrench[b + 1] += f1
+        wrench[b + 2] += f2
+        wrench[b + 3] += y * f2 - z * f1
+        wrench[b + 4] += z * f0 - x * f2
+        wrench[b + 5] += x * f1 - y * f0
+    for i in range(L):
+        if not used[i]:
+            continue
+        b = 6 * i
+        for jj in range(n):
+            if support_t[i, jj] != 0.0:
+                t = 0.0
+                for c in range(6):
+                    t += Jw[c, jj] * wrench[b + c]
+                tau[jj] += t
+    return contacts
+
+
+@njit(cache=True, error_model="numpy")
+def fold_clearance(best, state, n_obstacles, mins):
+    """mins[i] = min(mins[i], clearance of link i) for links whose pairs are all exact.
+
+    Args:
+        best: Distances (or, with state FIELD_BOUND, lower bounds) of the groups [m], (L O,).
+        state: The groups' states, (L O,).
+        n_obstacles: O.
+        mins: Running minima [m], (L,), updated in place.
+
+    Returns:
+        The number of links left out: a bounded pair's bound is below their running minimum,
+        so only their exact distance can tell (the caller computes it).
+    """
+    left = 0
+    for i in range(mins.shape[0]):
+        low = mins[i]
+        bounded = False
+        for g in range(i * n_obstacles, (i + 1) * n_obstacles):
+            if best[g] < low:
+                low = best[g]
+                if state[g] == FIELD_BOUND:
+                    bounded = True
+        if bounded:
+            left += 1
+        else:
+            mins[i] = low
+    return left
