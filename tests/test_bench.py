@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from vffnull.bench import capture_states, load_bench_run, run_bench
+from vffnull.bench import capture_states, floor_calls, load_bench_run, read_pairs, run_bench
 from vffnull.bench_naive import NaiveController
 from vffnull.control_law import Gains
 from vffnull.controller import Controller
@@ -193,7 +193,7 @@ def test_deferred_distances_and_wrench_torque_are_exact(name: str, request, draw
         centres = np.stack([near(robot, state.q, NEAR_FRAME[name], rng) for _ in obstacles])
         lazy = field.compute(data, centres, q=state.q)
         bound = lazy.clearance_lower_bound()
-        deferred += len(lazy.__dict__.get("_pending", {}))
+        deferred += lazy.n_bounded
         eager = field.compute(data, centres)
         one = lazy.link_clearance(0)
         assert one == eager.clearance[0]
@@ -219,16 +219,52 @@ def test_bounded_clearance_metric_is_exact(panda: Robot, draw_states) -> None:
     rng = np.random.default_rng(9)
     plain = RunningMetrics(0.0, field.n_links)
     bounded = RunningMetrics(0.0, field.n_links)
+    folded = np.full(field.n_links, np.inf)
+    resolved = 0
     for state in draw_states(panda, 12, "metric-panda"):
         data = panda.model.createData()
         pin.computeJointJacobians(panda.model, data, state.q)
         centre = near(panda, state.q, "panda_link4", rng)[None, :]
         lazy = field.compute(data, centre, q=state.q)
         bounded.update_clearance_bounded(lazy.clearance_lower_bound(), lazy.link_clearance)
+        again = field.compute(data, centre, q=state.q)
+        again.fold_clearance(folded)
+        resolved += int("_field" in again.__dict__ and np.any(again._state == again.RESOLVED))
         plain.update(
             0.0, 0.0, np.zeros(7), np.zeros(7), 0.0, field.compute(data, centre).clearance, 1.0
         )
     assert np.array_equal(bounded.min_clearance_per_link, plain.min_clearance_per_link)
+    assert np.array_equal(folded, plain.min_clearance_per_link)
+    assert resolved > 0  # some steps needed an exact mesh distance for the minimum
+
+
+@pytest.mark.parametrize("meshes", ["exact", "convex_hull"])
+def test_read_pairs_are_the_nearest_objects_with_a_force(meshes: str, panda: Robot, draw_states):
+    """The floor reads what the step read: per pair with a force, its nearest object."""
+    params = FieldParams(gamma=0.01, eta0=0.2, eta_min=0.01, meshes=meshes)
+    field = ForceField(panda, [sphere(0.06)], params)
+    rng = np.random.default_rng(21)
+    forces = 0
+    for state in draw_states(panda, 8, f"read-{meshes}"):
+        data = panda.model.createData()
+        pin.computeJointJacobians(panda.model, data, state.q)
+        centre = near(panda, state.q, "panda_hand", rng)[None, :]
+        lazy = field.compute(data, centre, q=state.q)
+        read = read_pairs(field, lazy)
+        eta = field._results  # still this step's results
+        values = sorted(eta[k].min_distance for k in read)
+        active = lazy.active
+        assert len(read) == int(np.sum(lazy.eta <= params.eta0)) == int(np.sum(active))
+        assert np.allclose(values, np.sort(lazy.eta[active]), rtol=0, atol=0)
+        forces += len(read)
+    assert forces > 0
+    # the floor's calls run at such a state (both variants)
+    c = load_bench_run("planar_4dof").controller
+    state = capture_states("planar_4dof")[0]
+    c.step(state.q, state.v, state.x_r, state.dx_r, state.ddx_r, state.positions, None, state.t)
+    assert c.field is not None
+    for reads in (True, False):
+        floor_calls(c, reads)(state, c.field.last_pairs, ())
 
 
 def test_bench_json_smoke(capsys) -> None:
@@ -240,6 +276,7 @@ def test_bench_json_smoke(capsys) -> None:
         "step_us_median",
         "step_us_p99",
         "floor_us_median",
+        "floor_algorithms_us_median",
         "naive_us_median",
         "sim_real_time_factor",
     ):

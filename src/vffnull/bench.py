@@ -10,7 +10,9 @@ process:
 - **step**: ``Controller.step`` (per-step terms, decomposition, distances, field, control law),
   median and 99th percentile over ``calls`` timed calls after a warm-up of ``calls // 10``;
 - **floor**: the Pinocchio and coal calls that the step makes at the same states, and nothing
-  else, timed alone (same call count, same warm-up);
+  else, timed alone (same call count, same warm-up): the algorithms and queries, and the
+  binding calls that read their results (distances, normals, witness points, ``data.J``);
+  ``floor_algorithms_us_median`` leaves those reads out;
 - **naive**: the same law written the straightforward way (:mod:`vffnull.bench_naive`);
 - **sim**: the real-time factor of simulating the whole scenario (RK4 plant, logging, metrics and
   field included; no plots, no replay), after an untimed 0.05 s warm-up run that loads (or
@@ -39,12 +41,20 @@ import pinocchio as pin
 from .bench_naive import NaiveController
 from .controller import Controller
 from .errors import VffnullError
+from .field import FieldResult, ForceField
 from .runner import Run, build_run, simulate_run
 from .scenario import load_scenario
 from .simulator import TickInfo, simulate
 from .summary import package_versions
 
-__all__ = ["BENCH_ROBOTS", "BenchState", "capture_states", "floor_calls", "run_bench"]
+__all__ = [
+    "BENCH_ROBOTS",
+    "BenchState",
+    "capture_states",
+    "floor_calls",
+    "read_pairs",
+    "run_bench",
+]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -144,15 +154,19 @@ def _time_calls(fn: Callable[[int], object], order: list[int], warmup: int) -> n
     return out * 1e-3
 
 
-def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]], None]:
+def floor_calls(
+    controller: Controller, reads: bool = True
+) -> Callable[[BenchState, tuple[int, ...], tuple[int, ...]], None]:
     """A function making the Pinocchio and coal calls of one ``controller.step`` at a state.
 
     They are: the six algorithms and two Jacobian reads of the per-step terms
     (:mod:`vffnull.terms`), ``pin.difference`` for q_err, and for the field
     ``updateGeometryPlacements``, the obstacles' placements, the one ``computeDistances`` over
     the cheap pairs (primitives and mesh hulls) and one ``computeDistance`` per mesh pair the
-    step queried at that state (the second argument, from ``ForceField.last_pairs``). Reading
-    the distance results and ``data.J`` is left out.
+    step queried at that state (the second argument, from ``ForceField.last_pairs``). With
+    ``reads``, also the binding calls that read the results: every pair's ``min_distance``,
+    ``data.J``, and the normal and both witness points of the pairs whose force the step
+    computed (the third argument, from :func:`read_pairs`).
     """
     model = controller.robot.model
     data = model.createData()
@@ -161,10 +175,11 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
     field = controller.field
     gm = field.geometry_model if field is not None else None
     gd = field.geometry_data if field is not None else None
-    obstacle_ids = list(field._obstacle_objects) if field is not None else []
+    placements = [gd.oMg[k] for k in field._obstacle_objects] if field and gd else []
+    results = list(field._results) if field is not None else []
     cheap = set(field._cheap_pairs) if field is not None else set()
 
-    def calls(state: BenchState, pairs: tuple[int, ...]) -> None:
+    def calls(state: BenchState, pairs: tuple[int, ...], read: tuple[int, ...]) -> None:
         q, v = state.q, state.v
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         pin.updateFramePlacement(model, data, tip)
@@ -175,17 +190,39 @@ def floor_calls(controller: Controller) -> Callable[[BenchState, tuple[int, ...]
         pin.getFrameJacobian(model, data, tip, _LWA)
         pin.getFrameJacobianTimeVariation(model, data, tip, _LWA)
         pin.difference(model, q_rest, q)
-        if gm is not None and gd is not None and obstacle_ids:
+        if gm is not None and gd is not None and placements:
             pin.updateGeometryPlacements(model, data, gm, gd)
-            oMg = gd.oMg
-            for o, ko in enumerate(obstacle_ids):
-                oMg[ko].translation = state.positions[o]
+            for placement, position in zip(placements, state.positions, strict=True):
+                placement.translation = position
             pin.computeDistances(gm, gd)
             for k in pairs:
                 if k not in cheap:
                     pin.computeDistance(gm, gd, k)
+            if reads:
+                for r in results:
+                    r.min_distance  # noqa: B018 (the binding call is what is timed)
+                data.J  # noqa: B018
+                for k in read:
+                    r = results[k]
+                    r.normal  # noqa: B018
+                    r.getNearestPoint1()
+                    r.getNearestPoint2()
 
     return calls
+
+
+def read_pairs(field: ForceField, result: FieldResult) -> tuple[int, ...]:
+    """The coal pairs whose normal and witness points the step that made ``result`` read.
+
+    Call it right after the step (it looks at the field's distance results): for each pair of
+    a link and an obstacle with a force, the nearest of the link's objects queried then.
+    """
+    queried = set(field.last_pairs)
+    out = []
+    for g in np.flatnonzero(result.__dict__["_state"] == FieldResult.ACTIVE):
+        ks = [k for k, _ in field._plan[g] if k in queried]
+        out.append(min(ks, key=lambda k: field._results[k].min_distance))
+    return tuple(out)
 
 
 def _naive(run: Run) -> NaiveController:
@@ -213,18 +250,22 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         s = states[i]
         return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
 
-    active, pairs = [], []
-    assert controller.field is not None
+    active, pairs, read = [], [], []
+    field = controller.field
+    assert field is not None
     for s in states:
         st = controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
-        pairs.append(controller.field.last_pairs)
         assert st.field is not None
+        pairs.append(field.last_pairs)
+        read.append(read_pairs(field, st.field))
         active.append(int(np.sum(st.field.eta <= eta0)))
     controller.reset()
     step_us = _time_calls(step, order, warmup)
 
     floor = floor_calls(load_bench_run(robot).controller)
-    floor_us = _time_calls(lambda i: floor(states[i], pairs[i]), order, warmup)
+    floor_us = _time_calls(lambda i: floor(states[i], pairs[i], read[i]), order, warmup)
+    algorithms = floor_calls(load_bench_run(robot).controller, reads=False)
+    algorithms_us = _time_calls(lambda i: algorithms(states[i], pairs[i], ()), order, warmup)
 
     naive = _naive(load_bench_run(robot))
 
@@ -248,6 +289,7 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         "step_us_median": med,
         "step_us_p99": float(np.percentile(step_us, 99)),
         "floor_us_median": fmed,
+        "floor_algorithms_us_median": float(np.median(algorithms_us)),
         "naive_us_median": nmed,
         "step_over_floor": med / fmed,
         "naive_over_step": nmed / med,
@@ -313,6 +355,10 @@ def _format(report: dict[str, Any]) -> str:
             f"{r['sim_real_time_factor']:7.1f}x"
         )
     lines.append("(u = microseconds; medians unless marked p99)")
+    algorithms = ", ".join(
+        f"{name} {r['floor_algorithms_us_median']:.1f}u" for name, r in report["robots"].items()
+    )
+    lines.append(f"floor without the binding calls that read results: {algorithms}")
     for key, ok in report["targets_met"].items():
         lines.append(f"  target {key}: {'met' if ok else 'NOT met'}")
     return "\n".join(lines)
