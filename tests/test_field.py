@@ -21,6 +21,7 @@ the end-of-run report (tests/conftest.py).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import zlib
 
@@ -475,3 +476,30 @@ def test_clearance_is_the_minimum_over_obstacles(planar: Robot) -> None:
     # no obstacle: infinite clearance, no torque
     empty = evaluate(planar, ForceField(planar, [], PARAMS), q, np.zeros((0, 3)))
     assert np.all(np.isinf(empty.clearance)) and not np.any(empty.tau_e)
+
+
+def test_convex_hull_meshes_bound_the_mesh_distances(panda: Robot) -> None:
+    """meshes = "convex_hull": a lower bound of the mesh distance, and close to it for the
+    Panda's (nearly convex) collision meshes; only hulls are queried, none is deferred."""
+    ball = [Obstacle("ball", "sphere", Trajectory.constant([0, 0, 0]), radius=0.06)]
+    params = FieldParams(gamma=0.01, eta0=0.25, eta_min=0.01)
+    exact = ForceField(panda, ball, params)
+    hull = ForceField(panda, ball, dataclasses.replace(params, meshes="convex_hull"))
+    assert not hull._bounded and exact._bounded
+    rng = np.random.default_rng(zlib.crc32(b"hull-bound"))
+    data = panda.model.createData()
+    gaps = []
+    for _ in range(60):
+        q = pin.randomConfiguration(panda.model)
+        pin.computeJointJacobians(panda.model, data, q)
+        centre = rng.uniform([-0.6, -0.6, 0.0], [0.6, 0.6, 1.0])[None, :]
+        e_mesh = exact.compute(data, centre).eta[:, 0]
+        lazy = hull.compute(data, centre, q=q)
+        assert lazy.n_bounded == 0
+        e_hull = lazy.eta[:, 0]
+        apart = e_mesh > 0
+        gaps += list(e_mesh[apart] - e_hull[apart])
+    gap = np.array(gaps)
+    record("mesh - hull distance, max [m]", "panda", float(gap.max()))
+    assert len(gap) > 300
+    assert gap.min() > -1e-9 and gap.max() < 1e-4

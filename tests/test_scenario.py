@@ -327,6 +327,17 @@ def test_bad_shape() -> None:
     assert "sphere" in message and "capsule" in message
 
 
+def test_field_meshes() -> None:
+    data = base()
+    data["field"]["meshes"] = "hull"
+    message = error_of(data)
+    assert "field.meshes" in message and "'hull'" in message
+    assert "'exact'" in message and "'convex_hull'" in message
+    data["field"]["meshes"] = "convex_hull"
+    assert build(data).field.meshes == "convex_hull"
+    assert build(base()).field.meshes == "exact"
+
+
 def test_size_key_not_for_the_shape() -> None:
     data = base()
     data["obstacles"][0]["length"] = 0.5

@@ -25,6 +25,9 @@ How the distances are computed (exactly, and only as far as needed):
   law. A link's pair is resolved when its exact distance is at most eta0 or when none of its
   objects is deferred. A pair without force (beyond eta0, or a disabled field) keeps only its
   distance (exact, or the bound) at the step; its witness points and normal are read later.
+- With ``FieldParams(meshes="convex_hull")`` the hulls replace the meshes: every pair is a
+  cheap query, none is deferred, and the distance is the hull's (a lower bound of the mesh's,
+  equal to it for convex meshes, smooth outside the hull).
 - Deferred distances are still exact wherever they are read: the first access to ``eta``,
   ``clearance``, the witness points, normals or forces of a :class:`FieldResult` computes them
   at the configuration of that step (forward kinematics on the field's own data). The
