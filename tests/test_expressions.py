@@ -376,6 +376,10 @@ def test_trajectory_from_spec() -> None:
     np.testing.assert_allclose(point.velocity, [0.0, 0.0, -1.0], atol=1e-15)
     np.testing.assert_allclose(point.acceleration, [-0.12, 0.0, 0.0], atol=1e-15)
     np.testing.assert_array_equal(traj.position_at(t), point.position)
+    for tt in (0.0, 0.5, 2.0):  # constant coordinates are cached, the others evaluated
+        np.testing.assert_array_equal(traj.position_at(tt), traj.evaluate(tt).position)
+    traj.position_at(t)[:] = 99.0
+    np.testing.assert_array_equal(traj.position_at(t), point.position)
     # Returned arrays are fresh: mutating one does not affect the next evaluation.
     point.position[:] = 99.0
     np.testing.assert_allclose(traj.evaluate(t).position, [0.52, 0.0, 2.1], rtol=1e-14)

@@ -134,6 +134,8 @@ class Controller:
         obstacle_positions: np.ndarray | None = None,
         f_hat: np.ndarray | None = None,
         t: float = 0.0,
+        *,
+        defer: bool = True,
     ) -> ControllerStep:
         """Compute the torque at state (q, v).
 
@@ -146,6 +148,9 @@ class Controller:
             obstacle_positions: Obstacle centres [m], (O, 3).
             f_hat: Measured external tip force, task components [N], (m,).
             t: Time [s] (for messages).
+            defer: Let the field defer what the force does not need (distances, witness
+                points) until it is read; False reads everything now (cheaper when the
+                caller reads the field's arrays anyway, e.g. on logged ticks).
         """
         q, v, M, Minv, C, g, J6, dJ6, tip = self.terms.raw(q, v)
         if self.basis is None:
@@ -155,7 +160,7 @@ class Controller:
         if self.field is not None:
             positions = obstacle_positions if obstacle_positions is not None else self._no_obstacles
             # q given: distances the force does not need are computed only when read
-            result = self.field.compute(self.terms.data, positions, t, q=q)
+            result = self.field.compute(self.terms.data, positions, t, q=q if defer else None)
             tau_e = result.tau_e
         q_err = pin.difference(self.robot.model, self.q_rest, q)
         x_r = np.asarray(x_r, dtype=float)

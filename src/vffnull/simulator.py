@@ -153,8 +153,10 @@ def simulate(
             f_hat = None
             if force is not None and force_measured:
                 f_hat = force.position_at(t)[list(rows)]
+            logged = k % log_every == 0 or k == n_ticks
             try:
-                step = controller.step(q, v, *ref, positions, f_hat, t)
+                # a logged tick reads every distance and witness point: no deferral then
+                step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
             except StateError as exc:
                 raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
             torque = step.torque
@@ -170,7 +172,7 @@ def simulate(
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
                 fr.fold_clearance(metrics.min_clearance_per_link)
-            if k % log_every == 0 or k == n_ticks:
+            if logged:
                 log.append(
                     t=t,
                     q=q,

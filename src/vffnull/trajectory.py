@@ -47,7 +47,7 @@ class Trajectory:
         texts: The source texts of the coordinates.
     """
 
-    __slots__ = ("_dim", "_expressions", "_field", "_is_constant")
+    __slots__ = ("_base", "_dim", "_expressions", "_field", "_is_constant", "_varying")
 
     def __init__(self, expressions: Iterable[Expression], field: str = "trajectory") -> None:
         """Build a trajectory from already compiled expressions.
@@ -72,6 +72,10 @@ class Trajectory:
         self._field = field
         self._dim = len(exprs)
         self._is_constant = all(expr.is_constant for expr in exprs)
+        # position_at: the constant coordinates' values (evaluated at the first call) and the
+        # coordinates that depend on t
+        self._base: NDArray[np.float64] | None = None
+        self._varying = tuple((i, e) for i, e in enumerate(exprs) if not e.is_constant)
 
     @classmethod
     def from_spec(cls, spec: Sequence[str | float | int], field: str) -> Trajectory:
@@ -181,7 +185,14 @@ class Trajectory:
         Raises:
             ExpressionError: If a coordinate is undefined or not finite at ``t``.
         """
-        return np.array([expr.value(t) for expr in self._expressions], dtype=float)
+        base = self._base
+        if base is None:
+            base = np.array([0.0 if not e.is_constant else e.value(0.0) for e in self._expressions])
+            self._base = base
+        out = base.copy()
+        for i, expr in self._varying:
+            out[i] = expr.value(t)
+        return out
 
     def __len__(self) -> int:
         return self._dim

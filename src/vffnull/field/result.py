@@ -113,20 +113,17 @@ class FieldResult:
         field: ForceField = d["_field"]
         L, O = field.n_links, len(field.obstacles)
         self._resolve(range(L * O))
-        eta = np.full((L, O), np.inf)
-        p_link = np.zeros((L, O, 3))
-        p_obs = np.zeros((L, O, 3))
-        normal = np.zeros((L, O, 3))
-        force = np.zeros((L, O, 3))
-        best = d["_best"]
-        for g, (p1, p2, nrm, mag) in d["_pairs"].items():
-            i, o = divmod(g, O)
-            eta[i, o] = best[g]
-            p_link[i, o] = p1
-            p_obs[i, o] = p2
-            normal[i, o] = nrm
-            if mag != 0.0:
-                force[i, o] = mag * np.asarray(nrm)
+        # every pair has its record now: stack them in pair order (g = i O + o)
+        records = [d["_pairs"][g] for g in range(L * O)]
+        eta = np.array(d["_best"], dtype=float).reshape(L, O)
+        if records:
+            p_link = np.array([r[0] for r in records], dtype=float).reshape(L, O, 3)
+            p_obs = np.array([r[1] for r in records], dtype=float).reshape(L, O, 3)
+            normal = np.array([r[2] for r in records], dtype=float).reshape(L, O, 3)
+            mags = np.array([r[3] for r in records], dtype=float).reshape(L, O, 1)
+            force = mags * normal
+        else:
+            p_link, p_obs, normal, force = (np.zeros((L, O, 3)) for _ in range(4))
         d["eta"] = eta
         d["witness_link"] = p_link
         d["witness_obstacle"] = p_obs
