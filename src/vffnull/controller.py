@@ -173,7 +173,10 @@ class Controller:
         status = -1
         shapes_ok = x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m
         if self.law == "paper" and shapes_ok:
-            Ks, Kp, K_theta, Kv = self._gains()
+            packed = self._packed
+            Ks, Kp, K_theta, Kv = (
+                packed[1] if packed is not None and packed[0] is self.gains else self._gains()
+            )
             status = step_kernel(
                 M,
                 Minv,
@@ -202,7 +205,9 @@ class Controller:
             terms = Terms._from_buffer(q, v, M, Minv, C, g, J6, tip, buf, views)
             sigma_min, leakage = buf[-2:].tolist()
             dec = Decomposition._from_buffer(terms, buf, views, sigma_min)
-            self.basis.J_N = dec.J_N
+            start, stop, shape = views["J_N"]
+            # the next step's basis: a view of this step's output (dec.J_N is the same view)
+            self.basis.J_N = dec.__dict__["J_N"] = buf[start:stop].reshape(shape)
             torque = ControlTorque._from_buffer(buf, views)
         else:
             if status == STATUS_SINGULAR:

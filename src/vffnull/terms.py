@@ -184,7 +184,7 @@ class TermsComputer:
         (LOCAL_WORLD_ALIGNED), tip its position (3,); q and v are copies (see :meth:`compute`).
         """
         model, data = self.model, self.data
-        if check and not (_finite(q, model.nq) and _finite(v, model.nv)):
+        if check and not _finite_pair(q, v, model.nq, model.nv):
             q = check_vector(q, model.nq, "q", "the configuration")
             v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
         q = np.array(q, dtype=float)
@@ -204,13 +204,16 @@ class TermsComputer:
         return q, v, M, Minv, C, g, J6, dJ6, tip
 
 
-def _finite(x: object, size: int) -> bool:
-    """Fast check: a float64 vector of the given size with finite entries."""
+def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:
+    """Fast check: q and v float64 vectors of sizes nq and nv with finite entries."""
     return (
-        isinstance(x, np.ndarray)
-        and x.dtype == np.float64
-        and x.shape == (size,)
-        and math.isfinite(x.dot(x))
+        isinstance(q, np.ndarray)
+        and isinstance(v, np.ndarray)
+        and q.dtype == np.float64
+        and v.dtype == np.float64
+        and q.shape == (nq,)
+        and v.shape == (nv,)
+        and math.isfinite(q.dot(q) + v.dot(v))
     ) or False
 
 

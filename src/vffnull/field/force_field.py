@@ -211,8 +211,9 @@ class ForceField:
             normals = np.empty((k, 3))
             points = points[:k]
             mags = mags[:k]
+            nearest = best_k.tolist()
             for j, (g, mag) in enumerate(zip(active.tolist(), mags.tolist(), strict=True)):
-                res = results[best_k[g]]
+                res = results[nearest[g]]
                 normals[j] = res.normal  # (negated in place by field_forces)
                 p1 = res.getNearestPoint1()
                 points[j] = p1
