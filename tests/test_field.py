@@ -31,6 +31,7 @@ import pytest
 
 from vffnull.errors import ScenarioError
 from vffnull.field import FieldParams, FieldResult, ForceField
+from vffnull.field.force_field import _HULL_MARGIN
 from vffnull.kernel import select_pairs
 from vffnull.obstacles import Obstacle
 from vffnull.robot import Robot
@@ -478,9 +479,14 @@ def test_clearance_is_the_minimum_over_obstacles(planar: Robot) -> None:
     assert np.all(np.isinf(empty.clearance)) and not np.any(empty.tau_e)
 
 
-def test_convex_hull_meshes_bound_the_mesh_distances(panda: Robot) -> None:
+def test_convex_hull_meshes_bound_the_mesh_distances(panda: Robot, draw_states) -> None:
     """meshes = "convex_hull": a lower bound of the mesh distance, and close to it for the
-    Panda's (nearly convex) collision meshes; only hulls are queried, none is deferred."""
+    Panda's (nearly convex) collision meshes; only hulls are queried, none is deferred.
+
+    "Lower bound" up to 1e-6 m, the margin the deferral of mesh distances relies on (the hull's
+    GJK and the mesh's BVH distance differ by up to ~5e-7 m); pairs closer than 1 mm are left
+    out: there the solvers' errors reach ~1e-5 m.
+    """
     ball = [Obstacle("ball", "sphere", Trajectory.constant([0, 0, 0]), radius=0.06)]
     params = FieldParams(gamma=0.01, eta0=0.25, eta_min=0.01)
     exact = ForceField(panda, ball, params)
@@ -489,17 +495,17 @@ def test_convex_hull_meshes_bound_the_mesh_distances(panda: Robot) -> None:
     rng = np.random.default_rng(zlib.crc32(b"hull-bound"))
     data = panda.model.createData()
     gaps = []
-    for _ in range(60):
-        q = pin.randomConfiguration(panda.model)
+    for state in draw_states(panda, 60, "hull-bound"):
+        q = state.q
         pin.computeJointJacobians(panda.model, data, q)
         centre = rng.uniform([-0.6, -0.6, 0.0], [0.6, 0.6, 1.0])[None, :]
         e_mesh = exact.compute(data, centre).eta[:, 0]
         lazy = hull.compute(data, centre, q=q)
         assert lazy.n_bounded == 0
         e_hull = lazy.eta[:, 0]
-        apart = e_mesh > 0
+        apart = e_mesh > 1e-3
         gaps += list(e_mesh[apart] - e_hull[apart])
     gap = np.array(gaps)
     record("mesh - hull distance, max [m]", "panda", float(gap.max()))
     assert len(gap) > 300
-    assert gap.min() > -1e-9 and gap.max() < 1e-4
+    assert gap.min() > -_HULL_MARGIN and gap.max() < 1e-4
