@@ -42,7 +42,8 @@ How the distances are computed (exactly, and only as far as needed):
 - tau_e = sum_i J_i^T f_i is evaluated as J_w^T [f_i; p_i x f_i] with the world-frame joint
   Jacobian ``data.J`` restricted to the joints that move link i (the same product as the point
   Jacobian's, without building it); the wrenches of a link are summed first, and the products
-  are one compiled call (:func:`vffnull.kernel.wrench_torque`).
+  are one compiled call (:func:`vffnull.kernel.field_forces`); choosing the pairs with a
+  force and their magnitudes is another (:func:`vffnull.kernel.select_pairs`).
 """
 
 from .force_field import ForceField

@@ -1,4 +1,5 @@
-"""The numeric core of the controller step, compiled with numba (one call a step).
+"""The numeric core of the controller step, compiled with numba (one call a step, and two for
+the field: :func:`select_pairs` and :func:`field_forces` in :mod:`vffnull.kernel.field`).
 
 Between the Pinocchio / coal calls, a step is small dense linear algebra: products of n x n,
 m x n and n x r matrices (n <= 7 or so), the inverses of m x m and r x r symmetric positive
@@ -39,7 +40,7 @@ from .spd import _cholesky_solve as _cholesky_solve
 from .spd import _sigma_min as _sigma_min
 from .spd import _spd_inv as _spd_inv
 from .step import step_kernel
-from .vector import max_abs, rk4_combine, tick_norms, wrench_torque
+from .vector import max_abs, rk4_combine, tick_norms
 
 __all__ = [
     "FIELD_ACTIVE",
@@ -57,5 +58,4 @@ __all__ = [
     "select_pairs",
     "step_kernel",
     "tick_norms",
-    "wrench_torque",
 ]

@@ -1,38 +1,10 @@
-"""Compiled vector helpers outside the step kernel: the field torque, RK4's last stage, max |x|."""
+"""Compiled vector helpers outside the step kernel: RK4's last stage, max |x|, a tick's norms."""
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["max_abs", "rk4_combine", "tick_norms", "wrench_torque"]
-
-
-@njit(cache=True, error_model="numpy")
-def wrench_torque(Jw, support_t, wrench, tau):
-    """tau = sum_i support_i * (Jw^T w_i), w_i = wrench[6 i : 6 i + 6] (the field's torque).
-
-    Jw is the world-frame joint Jacobian (6, n), support_t (L, n) the 0/1 masks of the joints
-    that move each link, wrench (6 L,) the links' summed wrenches [f; p x f] (world frame);
-    tau (n,) must be zero on entry (outputs are arguments: returning an array costs more).
-    """
-    L, n = support_t.shape
-    for i in range(L):
-        k = 6 * i
-        if (
-            wrench[k] == 0.0
-            and wrench[k + 1] == 0.0
-            and wrench[k + 2] == 0.0
-            and wrench[k + 3] == 0.0
-            and wrench[k + 4] == 0.0
-            and wrench[k + 5] == 0.0
-        ):
-            continue
-        for j in range(n):
-            if support_t[i, j] != 0.0:
-                t = 0.0
-                for c in range(6):
-                    t += Jw[c, j] * wrench[k + c]
-                tau[j] += t
+__all__ = ["max_abs", "rk4_combine", "tick_norms"]
 
 
 @njit(cache=True, error_model="numpy")
