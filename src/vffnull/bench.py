@@ -10,13 +10,16 @@ process:
 - **step**: ``Controller.step`` (per-step terms, decomposition, distances, field, control law),
   median and 99th percentile over ``calls`` timed calls after a warm-up of ``calls // 10``;
 - **floor**: the Pinocchio and coal calls that the step makes at the same states, and nothing
-  else, timed alone (same call count, same warm-up): the algorithms and queries, and the
-  binding calls that read their results (distances, normals, witness points, ``data.J``);
+  else, timed alone (same call count, same warm-up; the figures take turns in blocks of 1,000
+  calls, so that a slower phase of a shared machine weighs on all of them): the algorithms
+  and queries, and the binding calls that read their results (distances, normals, witness
+  points, ``data.J``);
   ``floor_algorithms_us_median`` leaves those reads out;
 - **naive**: the same law written the straightforward way (:mod:`vffnull.bench_naive`);
 - **sim**: the real-time factor of simulating the whole scenario (RK4 plant, logging, metrics and
-  field included; no plots, no replay), after an untimed 0.05 s warm-up run that loads (or
-  compiles, on a cold cache) the numba kernels of :mod:`vffnull.kernel`.
+  field included; no plots, no replay), the median of three runs after an untimed 0.05 s
+  warm-up run that loads (or compiles, on a cold cache) the numba kernels of
+  :mod:`vffnull.kernel`.
 
 Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
 timing (it is re-enabled after each measurement).
@@ -30,7 +33,7 @@ import os
 import platform
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +62,8 @@ BENCH_ROBOTS: dict[str, tuple[str, float]] = {
     "panda": ("panda_sphere.toml", 2.0),
 }
 WINDOW = 1.0  # [s] of consecutive control ticks
+SIM_RUNS = 3  # simulations of the scenario; the figure is their median
+BLOCK = 1000  # consecutive timed calls of one figure before the next figure's turn
 TARGETS = {
     "step_over_floor_max": 3.0,
     "naive_over_step_min": 5.0,
@@ -117,23 +122,34 @@ def _order(n_states: int, calls: int) -> list[int]:
     return [cycle[k % len(cycle)] for k in range(calls)]
 
 
-def _time_calls(fn: Callable[[int], object], order: list[int], warmup: int) -> np.ndarray:
-    """Time ``fn(i)`` for each i of ``order`` after ``warmup`` untimed calls [us]."""
-    for i in order[:warmup]:
-        fn(i)
-    out = np.empty(len(order))
+def _time_calls(
+    fns: Sequence[Callable[[int], object]], order: list[int], warmup: int, block: int = BLOCK
+) -> list[np.ndarray]:
+    """Time ``fn(i)`` for each fn of ``fns`` and each i of ``order`` [us], interleaved.
+
+    Each function first makes ``warmup`` untimed calls; then the functions take turns, ``block``
+    consecutive calls each, until each has made its calls over the whole ``order``, so that a
+    slower phase of a shared machine weighs on every figure alike.
+    """
+    for fn in fns:
+        for i in order[:warmup]:
+            fn(i)
+    out = [np.empty(len(order)) for _ in fns]
     clock = time.perf_counter_ns
     enabled = gc.isenabled()
     gc.disable()
     try:
-        for k, i in enumerate(order):
-            t0 = clock()
-            fn(i)
-            out[k] = clock() - t0
+        for start in range(0, len(order), block):
+            for fn, times in zip(fns, out, strict=True):
+                for k in range(start, min(start + block, len(order))):
+                    i = order[k]
+                    t0 = clock()
+                    fn(i)
+                    times[k] = clock() - t0
     finally:
         if enabled:
             gc.enable()
-    return out * 1e-3
+    return [times * 1e-3 for times in out]
 
 
 def _naive(run: Run) -> NaiveController:
@@ -148,8 +164,10 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     scen = run.scenario
     warm = load_bench_run(robot)  # untimed: loads (or compiles) the numba kernels
     simulate(warm.controller, warm.q0, scen.reference, warm.obstacles, 0.05)
-    sim = simulate_run(run)
-    rtf = sim.sim_time / sim.wall_time
+    sims = [simulate_run(run if k == 0 else load_bench_run(robot)) for k in range(SIM_RUNS)]
+    factors = [r.sim_time / r.wall_time for r in sims]
+    sim = sims[0]
+    rtf = float(np.median(factors))
     states = capture_states(robot)
     order = _order(len(states), calls)
     warmup = max(calls // 10, 1)
@@ -171,20 +189,24 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         read.append(read_pairs(field, st.field))
         active.append(int(np.sum(st.field.eta <= eta0)))
     controller.reset()
-    step_us = _time_calls(step, order, warmup)
-
     floor = floor_calls(load_bench_run(robot).controller)
-    floor_us = _time_calls(lambda i: floor(states[i], pairs[i], read[i]), order, warmup)
     algorithms = floor_calls(load_bench_run(robot).controller, reads=False)
-    algorithms_us = _time_calls(lambda i: algorithms(states[i], pairs[i], ()), order, warmup)
-
     naive = _naive(load_bench_run(robot))
 
     def naive_step(i: int) -> object:
         s = states[i]
         return naive.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions)
 
-    naive_us = _time_calls(naive_step, order, warmup)
+    step_us, floor_us, algorithms_us, naive_us = _time_calls(
+        [
+            step,
+            lambda i: floor(states[i], pairs[i], read[i]),
+            lambda i: algorithms(states[i], pairs[i], ()),
+            naive_step,
+        ],
+        order,
+        warmup,
+    )
     med = float(np.median(step_us))
     fmed = float(np.median(floor_us))
     nmed = float(np.median(naive_us))
@@ -205,9 +227,10 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         "step_over_floor": med / fmed,
         "naive_over_step": nmed / med,
         "sim_real_time_factor": rtf,
+        "sim_real_time_factors": factors,
         "sim_status": sim.status,
         "sim_duration_s": sim.sim_time,
-        "sim_wall_s": sim.wall_time,
+        "sim_wall_s": [r.wall_time for r in sims],
     }
 
 
@@ -294,7 +317,8 @@ def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
         "calls": calls,
         "timing": (
             "perf_counter_ns per call, GC disabled while timing, warm-up calls // 10 "
-            "(numba compilation / cache load excluded: done before any timing)"
+            f"(numba compilation / cache load excluded: done before any timing); step, floor "
+            f"and naive take turns in blocks of {BLOCK} calls"
         ),
         "machine": machine(),
         "versions": package_versions(),
