@@ -98,9 +98,12 @@ def read_pairs(field: ForceField, result: FieldResult) -> tuple[int, ...]:
     Call it right after the step (it looks at the field's distance results): for each pair of
     a link and an obstacle with a force, the nearest of the link's objects queried then.
     """
+    state = result.__dict__.get("_state")
+    if state is None:
+        raise ValueError("read_pairs needs a result whose arrays were not read yet")
     queried = set(field.last_pairs)
     out = []
-    for g in np.flatnonzero(result.__dict__["_state"] == FieldResult.ACTIVE):
+    for g in np.flatnonzero(state == FieldResult.ACTIVE):
         ks = [k for k, _ in field._plan[g] if k in queried]
         out.append(min(ks, key=lambda k: field._results[k].min_distance))
     return tuple(out)
