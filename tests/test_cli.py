@@ -93,6 +93,18 @@ def test_inspect(
             ["run", str(SCENARIOS / "paper_case1.toml"), "--set", "controller.Kv=[1, 2]"],
             "controller.Kv",
         ),
+        (
+            ["run", str(SCENARIOS / "paper_case1.toml"), "--set", 'robot.tip="nope"'],
+            "robot.tip: ",
+        ),
+        (
+            ["run", str(SCENARIOS / "panda_sphere.toml"), "--set", "robot.locked={nope = 0.0}"],
+            "robot.locked: ",
+        ),
+        (
+            ["run", str(SCENARIOS / "panda_sphere.toml"), "--set", "field.meshes=\"hull\""],
+            "field.meshes",
+        ),
     ],
 )
 def test_user_errors_exit_2_without_traceback(args: list[str], fragment: str) -> None:

@@ -22,7 +22,16 @@ class VffnullError(Exception):
 
 
 class ModelError(VffnullError):
-    """A URDF, robot name, frame, joint or task that cannot make a controllable robot model."""
+    """A URDF, robot name, frame, joint or task that cannot make a controllable robot model.
+
+    Attributes:
+        argument: Which input of :func:`vffnull.robot.load_robot` is at fault: ``"tip"``,
+            ``"task"``, ``"locked"``, or None for the URDF / robot name itself.
+    """
+
+    def __init__(self, message: str, *, argument: str | None = None) -> None:
+        super().__init__(message)
+        self.argument = argument
 
 
 class StateError(VffnullError):

@@ -238,7 +238,10 @@ def _reduce(
 ) -> Robot:
     frame_names = [f.name for f in full.frames]
     if tip not in frame_names:
-        raise ModelError(f"{path}: no frame named {tip!r}; frames: {', '.join(frame_names[1:])}")
+        raise ModelError(
+            f"{path}: no frame named {tip!r}; frames: {', '.join(frame_names[1:])}",
+            argument="tip",
+        )
     for jid in range(1, full.njoints):
         kind = full.joints[jid].shortname()
         if "FreeFlyer" in kind or "Planar" in kind or "Spherical" in kind:
@@ -258,12 +261,14 @@ def _reduce(
         if name not in joint_names:
             raise ModelError(
                 f"{path}: cannot lock joint {name!r}: no such joint; "
-                f"joints: {', '.join(joint_names)}"
+                f"joints: {', '.join(joint_names)}",
+                argument="locked",
             )
         if name in chain_names:
             raise ModelError(
                 f"{path}: joint {name!r} lies on the chain to {tip!r} and cannot be locked; "
-                "choose a tip before it or a URDF without it"
+                "choose a tip before it or a URDF without it",
+                argument="locked",
             )
     q_ref = pin.neutral(full)
     to_lock = [j for j in range(1, full.njoints) if j not in chain]
@@ -286,12 +291,15 @@ def _reduce(
     else:
         model, collision_r, visual_r = full, collision, visual
     if model.nv == 0:
-        raise ModelError(f"{path}: the chain from the root to {tip!r} has no moving joint")
+        raise ModelError(
+            f"{path}: the chain from the root to {tip!r} has no moving joint", argument="tip"
+        )
     if model.nv <= task.dim:
         raise ModelError(
             f"{path}: the chain to {tip!r} has n = {model.nv} joints, task {task.axes!r} has "
             f"m = {task.dim} components: not redundant (need n > m); choose a longer chain "
-            "or fewer task components"
+            "or fewer task components",
+            argument="tip",
         )
     joints = tuple(describe_joint(model, j) for j in range(1, model.njoints))
     robot = Robot(

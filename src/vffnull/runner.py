@@ -96,7 +96,10 @@ def build_run(scenario: Scenario) -> Run:
     try:
         robot = load_robot(source, spec.tip, spec.task, locked=spec.locked)
     except ModelError as exc:
-        raise ModelError(f"{src}: robot: {exc}") from exc
+        # name the scenario key at fault: robot.tip, robot.task, robot.locked or the robot itself
+        own = "robot.urdf" if spec.urdf is not None else "robot.example_robot"
+        key = f"robot.{exc.argument}" if exc.argument else own
+        raise ModelError(f"{src}: {key}: {exc}", argument=exc.argument) from exc
     robot.model.gravity = pin.Motion(np.asarray(spec.gravity, dtype=float), np.zeros(3))
     q0 = _joint_values(robot, spec.q0, "robot.q0", src)
     q_rest = _joint_values(robot, spec.rest, "robot.q_rest", src)

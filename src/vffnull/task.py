@@ -33,15 +33,18 @@ class Task:
             ModelError: Empty, repeated or unknown components.
         """
         if not isinstance(text, str) or not text:
-            raise ModelError(f"task {text!r}: give a non-empty subset of 'xyz', e.g. 'xy'")
+            raise ModelError(
+                f"task {text!r}: give a non-empty subset of 'xyz', e.g. 'xy'", argument="task"
+            )
         bad = sorted(set(text) - set(_AXES))
         if bad:
             raise ModelError(
                 f"task {text!r}: unknown component(s) {', '.join(map(repr, bad))}; "
-                "valid components are x, y, z (world frame)"
+                "valid components are x, y, z (world frame)",
+                argument="task",
             )
         if len(set(text)) != len(text):
-            raise ModelError(f"task {text!r}: a component is repeated")
+            raise ModelError(f"task {text!r}: a component is repeated", argument="task")
         axes = "".join(a for a in _AXES if a in text)
         return cls(axes, tuple(_AXES.index(a) for a in axes))
 
