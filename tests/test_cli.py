@@ -102,7 +102,7 @@ def test_inspect(
             "robot.locked: ",
         ),
         (
-            ["run", str(SCENARIOS / "panda_sphere.toml"), "--set", "field.meshes=\"hull\""],
+            ["run", str(SCENARIOS / "panda_sphere.toml"), "--set", 'field.meshes="hull"'],
             "field.meshes",
         ),
     ],
