@@ -189,8 +189,9 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         read.append(read_pairs(field, st.field))
         active.append(int(np.sum(st.field.eta <= eta0)))
     controller.reset()
-    floor = floor_calls(load_bench_run(robot).controller)
-    algorithms = floor_calls(load_bench_run(robot).controller, reads=False)
+    floor_controller = load_bench_run(robot).controller  # its own data: both floors share it
+    floor = floor_calls(floor_controller)
+    algorithms = floor_calls(floor_controller, reads=False)
     naive = _naive(load_bench_run(robot))
 
     def naive_step(i: int) -> object:

@@ -173,10 +173,7 @@ class Controller:
         status = -1
         shapes_ok = x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m
         if self.law == "paper" and shapes_ok:
-            packed = self._packed
-            Ks, Kp, K_theta, Kv = (
-                packed[1] if packed is not None and packed[0] is self.gains else self._gains()
-            )
+            Ks, Kp, K_theta, Kv = self._gains()
             status = step_kernel(
                 M,
                 Minv,

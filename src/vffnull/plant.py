@@ -49,31 +49,22 @@ class Plant:
             if np.any(f):
                 J = pin.computeFrameJacobian(self.model, self.data, q, self.tip_id, _LWA)
                 tau = tau + J[:3].T @ f
-        return np.asarray(pin.aba(self.model, self.data, q, v, tau))
+        # (pin.aba returns a fresh array: no copy needed)
+        a: np.ndarray = pin.aba(self.model, self.data, q, v, tau)
+        return a
 
     def step(
         self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """One RK4 step of length h [s]; returns (q, v) at t + h."""
-        model, integrate = self.model, pin.integrate
-        if self.force is None:
-            # the same stages as below, without the force's function calls
-            data, aba = self.data, pin.aba
-            a1 = aba(model, data, q, v, tau)
-            v2 = v + 0.5 * h * a1
-            a2 = aba(model, data, integrate(model, q, 0.5 * h * v), v2, tau)
-            v3 = v + 0.5 * h * a2
-            a3 = aba(model, data, integrate(model, q, 0.5 * h * v2), v3, tau)
-            v4 = v + h * a3
-            a4 = aba(model, data, integrate(model, q, h * v3), v4, tau)
-        else:
-            a1 = self.acceleration(t, q, v, tau)
-            v2 = v + 0.5 * h * a1
-            a2 = self.acceleration(t + 0.5 * h, integrate(model, q, 0.5 * h * v), v2, tau)
-            v3 = v + 0.5 * h * a2
-            a3 = self.acceleration(t + 0.5 * h, integrate(model, q, 0.5 * h * v2), v3, tau)
-            v4 = v + h * a3
-            a4 = self.acceleration(t + h, integrate(model, q, h * v3), v4, tau)
+        model, integrate, accel = self.model, pin.integrate, self.acceleration
+        a1 = accel(t, q, v, tau)
+        v2 = v + 0.5 * h * a1
+        a2 = accel(t + 0.5 * h, integrate(model, q, 0.5 * h * v), v2, tau)
+        v3 = v + 0.5 * h * a2
+        a3 = accel(t + 0.5 * h, integrate(model, q, 0.5 * h * v2), v3, tau)
+        v4 = v + h * a3
+        a4 = accel(t + h, integrate(model, q, h * v3), v4, tau)
         dq = np.empty_like(v)
         v_next = np.empty_like(v)
         rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next)
