@@ -18,7 +18,7 @@ import pytest
 from vffnull.control_law import Gains, compute_torque
 from vffnull.controller import Controller
 from vffnull.decomposition import compute_decomposition
-from vffnull.kernel import _polar, _spd_inv, max_abs, rk4_combine
+from vffnull.kernel import _polar, _spd_inv, max_abs, rk4_combine, rk4_stage
 from vffnull.nullspace import NullSpaceBasis
 from vffnull.robot import Robot
 
@@ -88,6 +88,8 @@ def test_small_helpers() -> None:
     rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, 1e-3, dq, vn)
     assert rel(dq, 1e-3 * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0) < 1e-15
     assert rel(vn, v + 1e-3 * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0) < 1e-15
+    rk4_stage(v, v2, a2, 5e-4, dq, vn)
+    assert np.array_equal(dq, 5e-4 * v2) and np.array_equal(vn, v + 5e-4 * a2)
     x = rng.standard_normal(7)
     assert max_abs(x) == np.abs(x).max()
     assert np.isnan(max_abs(np.array([1.0, np.nan, 2.0])))

@@ -253,6 +253,37 @@ def test_plant_fast_path_equals_the_force_path(name: str, request, draw_states) 
         assert not np.array_equal(v1, state.v)
 
 
+@pytest.mark.parametrize("name", ["planar", "spatial"])
+def test_plant_step_is_the_docstrings_rk4_bit_for_bit(name: str, request, draw_states) -> None:
+    """The compiled stages and sums do numpy's operations in numpy's order."""
+    robot = request.getfixturevalue(name)
+    model = robot.model
+    data = model.createData()
+    plant = Plant(robot)
+    rng = np.random.default_rng(8)
+    for state in draw_states(robot, 10, f"rk4-numpy-{name}"):
+        q, v, tau, h = state.q, state.v, rng.normal(size=robot.nv), 1e-3
+
+        def aba(q_i: np.ndarray, v_i: np.ndarray, tau: np.ndarray = tau) -> np.ndarray:
+            return np.array(pin.aba(model, data, q_i, v_i, tau))
+
+        a1 = aba(q, v)
+        v2 = v + 0.5 * h * a1
+        a2 = aba(pin.integrate(model, q, 0.5 * h * v), v2)
+        v3 = v + 0.5 * h * a2
+        a3 = aba(pin.integrate(model, q, 0.5 * h * v2), v3)
+        v4 = v + h * a3
+        a4 = aba(pin.integrate(model, q, h * v3), v4)
+        q_ref = pin.integrate(model, q, h * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0)
+        v_ref = v + h * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0
+        q1, v1 = plant.step(0.0, q, v, tau, h)
+        assert np.array_equal(q1, q_ref) and np.array_equal(v1, v_ref)
+        # new arrays: a second step does not change the first one's results
+        q1c, v1c = q1.copy(), v1.copy()
+        plant.step(0.0, q1, v1, tau, h)
+        assert np.array_equal(q1, q1c) and np.array_equal(v1, v1c)
+
+
 # --- external force --------------------------------------------------------------------------
 
 

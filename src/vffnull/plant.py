@@ -9,8 +9,9 @@ One step of length h from (q, v) with the torque held constant:
     v'  = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
 
 The stages are taken in the tangent space at q (``pin.integrate``), so continuous joints stay
-on the unit circle. The final weighted sums are one compiled call
-(:func:`vffnull.kernel.rk4_combine`, the same operations in the same order).
+on the unit circle. Each stage's increments and the final weighted sums are one compiled call
+each (:func:`vffnull.kernel.rk4_stage`, :func:`vffnull.kernel.rk4_combine`: numpy's operations
+in numpy's order).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from .kernel import rk4_combine
+from .kernel import rk4_combine, rk4_stage
 from .robot import Robot
 
 __all__ = ["Plant"]
@@ -41,6 +42,8 @@ class Plant:
         self.data = robot.model.createData()
         self.tip_id = robot.tip_id
         self.force = force
+        # dq and the stage velocities v_2, v_3, v_4 of step(), reused (the results are new arrays)
+        self._scratch = tuple(np.empty(robot.nv) for _ in range(4))
 
     def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """dv/dt [rad/s^2 or m/s^2] under torque tau [N m] and the external force at time t."""
@@ -56,16 +59,17 @@ class Plant:
     def step(
         self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
     ) -> tuple[np.ndarray, np.ndarray]:
-        """One RK4 step of length h [s]; returns (q, v) at t + h."""
+        """One RK4 step of length h [s]; returns (q, v) at t + h (new arrays)."""
         model, integrate, accel = self.model, pin.integrate, self.acceleration
+        dq, v2, v3, v4 = self._scratch
+        half = 0.5 * h
         a1 = accel(t, q, v, tau)
-        v2 = v + 0.5 * h * a1
-        a2 = accel(t + 0.5 * h, integrate(model, q, 0.5 * h * v), v2, tau)
-        v3 = v + 0.5 * h * a2
-        a3 = accel(t + 0.5 * h, integrate(model, q, 0.5 * h * v2), v3, tau)
-        v4 = v + h * a3
-        a4 = accel(t + h, integrate(model, q, h * v3), v4, tau)
-        dq = np.empty_like(v)
+        rk4_stage(v, v, a1, half, dq, v2)
+        a2 = accel(t + half, integrate(model, q, dq), v2, tau)
+        rk4_stage(v, v2, a2, half, dq, v3)
+        a3 = accel(t + half, integrate(model, q, dq), v3, tau)
+        rk4_stage(v, v3, a3, h, dq, v4)
+        a4 = accel(t + h, integrate(model, q, dq), v4, tau)
         v_next = np.empty_like(v)
         rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next)
         return np.asarray(integrate(model, q, dq)), v_next

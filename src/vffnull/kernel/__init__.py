@@ -40,7 +40,7 @@ from .spd import _cholesky_solve as _cholesky_solve
 from .spd import _sigma_min as _sigma_min
 from .spd import _spd_inv as _spd_inv
 from .step import step_kernel
-from .vector import max_abs, rk4_combine, tick_norms
+from .vector import max_abs, rk4_combine, rk4_stage, tick_norms
 
 __all__ = [
     "FIELD_ACTIVE",
@@ -55,6 +55,7 @@ __all__ = [
     "layout",
     "max_abs",
     "rk4_combine",
+    "rk4_stage",
     "select_pairs",
     "step_kernel",
     "tick_norms",

@@ -1,10 +1,21 @@
-"""Compiled vector helpers outside the step kernel: RK4's last stage, max |x|, a tick's norms."""
+"""Compiled vector helpers outside the step kernel: RK4's stages, max |x|, a tick's norms."""
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["max_abs", "rk4_combine", "tick_norms"]
+__all__ = ["max_abs", "rk4_combine", "rk4_stage", "tick_norms"]
+
+
+@njit(cache=True, error_model="numpy")
+def rk4_stage(v, v_i, a_i, c, dq, v_next):
+    """One RK4 stage's increments: dq = c v_i (the tangent step to the next stage's q) and
+    v_next = v + c a_i (its velocity), written into the given arrays (numpy's operations, in
+    numpy's order: (c * v_i) and v + (c * a_i))."""
+    n = v.shape[0]
+    for i in range(n):
+        dq[i] = c * v_i[i]
+        v_next[i] = v[i] + c * a_i[i]
 
 
 @njit(cache=True, error_model="numpy")
