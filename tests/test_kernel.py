@@ -18,7 +18,7 @@ import pytest
 from vffnull.control_law import Gains, compute_torque
 from vffnull.controller import Controller
 from vffnull.decomposition import compute_decomposition
-from vffnull.kernel import _polar, _spd_inv, max_abs, rk4_combine, rk4_stage
+from vffnull.kernel import _polar, _spd_inv, all_finite, max_abs, rk4_combine, rk4_stage
 from vffnull.nullspace import NullSpaceBasis
 from vffnull.robot import Robot
 
@@ -91,5 +91,10 @@ def test_small_helpers() -> None:
     rk4_stage(v, v2, a2, 5e-4, dq, vn)
     assert np.array_equal(dq, 5e-4 * v2) and np.array_equal(vn, v + 5e-4 * a2)
     x = rng.standard_normal(7)
+    assert all_finite(x, v) and all_finite(np.array([1e308, -1e308]), np.zeros(0))
+    for bad in (np.nan, np.inf, -np.inf):
+        y = x.copy()
+        y[3] = bad
+        assert not all_finite(y, v) and not all_finite(v, y)
     assert max_abs(x) == np.abs(x).max()
     assert np.isnan(max_abs(np.array([1.0, np.nan, 2.0])))

@@ -261,6 +261,25 @@ def test_bad_state(panda: Robot, q: object, v: object, fragments: tuple[str, ...
     check_message(info, *fragments)
 
 
+def test_state_of_any_valid_form_gives_the_same_terms(panda: Robot) -> None:
+    """Lists, float32, big-endian and strided vectors take the checked path: same terms."""
+    tc = TermsComputer(panda)
+    rng = np.random.default_rng(4)
+    q = panda.random_configuration(rng).astype(np.float32).astype(float)
+    v = rng.normal(size=7).astype(np.float32).astype(float)
+    ref = tc.compute(q, v)
+    forms = [
+        (q.tolist(), v.tolist()),
+        (q.astype(np.float32), v.astype(np.float32)),
+        (q.astype(">f8"), v.astype(">f8")),
+        (np.repeat(q, 2)[::2], np.repeat(v, 2)[::2]),
+    ]
+    for qf, vf in forms:
+        got = tc.compute(qf, vf)  # type: ignore[arg-type]
+        assert np.array_equal(got.M, ref.M) and np.array_equal(got.C, ref.C)
+        assert np.array_equal(got.q, ref.q) and got.q.dtype == np.float64
+
+
 def test_spatial_state_uses_nq(spatial: Robot) -> None:
     tc = TermsComputer(spatial)
     tc.compute(spatial.neutral(), np.zeros(6))

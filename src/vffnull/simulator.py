@@ -12,7 +12,7 @@ import numpy as np
 
 from .controller import Controller, ControllerStep
 from .errors import DivergenceError, SingularityError, StateError
-from .kernel import tick_norms
+from .kernel import all_finite, tick_norms
 from .log import RunLog, RunningMetrics
 from .obstacles import Obstacle
 from .plant import Plant
@@ -78,11 +78,6 @@ class SimulationResult:
         if self.timed_sim_time <= 0.0 or timed <= 0.0:
             return None
         return self.timed_sim_time / timed
-
-
-def _all_finite(x: np.ndarray) -> bool:
-    """Whether every entry of x is finite (x.x is, unless it overflows: then look at each)."""
-    return math.isfinite(x.dot(x)) or bool(np.all(np.isfinite(x)))
 
 
 def simulate(
@@ -201,7 +196,7 @@ def simulate(
                 q, v = plant.step(t + j * h, q, v, tau, h)
             if first_tick_end is None:
                 first_tick_end = time.perf_counter()
-            if not (_all_finite(q) and _all_finite(v)):
+            if not all_finite(q, v):
                 what = "q" if not np.all(np.isfinite(q)) else "v"
                 raise DivergenceError(
                     f"t = {t + control_period:.4f} s: the plant state {what} is not finite"

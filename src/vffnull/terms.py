@@ -21,7 +21,6 @@ symmetrisation.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -29,12 +28,14 @@ import numpy as np
 import pinocchio as pin
 
 from .buffers import buffer_view
+from .kernel import all_finite
 from .robot import Robot
 from .state import check_vector
 
 __all__ = ["Terms", "TermsComputer"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_F64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -184,11 +185,14 @@ class TermsComputer:
         (LOCAL_WORLD_ALIGNED), tip its position (3,); q and v are copies (see :meth:`compute`).
         """
         model, data = self.model, self.data
-        if check and not _finite_pair(q, v, model.nq, model.nv):
-            q = check_vector(q, model.nq, "q", "the configuration")
-            v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
-        q = np.array(q, dtype=float)
-        v = np.array(v, dtype=float)
+        if check and _finite_pair(q, v, model.nq, model.nv):
+            q, v = q.copy(), v.copy()
+        else:
+            if check:
+                q = check_vector(q, model.nq, "q", "the configuration")
+                v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
+            q = np.array(q, dtype=float)
+            v = np.array(v, dtype=float)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         # (the returned placement is a copy: its translation is the step's own)
         tip = pin.updateFramePlacement(model, data, self._tip).translation
@@ -205,16 +209,17 @@ class TermsComputer:
 
 
 def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:
-    """Fast check: q and v float64 vectors of sizes nq and nv with finite entries."""
+    """Fast check: q and v native float64 vectors of sizes nq and nv with finite entries (any
+    other input, even a valid one, takes ``check_vector``'s slower path)."""
     return (
         isinstance(q, np.ndarray)
         and isinstance(v, np.ndarray)
-        and q.dtype == np.float64
-        and v.dtype == np.float64
+        and q.dtype is _F64
+        and v.dtype is _F64
         and q.shape == (nq,)
         and v.shape == (nv,)
-        and math.isfinite(q.dot(q) + v.dot(v))
-    ) or False
+        and all_finite(q, v)
+    )
 
 
 def _returns_full_matrices(robot: Robot) -> bool:

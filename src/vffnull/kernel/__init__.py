@@ -40,7 +40,7 @@ from .spd import _cholesky_solve as _cholesky_solve
 from .spd import _sigma_min as _sigma_min
 from .spd import _spd_inv as _spd_inv
 from .step import step_kernel
-from .vector import max_abs, rk4_combine, rk4_stage, tick_norms
+from .vector import all_finite, max_abs, rk4_combine, rk4_stage, tick_norms
 
 __all__ = [
     "FIELD_ACTIVE",
@@ -49,6 +49,7 @@ __all__ = [
     "STATUS_FAILED",
     "STATUS_OK",
     "STATUS_SINGULAR",
+    "all_finite",
     "cache_present",
     "field_forces",
     "fold_clearance",

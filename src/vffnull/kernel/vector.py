@@ -1,10 +1,11 @@
-"""Compiled vector helpers outside the step kernel: RK4's stages, max |x|, a tick's norms."""
+"""Compiled vector helpers outside the step kernel: RK4's stages, finiteness, max |x|, a
+tick's norms."""
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["max_abs", "rk4_combine", "rk4_stage", "tick_norms"]
+__all__ = ["all_finite", "max_abs", "rk4_combine", "rk4_stage", "tick_norms"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -26,6 +27,20 @@ def rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next):
     for i in range(n):
         dq[i] = h * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
         v_next[i] = v[i] + h * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) / 6.0
+
+
+@njit(cache=True, error_model="numpy")
+def all_finite(x, y):
+    """Whether every entry of the float vectors x and y is finite (no NaN, no +-inf).
+
+    x_i * 0 is 0 for a finite x_i and NaN otherwise, so the sum is 0 exactly when all are.
+    """
+    s = 0.0
+    for i in range(x.shape[0]):
+        s += x[i] * 0.0
+    for i in range(y.shape[0]):
+        s += y[i] * 0.0
+    return s == 0.0
 
 
 @njit(cache=True, error_model="numpy")
