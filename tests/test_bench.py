@@ -15,20 +15,24 @@ from __future__ import annotations
 
 import json
 import zlib
+from collections import Counter
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from vffnull import bench_floor, controller, plant, terms
 from vffnull.bench import capture_states, floor_calls, load_bench_run, read_pairs, run_bench
+from vffnull.bench_floor import plant_floor_calls
 from vffnull.bench_naive import NaiveController
 from vffnull.control_law import Gains
 from vffnull.controller import Controller
 from vffnull.decomposition import _sigma_min, _spd_inv, compute_decomposition
-from vffnull.field import FieldParams, ForceField
+from vffnull.field import FieldParams, ForceField, force_field
 from vffnull.log import RunningMetrics
 from vffnull.nullspace import NullSpaceBasis, polar_factor
 from vffnull.obstacles import Obstacle
+from vffnull.plant import Plant
 from vffnull.robot import Robot
 from vffnull.terms import TermsComputer
 from vffnull.trajectory import Trajectory
@@ -267,6 +271,53 @@ def test_read_pairs_are_the_nearest_objects_with_a_force(meshes: str, panda: Rob
         floor_calls(c, reads)(state, c.field.last_pairs, ())
 
 
+class _CountingPin:
+    """Stands for the pinocchio module and counts the calls of its functions by name."""
+
+    def __init__(self) -> None:
+        self.counts: Counter[str] = Counter()
+
+    def __getattr__(self, name: str) -> object:
+        value = getattr(pin, name)
+        if not callable(value) or name[:1].isupper():
+            return value
+
+        def call(*args: object, **kwargs: object) -> object:
+            self.counts[name] += 1
+            return value(*args, **kwargs)
+
+        return call
+
+
+@pytest.mark.parametrize("robot_name", ["planar_4dof", "panda"])
+def test_floors_make_the_pinocchio_calls_of_the_step_and_the_plant(
+    robot_name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The bench's floors call the same Pinocchio functions as often as the step and the plant
+    (coal's queries are Pinocchio's computeDistance(s))."""
+    proxy = _CountingPin()
+    for module in (terms, controller, force_field, plant, bench_floor):
+        monkeypatch.setattr(module, "pin", proxy)
+    c = load_bench_run(robot_name).controller
+    assert c.field is not None
+    for state in capture_states(robot_name)[::250]:
+        proxy.counts.clear()
+        step = c.step(state.q, state.v, state.x_r, state.dx_r, state.ddx_r, state.positions)
+        assert step.field is not None
+        made = dict(proxy.counts)
+        read = read_pairs(c.field, step.field)
+        proxy.counts.clear()
+        floor_calls(c)(state, c.field.last_pairs, read)
+        assert dict(proxy.counts) == made and "computeDistances" in made
+        p = Plant(c.robot)
+        proxy.counts.clear()
+        p.step(state.t, state.q, state.v, step.tau, 1e-3)
+        made = dict(proxy.counts)
+        proxy.counts.clear()
+        plant_floor_calls(p)(state, step.tau)
+        assert dict(proxy.counts) == made == {"aba": 4, "integrate": 4}
+
+
 def test_bench_json_smoke(capsys) -> None:
     """The command runs and prints one JSON object with the figures (tiny call count)."""
     assert run_bench("planar_4dof", as_json=True, calls=20) == 0
@@ -279,6 +330,11 @@ def test_bench_json_smoke(capsys) -> None:
         "floor_algorithms_us_median",
         "naive_us_median",
         "sim_real_time_factor",
+        "sim_tick_us",
+        "sim_floor_us_median",
+        "sim_floor_real_time_factor",
     ):
         assert figures[key] > 0
+    # the tick's library calls alone are cheaper than the whole tick
+    assert figures["sim_floor_real_time_factor"] > figures["sim_real_time_factor"]
     assert report["machine"]["cores"] >= 1 and "numpy" in report["versions"]

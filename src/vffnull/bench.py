@@ -19,7 +19,10 @@ process:
 - **sim**: the real-time factor of simulating the whole scenario (RK4 plant, logging, metrics and
   field included; no plots, no replay), the median of three runs after an untimed 0.05 s
   warm-up run that loads (or compiles, on a cold cache) the numba kernels of
-  :mod:`vffnull.kernel`.
+  :mod:`vffnull.kernel`; ``sim_tick_us`` is the wall time of one control tick it implies;
+- **sim floor**: the library calls of one simulated tick alone, the step's floor and the
+  plant's (four ABA, four ``integrate``), timed with the others; ``sim_floor_real_time_factor``
+  is the control period over it, the factor that no code around these calls could beat.
 
 Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
 timing (it is re-enabled after each measurement).
@@ -39,9 +42,10 @@ from typing import Any
 
 import numpy as np
 
-from .bench_floor import BenchState, floor_calls, read_pairs
+from .bench_floor import BenchState, floor_calls, plant_floor_calls, read_pairs
 from .bench_naive import NaiveController
 from .errors import VffnullError
+from .plant import Plant
 from .runner import Run, build_run, simulate_run
 from .scenario import load_scenario
 from .simulator import TickInfo, simulate
@@ -192,18 +196,26 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     floor_controller = load_bench_run(robot).controller  # its own data: both floors share it
     floor = floor_calls(floor_controller)
     algorithms = floor_calls(floor_controller, reads=False)
+    plant_floor = plant_floor_calls(Plant(run.robot))
+    tau = np.zeros(run.robot.nv)
+
+    def tick_floor(i: int) -> None:
+        floor(states[i], pairs[i], read[i])
+        plant_floor(states[i], tau)
+
     naive = _naive(load_bench_run(robot))
 
     def naive_step(i: int) -> object:
         s = states[i]
         return naive.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions)
 
-    step_us, floor_us, algorithms_us, naive_us = _time_calls(
+    step_us, floor_us, algorithms_us, naive_us, tick_floor_us = _time_calls(
         [
             step,
             lambda i: floor(states[i], pairs[i], read[i]),
             lambda i: algorithms(states[i], pairs[i], ()),
             naive_step,
+            tick_floor,
         ],
         order,
         warmup,
@@ -211,6 +223,8 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     med = float(np.median(step_us))
     fmed = float(np.median(floor_us))
     nmed = float(np.median(naive_us))
+    period_us = scen.controller.period * 1e6
+    tick_floor_med = float(np.median(tick_floor_us))
     return {
         "scenario": scen.name,
         "n": run.robot.nv,
@@ -229,6 +243,9 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         "naive_over_step": nmed / med,
         "sim_real_time_factor": rtf,
         "sim_real_time_factors": factors,
+        "sim_tick_us": period_us / rtf,
+        "sim_floor_us_median": tick_floor_med,
+        "sim_floor_real_time_factor": period_us / tick_floor_med,
         "sim_status": sim.status,
         "sim_duration_s": sim.sim_time,
         "sim_wall_s": [r.wall_time for r in sims],
@@ -294,6 +311,12 @@ def _format(report: dict[str, Any]) -> str:
         f"{name} {r['floor_algorithms_us_median']:.1f}u" for name, r in report["robots"].items()
     )
     lines.append(f"floor without the binding calls that read results: {algorithms}")
+    for name, r in report["robots"].items():
+        lines.append(
+            f"{name} sim: {r['sim_tick_us']:.1f}u a tick; its library calls alone "
+            f"{r['sim_floor_us_median']:.1f}u, i.e. at most "
+            f"{r['sim_floor_real_time_factor']:.1f}x real time with no code between them"
+        )
     for key, ok in report["targets_met"].items():
         lines.append(f"  target {key}: {'met' if ok else 'NOT met'}")
     return "\n".join(lines)
@@ -318,8 +341,8 @@ def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
         "calls": calls,
         "timing": (
             "perf_counter_ns per call, GC disabled while timing, warm-up calls // 10 "
-            f"(numba compilation / cache load excluded: done before any timing); step, floor "
-            f"and naive take turns in blocks of {BLOCK} calls"
+            f"(numba compilation / cache load excluded: done before any timing); step, floor, "
+            f"naive and sim floor take turns in blocks of {BLOCK} calls"
         ),
         "machine": machine(),
         "versions": package_versions(),

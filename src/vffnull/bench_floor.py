@@ -3,7 +3,9 @@
 :func:`floor_calls` makes, at a recorded state, exactly the binding calls that
 ``Controller.step`` makes there (the algorithms, the distance queries and, optionally, the
 reads of their results), so that timing it shows what the libraries cost without our code
-around them; :func:`read_pairs` tells which results a step read.
+around them; :func:`read_pairs` tells which results a step read. :func:`plant_floor_calls`
+does the same for one RK4 step of the plant: with both, a simulated tick's library calls are
+timed alone, which bounds the real-time factor that any code around them could reach.
 """
 
 from __future__ import annotations
@@ -16,8 +18,9 @@ import pinocchio as pin
 
 from .controller import Controller
 from .field import FieldResult, ForceField
+from .plant import Plant
 
-__all__ = ["BenchState", "floor_calls", "read_pairs"]
+__all__ = ["BenchState", "floor_calls", "plant_floor_calls", "read_pairs"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -88,6 +91,26 @@ def floor_calls(
                     r.normal  # noqa: B018
                     r.getNearestPoint1()
                     r.getNearestPoint2()
+
+    return calls
+
+
+def plant_floor_calls(plant: Plant) -> Callable[[BenchState, np.ndarray], None]:
+    """A function making the Pinocchio calls of one ``plant.step`` (no external force): four
+    ``aba`` and four ``integrate``, at a state and a torque tau [N m], (n,)."""
+    model, data = plant.model, plant.data
+    aba, integrate = pin.aba, pin.integrate
+
+    def calls(state: BenchState, tau: np.ndarray) -> None:
+        q, v = state.q, state.v
+        aba(model, data, q, v, tau)
+        integrate(model, q, v)
+        aba(model, data, q, v, tau)
+        integrate(model, q, v)
+        aba(model, data, q, v, tau)
+        integrate(model, q, v)
+        aba(model, data, q, v, tau)
+        integrate(model, q, v)
 
     return calls
 
