@@ -222,7 +222,6 @@ def test_bounded_clearance_metric_is_exact(panda: Robot, draw_states) -> None:
     field = ForceField(panda, [sphere(0.06)], FieldParams(gamma=0.01, eta0=0.15, eta_min=0.01))
     rng = np.random.default_rng(9)
     plain = RunningMetrics(0.0, field.n_links)
-    bounded = RunningMetrics(0.0, field.n_links)
     folded = np.full(field.n_links, np.inf)
     resolved = 0
     for state in draw_states(panda, 12, "metric-panda"):
@@ -230,14 +229,11 @@ def test_bounded_clearance_metric_is_exact(panda: Robot, draw_states) -> None:
         pin.computeJointJacobians(panda.model, data, state.q)
         centre = near(panda, state.q, "panda_link4", rng)[None, :]
         lazy = field.compute(data, centre, q=state.q)
-        bounded.update_clearance_bounded(lazy.clearance_lower_bound(), lazy.link_clearance)
-        again = field.compute(data, centre, q=state.q)
-        again.fold_clearance(folded)
-        resolved += int("_field" in again.__dict__ and np.any(again._state == again.RESOLVED))
+        lazy.fold_clearance(folded)
+        resolved += int("_field" in lazy.__dict__ and np.any(lazy._state == lazy.RESOLVED))
         plain.update(
             0.0, 0.0, np.zeros(7), np.zeros(7), 0.0, field.compute(data, centre).clearance, 1.0
         )
-    assert np.array_equal(bounded.min_clearance_per_link, plain.min_clearance_per_link)
     assert np.array_equal(folded, plain.min_clearance_per_link)
     assert resolved > 0  # some steps needed an exact mesh distance for the minimum
 

@@ -3,7 +3,6 @@ over every tick."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -109,7 +108,8 @@ class RunningMetrics:
     ) -> None:
         """Fold one tick into the metrics (error [m], torques [N m], clearance [m]).
 
-        ``clearance`` None: the caller folds it in with :meth:`update_clearance_bounded`.
+        ``clearance`` None: the caller folds it in, e.g. with
+        :meth:`vffnull.field.FieldResult.fold_clearance` (exact, without deferred distances).
         """
         self.update_scalars(t, error, _max_abs(tau), _max_abs(tau_e), leakage, sigma_min)
         if clearance is not None:
@@ -138,21 +138,6 @@ class RunningMetrics:
             self.max_leakage = leakage
         if sigma_min < self.min_sigma:
             self.min_sigma = sigma_min
-
-    def update_clearance_bounded(
-        self, lower_bound: np.ndarray, exact: Callable[[int], float]
-    ) -> None:
-        """Fold in a tick's clearance given lower bounds of it, (L,) [m].
-
-        A link whose bound is at least its running minimum cannot lower that minimum, so its
-        exact clearance ``exact(link)`` is asked for only when the bound is below it: the
-        minimum stays exact.
-        """
-        mins = self.min_clearance_per_link
-        for i in np.flatnonzero(lower_bound < mins):
-            value = exact(int(i))
-            if value < mins[i]:
-                mins[i] = value
 
     @property
     def rms_error(self) -> float:
