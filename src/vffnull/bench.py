@@ -32,8 +32,6 @@ from __future__ import annotations
 
 import gc
 import json
-import os
-import platform
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -44,6 +42,7 @@ import numpy as np
 
 from .bench_floor import BenchState, floor_calls, plant_floor_calls, read_pairs
 from .bench_naive import NaiveController
+from .bench_report import format_report, machine, targets_met
 from .errors import VffnullError
 from .plant import Plant
 from .runner import Run, build_run, simulate_run
@@ -68,12 +67,6 @@ BENCH_ROBOTS: dict[str, tuple[str, float]] = {
 WINDOW = 1.0  # [s] of consecutive control ticks
 SIM_RUNS = 3  # simulations of the scenario; the figure is their median
 BLOCK = 1000  # consecutive timed calls of one figure before the next figure's turn
-TARGETS = {
-    "step_over_floor_max": 3.0,
-    "naive_over_step_min": 5.0,
-    "panda_step_p99_us_max": 250.0,
-    "paper_case1_real_time_factor_min": 20.0,
-}
 
 
 def scenarios_folder() -> Path:
@@ -252,76 +245,6 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     }
 
 
-def machine() -> dict[str, Any]:
-    """CPU model, core count, OS and Python of this machine."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "system": f"{platform.system()} {platform.release()}",
-        "python": platform.python_version(),
-    }
-
-
-def targets_met(robots: dict[str, dict[str, Any]]) -> dict[str, bool]:
-    """Which of the issue's targets the figures meet."""
-    out: dict[str, bool] = {}
-    for name, r in robots.items():
-        out[f"{name}_step_over_floor<={TARGETS['step_over_floor_max']:g}"] = (
-            r["step_over_floor"] <= TARGETS["step_over_floor_max"]
-        )
-        out[f"{name}_naive_over_step>={TARGETS['naive_over_step_min']:g}"] = (
-            r["naive_over_step"] >= TARGETS["naive_over_step_min"]
-        )
-    if "panda" in robots:
-        out[f"panda_step_p99_us<={TARGETS['panda_step_p99_us_max']:g}"] = (
-            robots["panda"]["step_us_p99"] <= TARGETS["panda_step_p99_us_max"]
-        )
-    if "planar_4dof" in robots:
-        out[f"paper_case1_real_time_factor>={TARGETS['paper_case1_real_time_factor_min']:g}"] = (
-            robots["planar_4dof"]["sim_real_time_factor"]
-            >= TARGETS["paper_case1_real_time_factor_min"]
-        )
-    return out
-
-
-def _format(report: dict[str, Any]) -> str:
-    lines = [
-        f"vffnull bench on {report['machine']['cpu']} ({report['machine']['cores']} cores), "
-        f"{report['calls']} timed calls per figure",
-        f"{'robot':12s} {'step med':>9s} {'step p99':>9s} {'floor':>8s} {'naive':>8s} "
-        f"{'step/floor':>10s} {'naive/step':>10s} {'sim RTF':>8s}",
-    ]
-    for name, r in report["robots"].items():
-        lines.append(
-            f"{name:12s} {r['step_us_median']:8.1f}u {r['step_us_p99']:8.1f}u "
-            f"{r['floor_us_median']:7.1f}u {r['naive_us_median']:7.1f}u "
-            f"{r['step_over_floor']:10.2f} {r['naive_over_step']:10.2f} "
-            f"{r['sim_real_time_factor']:7.1f}x"
-        )
-    lines.append("(u = microseconds; medians unless marked p99)")
-    algorithms = ", ".join(
-        f"{name} {r['floor_algorithms_us_median']:.1f}u" for name, r in report["robots"].items()
-    )
-    lines.append(f"floor without the binding calls that read results: {algorithms}")
-    for name, r in report["robots"].items():
-        lines.append(
-            f"{name} sim: {r['sim_tick_us']:.1f}u a tick; its library calls alone "
-            f"{r['sim_floor_us_median']:.1f}u, i.e. at most "
-            f"{r['sim_floor_real_time_factor']:.1f}x real time with no code between them"
-        )
-    for key, ok in report["targets_met"].items():
-        lines.append(f"  target {key}: {'met' if ok else 'NOT met'}")
-    return "\n".join(lines)
-
-
 def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
     """Measure and print the figures; the exit code of ``vffnull bench``.
 
@@ -352,7 +275,7 @@ def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
     if as_json:
         print(json.dumps(report, indent=2))
     else:
-        print(_format(report))
+        print(format_report(report))
     return 0
 
 
