@@ -35,9 +35,10 @@ def main() -> int:
     states = capture_states(args.robot)
     controller = load_bench_run(args.robot).controller
 
-    def step(i: int) -> None:
+    def step(i: int) -> object:
         s = states[i]
-        controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
+        # as in the bench: the step and reading its torque
+        return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t).tau
 
     for i in range(len(states)):  # warm-up, and the basis follows the states
         step(i)

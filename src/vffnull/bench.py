@@ -7,8 +7,9 @@ process:
   the obstacle is within eta0 of some links is recorded (q, v, reference, obstacle positions);
   the timed calls replay these consecutive states forward then backward, so the transported
   null-space basis moves as it does at 1 kHz;
-- **step**: ``Controller.step`` (per-step terms, decomposition, distances, field, control law),
-  median and 99th percentile over ``calls`` timed calls after a warm-up of ``calls // 10``;
+- **step**: ``Controller.step`` (per-step terms, decomposition, distances, field, control law)
+  and reading its torque, median and 99th percentile over ``calls`` timed calls after a
+  warm-up of ``calls // 10``;
 - **floor**: the Pinocchio and coal calls that the step makes at the same states, and nothing
   else, timed alone (same call count, same warm-up; the figures take turns in blocks of 1,000
   calls, so that a slower phase of a shared machine weighs on all of them): the algorithms
@@ -174,7 +175,8 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
 
     def step(i: int) -> object:
         s = states[i]
-        return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
+        # the torque is read: the step's product, which the timing includes
+        return controller.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t).tau
 
     active, pairs, read = [], [], []
     field = controller.field

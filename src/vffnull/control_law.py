@@ -120,10 +120,13 @@ class ControlTorque:
     def _from_buffer(
         cls, buf: np.ndarray, views: dict[str, tuple[int, int, tuple[int, ...] | None]]
     ) -> ControlTorque:
-        """A torque whose arrays are views of the step kernel's buffer, made when first read
-        (see :mod:`vffnull.kernel`)."""
+        """A torque whose arrays are views of the step kernel's buffer (see
+        :mod:`vffnull.kernel`): tau and e, which every caller reads, at once; the others when
+        first read."""
         self = object.__new__(cls)
-        self.__dict__.update(_buf=buf, _views=views)
+        tau0, tau1, _ = views["tau"]
+        e0, e1, _ = views["e"]
+        self.__dict__.update(_buf=buf, _views=views, tau=buf[tau0:tau1], e=buf[e0:e1])
         return self
 
     def __getattr__(self, name: str) -> Any:
