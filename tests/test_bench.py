@@ -14,8 +14,11 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import zlib
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -37,6 +40,7 @@ from vffnull.robot import Robot
 from vffnull.terms import TermsComputer
 from vffnull.trajectory import Trajectory
 
+ROOT = Path(__file__).resolve().parent.parent
 TORQUE_RTOL = 1e-9
 PARAMS = FieldParams(gamma=0.01, eta0=0.4, eta_min=0.02)
 NEAR_FRAME = {"planar": "link3", "panda": "panda_link4"}
@@ -312,6 +316,26 @@ def test_floors_make_the_pinocchio_calls_of_the_step_and_the_plant(
         proxy.counts.clear()
         plant_floor_calls(p)(state, step.tau)
         assert dict(proxy.counts) == made == {"aba": 4, "integrate": 4}
+
+
+def test_lean_tick_script_does_the_work_of_simulate() -> None:
+    """scripts/lean_tick.py (the README's bound on restructuring the loop) ends where
+    ``simulate`` does, bit for bit, over 2 s of case 1 (the field acts from about 1.5 s)."""
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "scripts" / "lean_tick.py"),
+            "--duration",
+            "2",
+            "--rounds",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "bit for bit: True" in proc.stdout and "lean tick" in proc.stdout
 
 
 def test_bench_json_smoke(capsys) -> None:
