@@ -23,7 +23,8 @@ process:
   :mod:`vffnull.kernel`; ``sim_tick_us`` is the wall time of one control tick it implies;
 - **sim floor**: the library calls of one simulated tick alone, the step's floor and the
   plant's (four ABA, four ``integrate``), timed with the others; ``sim_floor_real_time_factor``
-  is the control period over it, the factor that no code around these calls could beat.
+  is the control period over it, the factor that no code around these calls could beat (at
+  these states; ticks with fewer pairs inside eta0 read fewer of coal's results).
 
 Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
 timing (it is re-enabled after each measurement).
