@@ -26,7 +26,9 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from vffnull.bench import load_bench_run
+from vffnull.app.runner import simulate_run
+from vffnull.bench.command import load_bench_run
+from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.kernel import (
     STATUS_OK,
     all_finite,
@@ -36,8 +38,6 @@ from vffnull.kernel import (
     select_pairs,
     step_kernel,
 )
-from vffnull.nullspace import NullSpaceBasis
-from vffnull.runner import simulate_run
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

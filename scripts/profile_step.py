@@ -12,7 +12,7 @@ import cProfile
 import pstats
 import sys
 
-from vffnull.bench import _order, capture_states, load_bench_run
+from vffnull.bench.command import _order, capture_states, load_bench_run
 
 
 def main() -> None:

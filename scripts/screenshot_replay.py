@@ -34,7 +34,7 @@ def chromium() -> str:
 
 def simulate(scenario: Path, out_dir: Path) -> Path:
     """Run a scenario with vffnull's command line; returns its replay.html."""
-    code = "import sys; from vffnull.cli import main; sys.exit(main(sys.argv[1:]))"
+    code = "import sys; from vffnull.app.cli import main; sys.exit(main(sys.argv[1:]))"
     cmd = [sys.executable, "-c", code, "run", str(scenario), "--out", str(out_dir)]
     subprocess.run([*cmd, "--no-plots", "--quiet"], check=True)
     replay = out_dir / "replay.html"

@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from vffnull.bench import BENCH_ROBOTS, capture_states, load_bench_run
+from vffnull.bench.command import BENCH_ROBOTS, capture_states, load_bench_run
 
 
 def main() -> int:

@@ -257,7 +257,7 @@ def planar_replay_data(folder: str | os.PathLike[str], *, seconds: float = 3.0, 
     """
     import pinocchio as pin
 
-    from vffnull.viewer import ObstacleTrack, Overlays, ReplayData
+    from vffnull.viz.viewer import ObstacleTrack, Overlays, ReplayData
 
     model, visual = planar_models(folder)
     n = round(seconds * rate) + 1
@@ -321,7 +321,7 @@ def panda_replay_data(*, seconds: float = 2.0, rate: float = 100):
     """The Panda swinging its first joint while a ball passes in front of it."""
     import pinocchio as pin
 
-    from vffnull.viewer import ObstacleTrack, Overlays, ReplayData
+    from vffnull.viz.viewer import ObstacleTrack, Overlays, ReplayData
 
     model, visual = panda_models()
     n = round(seconds * rate) + 1

@@ -21,8 +21,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import pytest
 
-from vffnull.robot import Robot, load_robot
-from vffnull.terms import TermsComputer
+from vffnull.dynamics.terms import TermsComputer
+from vffnull.model.robot import Robot, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data"

@@ -1,6 +1,6 @@
 """The fast paths of the controller step against the full computations (no timing here).
 
-- the straightforward law of :mod:`vffnull.bench_naive` and ``Controller.step`` give the same
+- the straightforward law of :mod:`vffnull.bench.naive` and ``Controller.step`` give the same
   torque to 1e-9 relative on the planar arm and the Panda: at random states (fresh basis, with
   an external force estimate and the singularity damping active on some), and along
   consecutive control ticks of the bench scenarios (each controller transporting its basis);
@@ -24,21 +24,24 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from vffnull import bench_floor, controller, plant, terms
-from vffnull.bench import capture_states, floor_calls, load_bench_run, read_pairs, run_bench
-from vffnull.bench_floor import plant_floor_calls
-from vffnull.bench_naive import NaiveController
-from vffnull.control_law import Gains
-from vffnull.controller import Controller
-from vffnull.decomposition import _sigma_min, _spd_inv, compute_decomposition
+from vffnull.bench import floor as bench_floor
+from vffnull.bench.command import capture_states, floor_calls, load_bench_run, read_pairs, run_bench
+from vffnull.bench.floor import plant_floor_calls
+from vffnull.bench.naive import NaiveController
+from vffnull.control import controller
+from vffnull.control.controller import Controller
+from vffnull.control.law_paper import Gains
+from vffnull.dynamics import terms
+from vffnull.dynamics.decomposition import _sigma_min, _spd_inv, compute_decomposition
+from vffnull.dynamics.nullspace import NullSpaceBasis, polar_factor
+from vffnull.dynamics.terms import TermsComputer
 from vffnull.field import FieldParams, ForceField, force_field
-from vffnull.log import RunningMetrics
-from vffnull.nullspace import NullSpaceBasis, polar_factor
-from vffnull.obstacles import Obstacle
-from vffnull.plant import Plant
-from vffnull.robot import Robot
-from vffnull.terms import TermsComputer
-from vffnull.trajectory import Trajectory
+from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim import plant
+from vffnull.sim.log import RunningMetrics
+from vffnull.sim.plant import Plant
 
 ROOT = Path(__file__).resolve().parent.parent
 TORQUE_RTOL = 1e-9

@@ -33,8 +33,8 @@ from browser import (
     window_fraction,
 )
 
-from vffnull.replay import save_replay
-from vffnull.viewer import LiveViewer, ObstacleShape, OverlayFrame, ReplayData, ViewerStyle
+from vffnull.viz.replay import save_replay
+from vffnull.viz.viewer import LiveViewer, ObstacleShape, OverlayFrame, ReplayData, ViewerStyle
 
 RED = (220, 20, 20)
 ORANGE = tuple(round(255 * c) for c in PLANAR_COLOR[:3])

@@ -37,7 +37,7 @@ def _not_blank(img: np.ndarray) -> None:
 def test_replay_of_a_real_run(chromium_exe: str, tmp_path: Path) -> None:
     out = tmp_path / "case1"
     proc = subprocess.run(
-        [sys.executable, "-m", "vffnull.cli", "run", str(CASE1), "--out", str(out),
+        [sys.executable, "-m", "vffnull.app.cli", "run", str(CASE1), "--out", str(out),
          "--duration", "3", "--no-plots", "--quiet"],
         capture_output=True, text=True, timeout=600, check=False,
     )  # fmt: skip
@@ -58,7 +58,7 @@ def test_replay_of_a_real_run(chromium_exe: str, tmp_path: Path) -> None:
 def test_live_page_during_a_run(chromium_exe: str, tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "vffnull.cli", "run", str(CASE1), "--live", "--duration", "10",
+        [sys.executable, "-m", "vffnull.app.cli", "run", str(CASE1), "--live", "--duration", "10",
          "--out", str(tmp_path / "live"), "--no-plots", "--no-replay", "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
     )  # fmt: skip

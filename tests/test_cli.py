@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vffnull.cli import main
+from vffnull.app.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -50,7 +50,7 @@ SERIES_KEYS = {
 
 def _vffnull(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "vffnull.cli", *args],
+        [sys.executable, "-m", "vffnull.app.cli", *args],
         capture_output=True,
         text=True,
         timeout=600,

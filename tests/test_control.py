@@ -30,13 +30,13 @@ import pinocchio as pin
 import pytest
 from conftest import State
 
-from vffnull.control_law import Gains
-from vffnull.controller import Controller, ControllerStep
+from vffnull.control.controller import Controller, ControllerStep
+from vffnull.control.law_paper import Gains
 from vffnull.field import FieldParams, FieldResult, ForceField
-from vffnull.obstacles import Obstacle
-from vffnull.robot import Robot
-from vffnull.simulator import simulate
-from vffnull.trajectory import Trajectory
+from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim.simulator import simulate
 
 N_STATES = 10
 LOOP_BOUND = 1e-8

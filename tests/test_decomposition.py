@@ -29,11 +29,11 @@ import pinocchio as pin
 import pytest
 import scipy.linalg as sla
 
-from vffnull.decomposition import Decomposition, SingularityPolicy, compute_decomposition
+from vffnull.dynamics.decomposition import Decomposition, SingularityPolicy, compute_decomposition
+from vffnull.dynamics.nullspace import NullSpaceBasis
+from vffnull.dynamics.terms import Terms, TermsComputer
 from vffnull.errors import SingularityError
-from vffnull.nullspace import NullSpaceBasis
-from vffnull.robot import Robot
-from vffnull.terms import Terms, TermsComputer
+from vffnull.model.robot import Robot
 
 N_STATES = 20
 H = 1e-6  # finite-difference step along v [s]

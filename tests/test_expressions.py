@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import vffnull.expressions as expressions_module
-import vffnull.trajectory as trajectory_module
+import vffnull.obstacles.trajectory as trajectory_module
 from vffnull.errors import ExpressionError, ScenarioError
 from vffnull.expressions import Expression, Jet, compile_expression
-from vffnull.trajectory import Trajectory, TrajectoryPoint
+from vffnull.obstacles.trajectory import Trajectory, TrajectoryPoint
 
 FIELD = "reference.position[1]"
 

@@ -29,14 +29,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from vffnull.dynamics.terms import TermsComputer
 from vffnull.errors import ScenarioError
 from vffnull.field import FieldParams, FieldResult, ForceField
 from vffnull.field.force_field import _HULL_MARGIN
 from vffnull.kernel import select_pairs
-from vffnull.obstacles import Obstacle
-from vffnull.robot import Robot
-from vffnull.terms import TermsComputer
-from vffnull.trajectory import Trajectory
+from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
 
 PARAMS = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02)
 FD_STEP = 1e-6  # [rad] (central differences of U along a unit joint direction)

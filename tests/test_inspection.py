@@ -7,8 +7,8 @@ import re
 
 import pytest
 
-from vffnull.inspection import Inspection, compute_inspection, format_inspection
-from vffnull.robot import Robot, load_robot
+from vffnull.model.inspection import Inspection, compute_inspection, format_inspection
+from vffnull.model.robot import Robot, load_robot
 
 
 def section(text: str, title: str) -> str:

@@ -12,11 +12,11 @@ import pinocchio as pin
 import pytest
 from conftest import load_case, random_states
 
-from vffnull.control_law import Gains
-from vffnull.decomposition import compute_decomposition
-from vffnull.inverse_dynamics_law import compute_torque_inverse_dynamics
-from vffnull.nullspace import NullSpaceBasis
-from vffnull.terms import TermsComputer
+from vffnull.control.law_inverse_dynamics import compute_torque_inverse_dynamics
+from vffnull.control.law_paper import Gains
+from vffnull.dynamics.decomposition import compute_decomposition
+from vffnull.dynamics.nullspace import NullSpaceBasis
+from vffnull.dynamics.terms import TermsComputer
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -72,7 +72,7 @@ def test_closed_loops_hold(name: str) -> None:
 
 def test_differs_from_the_paper_law_in_the_null_space() -> None:
     """Same task loop, different null-space impedance: the torques differ where v != 0."""
-    from vffnull.control_law import compute_torque
+    from vffnull.control.law_paper import compute_torque
 
     robot = load_case("planar")
     state = random_states(robot, 1, "id-vs-paper")[0]
@@ -86,7 +86,7 @@ def test_differs_from_the_paper_law_in_the_null_space() -> None:
 
 
 def test_controller_runs_the_chosen_law() -> None:
-    from vffnull.controller import Controller
+    from vffnull.control.controller import Controller
     from vffnull.errors import ScenarioError
 
     robot = load_case("panda")

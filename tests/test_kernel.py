@@ -15,12 +15,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from vffnull.control_law import Gains, compute_torque
-from vffnull.controller import Controller
-from vffnull.decomposition import compute_decomposition
+from vffnull.control.controller import Controller
+from vffnull.control.law_paper import Gains, compute_torque
+from vffnull.dynamics.decomposition import compute_decomposition
+from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.kernel import _polar, _spd_inv, all_finite, max_abs, rk4_combine, rk4_stage
-from vffnull.nullspace import NullSpaceBasis
-from vffnull.robot import Robot
+from vffnull.model.robot import Robot
 
 RTOL = 1e-11
 

@@ -17,7 +17,7 @@ CASE1 = Path(__file__).resolve().parents[1] / "scenarios" / "paper_case1.toml"
 
 def test_ctrl_c_stops_the_run_and_its_server(tmp_path: Path) -> None:
     proc = subprocess.Popen(
-        [sys.executable, "-m", "vffnull.cli", "run", str(CASE1), "--live", "--duration", "30",
+        [sys.executable, "-m", "vffnull.app.cli", "run", str(CASE1), "--live", "--duration", "30",
          "--out", str(tmp_path / "live"), "--no-plots", "--no-replay", "--quiet"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ, PYTHONUNBUFFERED="1"),

@@ -1,4 +1,4 @@
-"""Tests of vffnull.plots.save_figures on a synthetic run."""
+"""Tests of vffnull.viz.plots.save_figures on a synthetic run."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vffnull.errors import VffnullError
-from vffnull.plots import save_figures
+from vffnull.viz.plots import save_figures
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EXPECTED = [

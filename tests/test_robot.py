@@ -8,9 +8,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from vffnull.dynamics.terms import TermsComputer
 from vffnull.errors import ModelError, StateError, VffnullError
-from vffnull.robot import Robot, load_robot
-from vffnull.terms import TermsComputer
+from vffnull.model.robot import Robot, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data"

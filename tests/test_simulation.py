@@ -29,14 +29,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from vffnull.control_law import Gains
-from vffnull.controller import Controller
+from vffnull.control.controller import Controller
+from vffnull.control.law_paper import Gains
 from vffnull.field import FieldParams, ForceField
-from vffnull.obstacles import Obstacle
-from vffnull.plant import Plant
-from vffnull.robot import Robot
-from vffnull.simulator import SimulationResult, simulate
-from vffnull.trajectory import Trajectory
+from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim.plant import Plant
+from vffnull.sim.simulator import SimulationResult, simulate
 
 CASE1_Q0 = (np.pi / 4, 0.0, -np.pi / 2, 0.0)
 CASE1_REFERENCE = (3.2, 1.8)

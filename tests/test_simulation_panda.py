@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vffnull.runner import RunOutput, run_scenario
+from vffnull.app.runner import RunOutput, run_scenario
 from vffnull.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "panda_sphere.toml"

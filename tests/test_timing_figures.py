@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from vffnull.kernel.cache import cache_present
-from vffnull.log import RunningMetrics
-from vffnull.simulator import SimulationResult
+from vffnull.sim.log import RunningMetrics
+from vffnull.sim.simulator import SimulationResult
 
 
 def _result(wall: float, first: float, timed: float) -> SimulationResult:

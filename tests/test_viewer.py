@@ -24,10 +24,10 @@ from browser import (
     replay_info,
 )
 
-from vffnull.camera import bounding_box, detect_plane, frame_scene
 from vffnull.errors import StateError, VffnullError
-from vffnull.replay import replay_html, save_replay
-from vffnull.viewer import (
+from vffnull.viz.camera import bounding_box, detect_plane, frame_scene
+from vffnull.viz.replay import replay_html, save_replay
+from vffnull.viz.viewer import (
     LiveViewer,
     ObstacleShape,
     ObstacleTrack,
@@ -400,7 +400,7 @@ def test_live_viewer_stops_on_exception_and_needs_load() -> None:
 def test_live_server_dies_with_its_parent(how: str) -> None:
     code = (
         "import time\n"
-        "from vffnull.viewer import LiveViewer\n"
+        "from vffnull.viz.viewer import LiveViewer\n"
         "with LiveViewer(quiet=True) as lv:\n"
         "    print(lv.process.pid, flush=True)\n"
         "    time.sleep(60)\n"

@@ -15,7 +15,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .errors import (
+from vffnull.errors import (
     DivergenceError,
     ExpressionError,
     ModelError,
@@ -26,36 +26,36 @@ from .errors import (
 )
 
 _LAZY = {
-    "Robot": "robot",
-    "load_robot": "robot",
-    "Task": "task",
-    "Terms": "terms",
-    "TermsComputer": "terms",
-    "NullSpaceBasis": "nullspace",
-    "Decomposition": "decomposition",
-    "SingularityPolicy": "decomposition",
-    "compute_decomposition": "decomposition",
-    "Gains": "control_law",
-    "ControlTorque": "control_law",
-    "compute_torque": "control_law",
-    "Controller": "controller",
-    "ControllerStep": "controller",
+    "Robot": "model.robot",
+    "load_robot": "model.robot",
+    "Task": "model.task",
+    "Terms": "dynamics.terms",
+    "TermsComputer": "dynamics.terms",
+    "NullSpaceBasis": "dynamics.nullspace",
+    "Decomposition": "dynamics.decomposition",
+    "SingularityPolicy": "dynamics.decomposition",
+    "compute_decomposition": "dynamics.decomposition",
+    "Gains": "control.law_paper",
+    "ControlTorque": "control.law_paper",
+    "compute_torque": "control.law_paper",
+    "Controller": "control.controller",
+    "ControllerStep": "control.controller",
     "FieldParams": "field",
     "FieldResult": "field",
     "ForceField": "field",
-    "Obstacle": "obstacles",
-    "Trajectory": "trajectory",
+    "Obstacle": "obstacles.obstacle",
+    "Trajectory": "obstacles.trajectory",
     "compile_expression": "expressions",
-    "Plant": "plant",
-    "simulate": "simulator",
-    "SimulationResult": "simulator",
+    "Plant": "sim.plant",
+    "simulate": "sim.simulator",
+    "SimulationResult": "sim.simulator",
     "Scenario": "scenario",
     "load_scenario": "scenario",
     "scenario_from_dict": "scenario",
-    "build_run": "runner",
-    "run_scenario": "runner",
-    "RunOutput": "runner",
-    "save_figures": "plots",
+    "build_run": "app.runner",
+    "run_scenario": "app.runner",
+    "RunOutput": "app.runner",
+    "save_figures": "viz.plots",
 }
 
 __all__ = [

@@ -25,7 +25,7 @@ class ModelError(VffnullError):
     """A URDF, robot name, frame, joint or task that cannot make a controllable robot model.
 
     Attributes:
-        argument: Which input of :func:`vffnull.robot.load_robot` is at fault: ``"tip"``,
+        argument: Which input of :func:`vffnull.model.robot.load_robot` is at fault: ``"tip"``,
             ``"task"``, ``"locked"``, or None for the URDF / robot name itself.
     """
 

@@ -32,9 +32,15 @@ rules), :mod:`.nodes` (the evaluation tree), :mod:`.messages` (the wording of er
 
 from __future__ import annotations
 
-from .expression import Expression, compile_expression
-from .jets import Jet
-from .language import ALLOWED_CONSTANTS, ALLOWED_FUNCTIONS, ALLOWED_SUMMARY, MAX_DEPTH, MAX_LENGTH
+from vffnull.expressions.expression import Expression, compile_expression
+from vffnull.expressions.jets import Jet
+from vffnull.expressions.language import (
+    ALLOWED_CONSTANTS,
+    ALLOWED_FUNCTIONS,
+    ALLOWED_SUMMARY,
+    MAX_DEPTH,
+    MAX_LENGTH,
+)
 
 __all__ = [
     "ALLOWED_CONSTANTS",

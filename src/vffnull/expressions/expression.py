@@ -5,12 +5,12 @@ from __future__ import annotations
 import math
 from numbers import Real
 
-from ..errors import ExpressionError
-from .jets import EVALUATION_ERRORS, Jet
-from .language import ALLOWED_SUMMARY, as_float
-from .messages import quote, reason
-from .nodes import Const
-from .parser import parse
+from vffnull.errors import ExpressionError
+from vffnull.expressions.jets import EVALUATION_ERRORS, Jet
+from vffnull.expressions.language import ALLOWED_SUMMARY, as_float
+from vffnull.expressions.messages import quote, reason
+from vffnull.expressions.nodes import Const
+from vffnull.expressions.parser import parse
 
 __all__ = ["Expression", "compile_expression"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import ast
 
-from .language import ALLOWED_FUNCTIONS
+from vffnull.expressions.language import ALLOWED_FUNCTIONS
 
 __all__ = ["OPERATOR_SYMBOLS", "RefusedError", "describe", "quote", "reason"]
 

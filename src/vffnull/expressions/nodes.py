@@ -14,8 +14,8 @@ import operator
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from . import jets
-from .jets import JetTuple
+from vffnull.expressions import jets
+from vffnull.expressions.jets import JetTuple
 
 __all__ = [
     "BINARY_OPERATORS",

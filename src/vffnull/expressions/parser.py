@@ -11,9 +11,9 @@ from __future__ import annotations
 import ast
 import math
 
-from ..errors import ExpressionError
-from .jets import EVALUATION_ERRORS, DomainError
-from .language import (
+from vffnull.errors import ExpressionError
+from vffnull.expressions.jets import EVALUATION_ERRORS, DomainError
+from vffnull.expressions.language import (
     ALLOWED_CONSTANTS,
     ALLOWED_FUNCTIONS,
     ALLOWED_SUMMARY,
@@ -21,8 +21,8 @@ from .language import (
     MAX_LENGTH,
     as_float,
 )
-from .messages import OPERATOR_SYMBOLS, RefusedError, describe, quote, reason
-from .nodes import (
+from vffnull.expressions.messages import OPERATOR_SYMBOLS, RefusedError, describe, quote, reason
+from vffnull.expressions.nodes import (
     BINARY_OPERATORS,
     UNARY_FUNCTIONS,
     Apply,

@@ -46,9 +46,9 @@ How the distances are computed (exactly, and only as far as needed):
   force and their magnitudes is another (:func:`vffnull.kernel.select_pairs`).
 """
 
-from .force_field import ForceField
-from .geometry import geometry_data as geometry_data
-from .params import FieldParams
-from .result import FieldResult
+from vffnull.field.force_field import ForceField
+from vffnull.field.geometry import geometry_data as geometry_data
+from vffnull.field.params import FieldParams
+from vffnull.field.result import FieldResult
 
 __all__ = ["FieldParams", "FieldResult", "ForceField"]

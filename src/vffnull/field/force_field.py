@@ -15,12 +15,12 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..kernel import FIELD_BOUND, FIELD_EXACT, field_forces, select_pairs
-from ..obstacles import Obstacle
-from ..robot import Robot
-from .geometry import geometry_data, hull_object
-from .params import FieldParams
-from .result import FieldResult
+from vffnull.field.geometry import geometry_data, hull_object
+from vffnull.field.params import FieldParams
+from vffnull.field.result import FieldResult
+from vffnull.kernel import FIELD_BOUND, FIELD_EXACT, field_forces, select_pairs
+from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
 
 __all__ = ["ForceField"]
 

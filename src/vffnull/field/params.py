@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import ScenarioError
+from vffnull.errors import ScenarioError
 
 __all__ = ["MESH_MODES", "FieldParams"]
 

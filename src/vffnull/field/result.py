@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from ..kernel import FIELD_ACTIVE, FIELD_BOUND, FIELD_EXACT, fold_clearance
+from vffnull.kernel import FIELD_ACTIVE, FIELD_BOUND, FIELD_EXACT, fold_clearance
 
 if TYPE_CHECKING:
-    from .force_field import ForceField
+    from vffnull.field.force_field import ForceField
 
 __all__ = ["FieldResult"]
 

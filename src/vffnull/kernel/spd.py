@@ -97,7 +97,7 @@ def _cholesky_solve(L, B, X):
 
 @njit(cache=True, error_model="numpy")
 def _sigma_min(J, JJt):
-    """Smallest singular value of J from JJ^T (closed forms of vffnull.decomposition)."""
+    """Smallest singular value of J from JJ^T (closed forms of vffnull.dynamics.decomposition)."""
     m = JJt.shape[0]
     if m == 1:
         return math.sqrt(JJt[0, 0])

@@ -7,9 +7,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .layout import STATUS_FAILED, STATUS_OK, STATUS_SINGULAR
-from .polar import _polar
-from .spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
+from vffnull.kernel.layout import STATUS_FAILED, STATUS_OK, STATUS_SINGULAR
+from vffnull.kernel.polar import _polar
+from vffnull.kernel.spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
 
 __all__ = ["step_kernel"]
 

@@ -56,11 +56,11 @@ validator), :mod:`.overrides` (``KEY=VALUE``) and :mod:`.loader` (dictionary or 
 
 from __future__ import annotations
 
-from .gains import resolve_gain
-from .loader import load_scenario, scenario_from_dict
-from .overrides import apply_overrides
-from .schema import SHAPE_SIZES
-from .specs import (
+from vffnull.scenario.gains import resolve_gain
+from vffnull.scenario.loader import load_scenario, scenario_from_dict
+from vffnull.scenario.overrides import apply_overrides
+from vffnull.scenario.schema import SHAPE_SIZES
+from vffnull.scenario.specs import (
     ControllerSpec,
     ExternalForceSpec,
     FieldSpec,

@@ -1,7 +1,8 @@
 """Value checks of a scenario, whose errors name the source, the key path and what was found.
 
 Every check returns the value in its validated form (a float, a tuple, a
-:class:`~vffnull.trajectory.Trajectory`) or raises a :class:`~vffnull.errors.ScenarioError`
+:class:`~vffnull.obstacles.trajectory.Trajectory`) or raises a
+:class:`~vffnull.errors.ScenarioError`
 ``"<source>: <key path>: expected ..., found <value> (<TOML type>)"``.
 """
 
@@ -11,10 +12,10 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
-from ..errors import ScenarioError
-from ..trajectory import Trajectory
-from .gains import Gain
-from .schema import Table, join, valid_keys, where
+from vffnull.errors import ScenarioError
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.scenario.gains import Gain
+from vffnull.scenario.schema import Table, join, valid_keys, where
 
 __all__ = ["Checker", "found", "short"]
 

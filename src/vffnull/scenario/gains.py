@@ -7,7 +7,7 @@ and :func:`resolve_gain` expands them then.
 
 from __future__ import annotations
 
-from ..errors import ScenarioError
+from vffnull.errors import ScenarioError
 
 __all__ = ["Gain", "resolve_gain"]
 

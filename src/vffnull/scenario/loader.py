@@ -14,12 +14,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..errors import ScenarioError
-from . import obstacle_table, sections
-from .checks import Checker, found
-from .overrides import apply_overrides
-from .schema import ROOT
-from .specs import Scenario
+from vffnull.errors import ScenarioError
+from vffnull.scenario import obstacle_table, sections
+from vffnull.scenario.checks import Checker, found
+from vffnull.scenario.overrides import apply_overrides
+from vffnull.scenario.schema import ROOT
+from vffnull.scenario.specs import Scenario
 
 __all__ = ["load_scenario", "scenario_from_dict"]
 

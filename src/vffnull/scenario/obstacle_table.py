@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from typing import Literal, cast
 
-from .checks import Checker, found
-from .schema import OBSTACLE, SHAPE_SIZES, SIZE_KEYS
-from .sections import XYZ, Raw
-from .specs import ObstacleSpec
+from vffnull.scenario.checks import Checker, found
+from vffnull.scenario.schema import OBSTACLE, SHAPE_SIZES, SIZE_KEYS
+from vffnull.scenario.sections import XYZ, Raw
+from vffnull.scenario.specs import ObstacleSpec
 
 __all__ = ["obstacles"]
 

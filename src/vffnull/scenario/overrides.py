@@ -12,9 +12,9 @@ import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from ..errors import ScenarioError
-from .checks import found
-from .schema import ROOT, Map, SchemaNode, Table, Tables, join, valid_keys, where
+from vffnull.errors import ScenarioError
+from vffnull.scenario.checks import found
+from vffnull.scenario.schema import ROOT, Map, SchemaNode, Table, Tables, join, valid_keys, where
 
 __all__ = ["apply_overrides"]
 

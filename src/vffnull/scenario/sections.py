@@ -14,12 +14,27 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
 
-from ..field.params import MESH_MODES
-from ..trajectory import Trajectory
-from .checks import Checker, found
-from .gains import Gain, resolve_gain
-from .schema import CONTROLLER, EXTERNAL_FORCE, FIELD, METRICS, REFERENCE, ROBOT, SIM
-from .specs import ControllerSpec, ExternalForceSpec, FieldSpec, MetricsSpec, RobotSpec, SimSpec
+from vffnull.field.params import MESH_MODES
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.scenario.checks import Checker, found
+from vffnull.scenario.gains import Gain, resolve_gain
+from vffnull.scenario.schema import (
+    CONTROLLER,
+    EXTERNAL_FORCE,
+    FIELD,
+    METRICS,
+    REFERENCE,
+    ROBOT,
+    SIM,
+)
+from vffnull.scenario.specs import (
+    ControllerSpec,
+    ExternalForceSpec,
+    FieldSpec,
+    MetricsSpec,
+    RobotSpec,
+    SimSpec,
+)
 
 __all__ = [
     "XYZ",

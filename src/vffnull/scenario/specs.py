@@ -10,8 +10,8 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Literal
 
-from ..trajectory import Trajectory
-from .gains import Gain, resolve_gain
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.scenario.gains import Gain, resolve_gain
 
 __all__ = [
     "ControllerSpec",
@@ -254,7 +254,9 @@ class Scenario:
         Raises:
             ScenarioError: A duration that is not a finite number > 0.
         """
-        from .loader import scenario_from_dict  # the loader builds scenarios: import it late
+        from vffnull.scenario.loader import (
+            scenario_from_dict,  # the loader builds scenarios: import it late
+        )
 
         raw = copy.deepcopy(self.raw)
         raw["duration"] = duration

@@ -1,0 +1,238 @@
+"""Assemble a run from a scenario: robot, obstacles, field, controller; simulate; write outputs.
+
+This module sits outside the data flow and only assembles it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from vffnull.app.summary import compute_summary
+from vffnull.control.controller import Controller
+from vffnull.control.law_paper import Gains
+from vffnull.dynamics.decomposition import SingularityPolicy
+from vffnull.errors import ModelError, ScenarioError, VffnullError
+from vffnull.field import FieldParams, ForceField
+from vffnull.model.robot import Robot, load_robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.scenario import Scenario
+from vffnull.sim.simulator import SimulationResult, TickInfo, simulate
+
+__all__ = ["Run", "RunOutput", "build_run", "run_scenario", "simulate_run", "write_outputs"]
+
+
+@dataclass(frozen=True)
+class Run:
+    """A scenario assembled and ready to simulate.
+
+    Attributes:
+        scenario: The scenario.
+        robot: The robot model.
+        obstacles: The obstacles.
+        field: The force field (built even when disabled: it measures the clearance).
+        controller: The controller.
+        q0: Initial configuration, (nq,).
+    """
+
+    scenario: Scenario
+    robot: Robot
+    obstacles: tuple[Obstacle, ...]
+    field: ForceField
+    controller: Controller
+    q0: np.ndarray
+
+
+@dataclass(frozen=True)
+class RunOutput:
+    """A finished run.
+
+    Attributes:
+        run: The assembled run.
+        result: The simulation result.
+        summary: The summary (as written to summary.json).
+        out_dir: Where the outputs were written, or None.
+        files: The files written.
+    """
+
+    run: Run
+    result: SimulationResult
+    summary: dict[str, Any]
+    out_dir: Path | None
+    files: tuple[Path, ...]
+
+
+def _joint_values(robot: Robot, values: tuple[float, ...], key: str, source: str) -> np.ndarray:
+    if len(values) != robot.nv:
+        names = ", ".join(robot.joint_names)
+        raise ScenarioError(
+            f"{source}: {key}: expected {robot.nv} values (one per controlled joint: {names}), "
+            f"found {len(values)}"
+        )
+    for i, (joint, value) in enumerate(zip(robot.joints, values, strict=True)):
+        if not joint.lower - 1e-12 <= value <= joint.upper + 1e-12:
+            raise ScenarioError(
+                f"{source}: {key}[{i}] = {value} is outside the limits of joint {joint.name!r}: "
+                f"[{joint.lower}, {joint.upper}]"
+            )
+    return robot.configuration(values, key)
+
+
+def build_run(scenario: Scenario) -> Run:
+    """Assemble a scenario.
+
+    Raises:
+        ModelError: The robot cannot be built.
+        ScenarioError: q0, q_rest, gains or obstacles that do not fit the robot.
+    """
+    spec, src = scenario.robot, scenario.source
+    source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
+    try:
+        robot = load_robot(source, spec.tip, spec.task, locked=spec.locked)
+    except ModelError as exc:
+        # name the scenario key at fault: robot.tip, robot.task, robot.locked or the robot itself
+        own = "robot.urdf" if spec.urdf is not None else "robot.example_robot"
+        key = f"robot.{exc.argument}" if exc.argument else own
+        raise ModelError(f"{src}: {key}: {exc}", argument=exc.argument) from exc
+    robot.model.gravity = pin.Motion(np.asarray(spec.gravity, dtype=float), np.zeros(3))
+    q0 = _joint_values(robot, spec.q0, "robot.q0", src)
+    q_rest = _joint_values(robot, spec.rest, "robot.q_rest", src)
+    c = scenario.controller
+    gains = Gains.from_values(
+        robot.task.dim,
+        robot.nv,
+        Ks=c.Ks,
+        Kp=c.Kp,
+        K_theta=c.K_theta_for(robot.redundancy, src),
+        Kv=c.Kv_for(robot.nv, src),
+    )
+    obstacles = tuple(
+        Obstacle(
+            name=o.name,
+            shape=o.shape,
+            trajectory=o.position,
+            radius=o.radius,
+            length=o.length,
+            size=o.size,
+            color=o.color if o.color is not None else (0.85, 0.1, 0.1),
+        )
+        for o in scenario.obstacles
+    )
+    f = scenario.field
+    params = FieldParams(
+        gamma=f.gamma,
+        eta0=f.eta0,
+        eta_min=f.eta_min,
+        f_max=f.f_max,
+        enabled=f.enabled,
+        exact_gradient=f.exact_gradient,
+        meshes=f.meshes,
+    )
+    field = ForceField(robot, obstacles, params)
+    policy = SingularityPolicy(mode=spec.singularity)
+    controller = Controller(robot, gains, q_rest, field, policy, law=c.law)
+    return Run(scenario, robot, obstacles, field, controller, q0)
+
+
+def simulate_run(
+    run: Run,
+    on_tick: Callable[[TickInfo], None] | None = None,
+    *,
+    duration: float | None = None,
+) -> SimulationResult:
+    """Simulate an assembled run with its scenario's settings (period, substeps, logging,
+    metrics, external force).
+
+    Args:
+        run: The run, from :func:`build_run`.
+        on_tick: Called after every control tick.
+        duration: Simulated time [s]; None: the scenario's duration.
+    """
+    scenario = run.scenario
+    ext = scenario.external_force
+    return simulate(
+        run.controller,
+        run.q0,
+        scenario.reference,
+        run.obstacles,
+        scenario.duration if duration is None else duration,
+        control_period=scenario.controller.period,
+        substeps=scenario.sim.substeps,
+        log_every=scenario.sim.log_every,
+        settle_time=scenario.metrics.settle_time,
+        force=ext.force if ext is not None else None,
+        force_measured=ext.measured if ext is not None else False,
+        on_tick=on_tick,
+    )
+
+
+def run_scenario(
+    scenario: Scenario | Run,
+    out_dir: str | Path | None = None,
+    *,
+    plots: bool = True,
+    replay: bool = True,
+    on_tick: Callable[[TickInfo], None] | None = None,
+) -> RunOutput:
+    """Assemble, simulate and (if ``out_dir``) write the outputs of a scenario.
+
+    Args:
+        scenario: The scenario, or a run already assembled by :func:`build_run`.
+        out_dir: Output folder (created), or None to write nothing.
+        plots: Write the figures.
+        replay: Write replay.html.
+        on_tick: Called after every control tick (progress bar, live viewer).
+    """
+    run = scenario if isinstance(scenario, Run) else build_run(scenario)
+    result = simulate_run(run, on_tick=on_tick)
+    summary = compute_summary(run, result)
+    files: tuple[Path, ...] = ()
+    path = Path(out_dir) if out_dir is not None else None
+    if path is not None:
+        files = write_outputs(run, result, summary, path, plots=plots, replay=replay)
+    return RunOutput(run, result, summary, path, files)
+
+
+def write_outputs(
+    run: Run,
+    result: SimulationResult,
+    summary: dict[str, Any],
+    out_dir: Path,
+    *,
+    plots: bool = True,
+    replay: bool = True,
+) -> tuple[Path, ...]:
+    """Write summary.json, timeseries.npz, figures/ and replay.html into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    series = dict(result.series)
+    series["link_names"] = np.array(run.field.link_names, dtype=str)
+    series["joint_names"] = np.array(run.robot.joint_names, dtype=str)
+    series["obstacle_names"] = np.array([o.name for o in run.obstacles], dtype=str)
+    files = [out_dir / "summary.json", out_dir / "timeseries.npz"]
+    np.savez_compressed(files[1], **series)  # type: ignore[arg-type]
+    if plots and len(series["t"]) > 1:
+        from vffnull.viz.plots import save_figures
+
+        try:
+            files += save_figures(
+                series,
+                out_dir / "figures",
+                task_axes=run.robot.task.axes,
+                eta0=run.field.params.eta0,
+                title=run.scenario.name,
+            )
+        except VffnullError as exc:
+            summary["figures_error"] = str(exc)
+    if replay and len(series["t"]) > 1:
+        from vffnull.app.replay_bridge import write_replay
+
+        files.append(write_replay(run, series, out_dir / "replay.html"))
+    summary["files"] = [str(p.relative_to(out_dir)) for p in files]
+    files[0].write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n")
+    return tuple(files)

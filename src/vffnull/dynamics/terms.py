@@ -1,0 +1,233 @@
+"""Per-step dynamic and kinematic terms of the controlled chain.
+
+One call of :meth:`TermsComputer.compute` runs exactly these Pinocchio algorithms, each once:
+
+1. ``computeJointJacobiansTimeVariation(q, v)``: forward kinematics (joint placements and
+   velocities), the joint Jacobians ``data.J`` and their time variation ``data.dJ``;
+2. ``updateFramePlacement(tip)``: the tip frame's placement;
+3. ``crba(q)``: the mass matrix M (upper triangle, symmetrised here);
+4. ``computeMinverse(q)``: M^-1 (upper triangle, symmetrised here);
+5. ``computeCoriolisMatrix(q, v)``: C(q, v) with dM/dt = C + C^T;
+6. ``computeGeneralizedGravity(q)``: g(q).
+
+The task Jacobian J and its derivative dJ are the task rows of
+``getFrameJacobian(tip, LOCAL_WORLD_ALIGNED)`` and ``getFrameJacobianTimeVariation``, read
+from the joint Jacobians computed in step 1; nle = C v + g is a product, not another pass.
+
+Pinocchio's Python bindings (pin >= 3) return M and M^-1 with both triangles filled; this is
+checked once per robot, and only bindings that fill the upper triangle alone pay for the
+symmetrisation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from vffnull.buffers import buffer_view
+from vffnull.kernel import all_finite
+from vffnull.model.robot import Robot
+from vffnull.model.state import check_vector
+
+__all__ = ["Terms", "TermsComputer"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_F64 = np.dtype(np.float64)
+
+
+@dataclass(frozen=True)
+class Terms:
+    """The terms of one control step, all in the world frame.
+
+    Attributes:
+        q: Configuration, shape (nq,).
+        v: Joint velocity [rad/s or m/s], shape (n,).
+        M: Mass matrix [kg m^2], shape (n, n), symmetric.
+        Minv: Its inverse, shape (n, n), symmetric.
+        C: Coriolis matrix, shape (n, n); C v are the Coriolis and centrifugal torques [N m].
+        g: Gravity torques [N m], shape (n,).
+        nle: C v + g [N m], shape (n,).
+        J: Task Jacobian [m/rad], shape (m, n) (eq. 1: dx = J v).
+        dJ: Its time derivative, shape (m, n).
+        J_tip: The full translational Jacobian of the tip, shape (3, n).
+        x: Task components of the tip position [m], shape (m,).
+        tip_position: The tip position [m], shape (3,).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray
+    Minv: np.ndarray
+    C: np.ndarray
+    g: np.ndarray
+    nle: np.ndarray
+    J: np.ndarray
+    dJ: np.ndarray
+    J_tip: np.ndarray
+    x: np.ndarray
+    tip_position: np.ndarray
+
+    @classmethod
+    def _from_buffer(
+        cls,
+        q: np.ndarray,
+        v: np.ndarray,
+        M: np.ndarray,
+        Minv: np.ndarray,
+        C: np.ndarray,
+        g: np.ndarray,
+        J6: np.ndarray,
+        tip: np.ndarray,
+        buf: np.ndarray,
+        views: dict[str, tuple[int, int, tuple[int, ...] | None]],
+    ) -> Terms:
+        """Terms whose J, dJ, x and nle are read from the step kernel's buffer when first
+        accessed, and J_tip from J6 (see :mod:`vffnull.kernel`)."""
+        self = object.__new__(cls)
+        self.__dict__.update(
+            q=q, v=v, M=M, Minv=Minv, C=C, g=g, tip_position=tip, _J6=J6, _buf=buf, _views=views
+        )
+        return self
+
+    def __getattr__(self, name: str) -> Any:
+        # only called for attributes not yet in __dict__: those read from the kernel's buffer
+        d = self.__dict__
+        if name in _BUFFER_FIELDS and "_buf" in d:
+            tip_rows = name == "J_tip"
+            value = d["_J6"][:3] if tip_rows else buffer_view(d["_buf"], d["_views"], name)
+            d[name] = value
+            return value
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @property
+    def dx(self) -> np.ndarray:
+        """Task velocity dx = J v [m/s], shape (m,)."""
+        return self.J @ self.v
+
+    @property
+    def dM(self) -> np.ndarray:
+        """dM/dt = C + C^T, shape (n, n)."""
+        return self.C + self.C.T
+
+
+_BUFFER_FIELDS = ("J", "dJ", "x", "nle", "J_tip")
+
+
+class TermsComputer:
+    """Computes :class:`Terms` for a robot; owns the Pinocchio data it fills.
+
+    Args:
+        robot: The robot model.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self._rows = list(robot.task.rows)
+        rows = robot.task.rows
+        contiguous = rows == tuple(range(rows[0], rows[0] + len(rows)))
+        self._row_index: slice | list[int] = (
+            slice(rows[0], rows[0] + len(rows)) if contiguous else list(rows)
+        )
+        self._tip = robot.tip_id
+        self._symmetrise = not _returns_full_matrices(robot)
+
+    def compute(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> Terms:
+        """Run the algorithms listed in the module docstring at (q, v).
+
+        Args:
+            q: Configuration, shape (nq,).
+            v: Velocity, shape (n,).
+            check: Validate the shapes and finiteness of q and v.
+
+        Raises:
+            StateError: q or v has the wrong length or non-finite entries.
+        """
+        return self.assemble(*self.raw(q, v, check=check))
+
+    def assemble(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        M: np.ndarray,
+        Minv: np.ndarray,
+        C: np.ndarray,
+        g: np.ndarray,
+        J6: np.ndarray,
+        dJ6: np.ndarray,
+        tip: np.ndarray,
+    ) -> Terms:
+        """:class:`Terms` from the outputs of :meth:`raw` (task rows picked, nle = C v + g)."""
+        rows = self._row_index
+        return Terms(
+            q=q,
+            v=v,
+            M=M,
+            Minv=Minv,
+            C=C,
+            g=g,
+            nle=C.dot(v) + g,
+            J=J6[rows],
+            dJ=dJ6[rows],
+            J_tip=J6[:3],
+            x=tip[rows],
+            tip_position=tip,
+        )
+
+    def raw(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> tuple[np.ndarray, ...]:
+        """The algorithms' outputs, not yet assembled: (q, v, M, Minv, C, g, J6, dJ6, tip).
+
+        J6 and dJ6 are the tip frame's full (6, n) Jacobian and its derivative
+        (LOCAL_WORLD_ALIGNED), tip its position (3,); q and v are copies (see :meth:`compute`).
+        """
+        model, data = self.model, self.data
+        if check and _finite_pair(q, v, model.nq, model.nv):
+            q, v = q.copy(), v.copy()
+        else:
+            if check:
+                q = check_vector(q, model.nq, "q", "the configuration")
+                v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
+            q = np.array(q, dtype=float)
+            v = np.array(v, dtype=float)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        # (the returned placement is a copy: its translation is the step's own)
+        tip = pin.updateFramePlacement(model, data, self._tip).translation
+        M = pin.crba(model, data, q)
+        Minv = pin.computeMinverse(model, data, q)
+        if self._symmetrise:
+            M = np.triu(M) + np.triu(M, 1).T
+            Minv = np.triu(Minv) + np.triu(Minv, 1).T
+        C = pin.computeCoriolisMatrix(model, data, q, v)
+        g = pin.computeGeneralizedGravity(model, data, q)
+        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
+        dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
+        return q, v, M, Minv, C, g, J6, dJ6, tip
+
+
+def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:
+    """Fast check: q and v native float64 vectors of sizes nq and nv with finite entries (any
+    other input, even a valid one, takes ``check_vector``'s slower path)."""
+    return (
+        isinstance(q, np.ndarray)
+        and isinstance(v, np.ndarray)
+        and q.dtype is _F64
+        and v.dtype is _F64
+        and q.shape == (nq,)
+        and v.shape == (nv,)
+        and all_finite(q, v)
+    )
+
+
+def _returns_full_matrices(robot: Robot) -> bool:
+    """Whether ``pin.crba`` and ``pin.computeMinverse`` return both triangles (checked once)."""
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    q = robot.random_configuration(rng)
+    M = pin.crba(model, data, q)
+    Minv = pin.computeMinverse(model, data, q)
+    return bool(np.array_equal(M, M.T) and np.array_equal(Minv, Minv.T))

@@ -1,0 +1,280 @@
+"""What a loaded robot model is made of, for ``vffnull inspect``.
+
+:func:`compute_inspection` collects, from a :class:`~vffnull.model.robot.Robot`: the chain
+(joint names, kinds, axes, limits, configuration and velocity indices), nq and nv, the mass of
+each moving body, the frames, the locked joints and their values, the task and its redundancy
+r = n - m, and the collision links. :func:`format_inspection` turns that into a text report.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from vffnull.model.joints import JointInfo
+from vffnull.model.robot import Robot
+
+__all__ = [
+    "BodyMass",
+    "CollisionLink",
+    "FrameInfo",
+    "Inspection",
+    "LockedJoint",
+    "compute_inspection",
+    "format_inspection",
+]
+
+_UNITS = {"revolute": "rad", "continuous": "rad", "prismatic": "m"}
+
+
+@dataclass(frozen=True)
+class BodyMass:
+    """The rigid body moved by one controlled joint.
+
+    Attributes:
+        joint: The joint's name.
+        links: The URDF links of the body (the joint's child and the links fixed to it).
+        mass: Its mass [kg] (``model.inertias``).
+    """
+
+    joint: str
+    links: tuple[str, ...]
+    mass: float
+
+
+@dataclass(frozen=True)
+class FrameInfo:
+    """One frame of the reduced model.
+
+    Attributes:
+        name: The frame's name.
+        type: Pinocchio's frame type (``BODY``, ``JOINT``, ``FIXED_JOINT``, ``OP_FRAME`` ...).
+        parent_joint: The joint it moves with (``universe`` for frames fixed to the base).
+    """
+
+    name: str
+    type: str
+    parent_joint: str
+
+
+@dataclass(frozen=True)
+class LockedJoint:
+    """A joint off the controlled chain, locked at a value.
+
+    Attributes:
+        name: The joint's name.
+        value: The value it was locked at.
+        unit: ``"rad"`` or ``"m"`` (empty when the joint's type could not be read).
+    """
+
+    name: str
+    value: float
+    unit: str
+
+
+@dataclass(frozen=True)
+class CollisionLink:
+    """The collision geometry of one link.
+
+    Attributes:
+        name: The link's name.
+        objects: Its number of collision geometry objects.
+        moving: False for links fixed to the base (the field ignores them).
+    """
+
+    name: str
+    objects: int
+    moving: bool
+
+
+@dataclass(frozen=True)
+class Inspection:
+    """A description of a robot model.
+
+    Attributes:
+        name: The robot's name.
+        urdf: The URDF file.
+        tip: The tip frame.
+        task_axes: The controlled tip position components, e.g. ``"xy"``.
+        m: The task dimension.
+        nq: Configuration dimension.
+        nv: Velocity dimension n (the number of controlled joints).
+        redundancy: r = n - m.
+        joints: The controlled chain in order.
+        bodies: The mass of the body after each controlled joint.
+        base_mass: The mass fixed to the base [kg] (it does not move).
+        frames: All frames of the reduced model.
+        locked: The locked joints.
+        collision: The links with collision geometry, in chain order.
+    """
+
+    name: str
+    urdf: Path
+    tip: str
+    task_axes: str
+    m: int
+    nq: int
+    nv: int
+    redundancy: int
+    joints: tuple[JointInfo, ...]
+    bodies: tuple[BodyMass, ...]
+    base_mass: float
+    frames: tuple[FrameInfo, ...]
+    locked: tuple[LockedJoint, ...]
+    collision: tuple[CollisionLink, ...]
+
+    @property
+    def moving_mass(self) -> float:
+        """Total mass of the moving bodies [kg]."""
+        return float(sum(b.mass for b in self.bodies))
+
+
+def compute_inspection(robot: Robot) -> Inspection:
+    """Describe ``robot``.
+
+    Args:
+        robot: A loaded robot.
+
+    Returns:
+        The description (see :class:`Inspection`).
+    """
+    model = robot.model
+    frames = tuple(FrameInfo(f.name, f.type.name, model.names[f.parentJoint]) for f in model.frames)
+    bodies = tuple(
+        BodyMass(
+            joint=model.names[j],
+            links=tuple(
+                f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == j
+            ),
+            mass=float(model.inertias[j].mass),
+        )
+        for j in range(1, model.njoints)
+    )
+    kinds = _urdf_joint_types(robot.urdf)
+    locked = tuple(
+        LockedJoint(name, float(value), _UNITS.get(kinds.get(name, ""), ""))
+        for name, value in robot.locked.items()
+    )
+    counts: dict[str, int] = {}
+    moving: dict[str, bool] = {}
+    objects = sorted(robot.collision_model.geometryObjects, key=lambda g: g.parentJoint)
+    for obj in objects:
+        link = model.frames[obj.parentFrame].name
+        counts[link] = counts.get(link, 0) + 1
+        moving[link] = obj.parentJoint != 0
+    collision = tuple(CollisionLink(link, counts[link], moving[link]) for link in counts)
+    return Inspection(
+        name=robot.name,
+        urdf=robot.urdf,
+        tip=robot.tip,
+        task_axes=robot.task.axes,
+        m=robot.task.dim,
+        nq=robot.nq,
+        nv=robot.nv,
+        redundancy=robot.redundancy,
+        joints=tuple(robot.joints),
+        bodies=bodies,
+        base_mass=float(model.inertias[0].mass),
+        frames=frames,
+        locked=locked,
+        collision=collision,
+    )
+
+
+def format_inspection(ins: Inspection) -> str:
+    """A text report of an :class:`Inspection` (several sections, no trailing newline).
+
+    Args:
+        ins: The description.
+
+    Returns:
+        The report.
+    """
+    out = [
+        f"robot {ins.name}  ({ins.urdf})",
+        f"tip frame {ins.tip!r}, task {ins.task_axes!r}: m = {ins.m}, n = {ins.nv} joints, "
+        f"redundancy r = n - m = {ins.redundancy}",
+        f"nq = {ins.nq}, nv = {ins.nv}"
+        + ("  (continuous joints take 2 configuration entries)" if ins.nq != ins.nv else ""),
+        "",
+        f"controlled chain ({len(ins.joints)} joints)",
+    ]
+    rows = [
+        ["#", "joint", "kind", "axis (joint frame)", "lower", "upper", "unit", "idx_q", "idx_v"]
+    ]
+    for k, j in enumerate(ins.joints, start=1):
+        rows.append(
+            [
+                str(k),
+                j.name,
+                j.kind,
+                "(" + ", ".join(f"{a:.3g}" for a in j.axis) + ")",
+                _limit(j.lower),
+                _limit(j.upper),
+                _UNITS.get(j.kind, ""),
+                str(j.idx_q) + (f"-{j.idx_q + j.nq - 1}" if j.nq > 1 else ""),
+                str(j.idx_v),
+            ]
+        )
+    out += _table(rows)
+    out += [
+        "",
+        "link masses [kg] (one rigid body per joint: its child link and the links fixed to it)",
+    ]
+    rows = [["joint", "links", "mass"]]
+    rows += [[b.joint, ", ".join(b.links) or "-", f"{b.mass:.4g}"] for b in ins.bodies]
+    out += _table(rows)
+    out.append(f"  moving mass {ins.moving_mass:.4g} kg; fixed to the base {ins.base_mass:.4g} kg")
+    out += ["", f"frames ({len(ins.frames)})"]
+    rows = [["frame", "type", "moves with", ""]]
+    rows += [
+        [f.name, f.type, f.parent_joint, "tip" if f.name == ins.tip else ""] for f in ins.frames
+    ]
+    out += _table(rows)
+    out += ["", f"locked joints ({len(ins.locked)})"]
+    if ins.locked:
+        rows = [["joint", "value"]]
+        rows += [[lj.name, f"{lj.value:.6g} {lj.unit}".rstrip()] for lj in ins.locked]
+        out += _table(rows)
+    else:
+        out.append("  none: every joint of the URDF is on the controlled chain")
+    n_objects = sum(c.objects for c in ins.collision)
+    out += ["", f"collision links ({len(ins.collision)} links, {n_objects} geometry objects)"]
+    if ins.collision:
+        rows = [["link", "objects", ""]]
+        rows += [
+            [c.name, str(c.objects), "" if c.moving else "fixed to the base (ignored by the field)"]
+            for c in ins.collision
+        ]
+        out += _table(rows)
+    else:
+        out.append("  none: the force field sees no link of this robot")
+    return "\n".join(out)
+
+
+def _limit(value: float) -> str:
+    return "none" if not np.isfinite(value) else f"{value:.4g}"
+
+
+def _table(rows: list[list[str]]) -> list[str]:
+    """Left-aligned columns, indented by two spaces, a rule under the header."""
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    lines = [
+        "  " + "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip()
+        for row in rows
+    ]
+    lines.insert(1, "  " + "  ".join("-" * w for w in widths if w).rstrip())
+    return lines
+
+
+def _urdf_joint_types(urdf: Path) -> dict[str, str]:
+    """Joint name -> URDF joint type, read from the file (empty if it cannot be read)."""
+    try:
+        root = ET.parse(urdf).getroot()
+    except (ET.ParseError, OSError):
+        return {}
+    return {j.get("name", ""): j.get("type", "") for j in root.iter("joint")}

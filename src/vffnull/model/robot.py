@@ -1,0 +1,342 @@
+"""A controllable robot model: a Pinocchio model reduced to the chain from the root to a tip.
+
+The user names a URDF (or a robot of example-robot-data) and a tip frame; the joints from the
+root to that frame are the controlled chain, every other joint is locked
+(``pin.buildReducedModel``). The collision geometry of the controlled links is kept for the
+distance queries of the force field, the visual geometry for the viewer.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from vffnull.errors import ModelError
+from vffnull.model.example_robots import find_example_robot
+from vffnull.model.joints import JointInfo, describe_joint
+from vffnull.model.state import check_vector
+from vffnull.model.task import Task
+
+__all__ = ["Robot", "load_robot", "resolve_urdf"]
+
+_MASS_RCOND = 1e-10
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A fixed-base serial chain controlled at a tip frame.
+
+    Attributes:
+        name: The robot's name (URDF ``<robot name>``).
+        urdf: The URDF file it was built from.
+        model: The reduced Pinocchio model: only the controlled chain moves.
+        collision_model: Collision geometry of the reduced model (all links, including the
+            fixed base); the field uses the objects of the controlled links.
+        visual_model: Visual geometry of the reduced model (for the viewer).
+        tip: The tip frame's name.
+        tip_id: The tip frame's index in ``model``.
+        task: The controlled tip position components.
+        joints: The controlled joints in chain order.
+        locked: The locked joints and the values they were locked at ([rad] or [m]).
+        package_dirs: Folders used to resolve ``package://`` mesh paths.
+    """
+
+    name: str
+    urdf: Path
+    model: pin.Model
+    collision_model: pin.GeometryModel
+    visual_model: pin.GeometryModel
+    tip: str
+    tip_id: int
+    task: Task
+    joints: tuple[JointInfo, ...]
+    locked: Mapping[str, float]
+    package_dirs: tuple[Path, ...] = field(default=())
+
+    @property
+    def nq(self) -> int:
+        """Configuration dimension (continuous joints take 2 entries)."""
+        return int(self.model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Velocity dimension n: the number of controlled joints."""
+        return int(self.model.nv)
+
+    @property
+    def redundancy(self) -> int:
+        """r = n - m, the dimension of the task's null space."""
+        return self.nv - self.task.dim
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The controlled joints' names in chain order."""
+        return tuple(j.name for j in self.joints)
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration, shape (nq,)."""
+        return np.asarray(pin.neutral(self.model))
+
+    def configuration(self, values: Sequence[float] | np.ndarray, what: str = "q") -> np.ndarray:
+        """Convert one number per controlled joint to a Pinocchio configuration.
+
+        Args:
+            values: One angle [rad] per revolute or continuous joint, one length [m] per
+                prismatic joint, in chain order; shape (n,).
+            what: Name of the quantity, for error messages.
+
+        Returns:
+            The configuration, shape (nq,).
+
+        Raises:
+            StateError: Wrong length or non-finite values.
+        """
+        arr = check_vector(values, self.nv, what, unit="one value per controlled joint")
+        q = np.zeros(self.nq)
+        for joint, value in zip(self.joints, arr, strict=True):
+            if joint.kind == "continuous":
+                q[joint.idx_q : joint.idx_q + 2] = (np.cos(value), np.sin(value))
+            else:
+                q[joint.idx_q] = value
+        return q
+
+    def joint_values(self, q: np.ndarray) -> np.ndarray:
+        """The inverse of :meth:`configuration`: one angle or length per joint, shape (n,).
+
+        Continuous joints' angles are returned in (-pi, pi].
+        """
+        out = np.empty(self.nv)
+        for k, joint in enumerate(self.joints):
+            if joint.kind == "continuous":
+                out[k] = np.arctan2(q[joint.idx_q + 1], q[joint.idx_q])
+            else:
+                out[k] = q[joint.idx_q]
+        return out
+
+    def random_configuration(self, rng: np.random.Generator, spread: float = np.pi) -> np.ndarray:
+        """A random configuration inside the joint limits (or within +-spread [rad])."""
+        values = []
+        for joint in self.joints:
+            lo, hi = joint.lower, joint.upper
+            if not np.isfinite(lo) or not np.isfinite(hi):
+                lo, hi = -spread, spread
+            values.append(rng.uniform(lo, hi))
+        return self.configuration(values)
+
+    def link_geometries(self) -> dict[str, list[int]]:
+        """Collision objects of the controlled links, grouped by link (body frame) name.
+
+        Returns:
+            Link name -> indices in ``collision_model.geometryObjects``, in chain order.
+            Objects fixed to the base (parent joint 0) are not controlled and are left out.
+        """
+        groups: dict[str, list[int]] = {}
+        order = sorted(
+            range(len(self.collision_model.geometryObjects)),
+            key=lambda k: self.collision_model.geometryObjects[k].parentJoint,
+        )
+        for k in order:
+            obj = self.collision_model.geometryObjects[k]
+            if obj.parentJoint == 0:
+                continue
+            link = self.model.frames[obj.parentFrame].name
+            groups.setdefault(link, []).append(k)
+        return groups
+
+
+def resolve_urdf(
+    source: str | os.PathLike[str], package_dirs: Sequence[str | os.PathLike[str]] = ()
+) -> tuple[Path, list[Path]]:
+    """The URDF file of a path or an example-robot-data name, and its package folders.
+
+    Args:
+        source: A URDF path, or the name of a robot of example-robot-data.
+        package_dirs: Extra folders for ``package://`` mesh paths (searched first).
+
+    Returns:
+        The URDF's absolute path and the folders to resolve its mesh paths: the given ones,
+        the URDF's folder and its three parents, and example-robot-data's ``share`` folder.
+
+    Raises:
+        ModelError: An unknown robot name (the message lists close names).
+    """
+    text = os.fspath(source)
+    dirs = [Path(p).resolve() for p in package_dirs]
+    path = Path(text)
+    if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
+        path = path.resolve()
+        dirs += [path.parent, *list(path.parents)[:3]]
+        try:
+            from vffnull.model.example_robots import robots_folder
+
+            dirs.append(robots_folder().parent.parent)
+        except ModelError:
+            pass
+    else:
+        example = find_example_robot(text)
+        path = example.urdf
+        dirs.append(example.package_dir)
+    return path, dirs
+
+
+def load_robot(
+    source: str | os.PathLike[str],
+    tip: str,
+    task: str | Task,
+    *,
+    locked: Mapping[str, float] | None = None,
+    package_dirs: Sequence[str | os.PathLike[str]] = (),
+) -> Robot:
+    """Build a :class:`Robot` from a URDF path or an example-robot-data name.
+
+    Args:
+        source: A URDF file path, or the name of a robot that example-robot-data ships
+            (the stem of its URDF, e.g. ``"panda"``).
+        tip: The tip frame; the joints from the root to it are the controlled chain.
+        task: The controlled tip position components in the world frame, e.g. ``"xy"``.
+        locked: Values for joints off the chain ([rad] or [m]); the others are locked at their
+            neutral value.
+        package_dirs: Extra folders for ``package://`` mesh paths.
+
+    Returns:
+        The reduced, validated robot model.
+
+    Raises:
+        ModelError: Missing or malformed file, unknown robot, unknown tip frame or locked joint,
+            unsupported joint, floating base, a chain that is not redundant for the task, or a
+            singular mass matrix.
+    """
+    from vffnull.model.urdf_checks import check_urdf
+
+    the_task = task if isinstance(task, Task) else Task.parse(task)
+    path, dirs = resolve_urdf(source, package_dirs)
+    check_urdf(path, dirs)
+    str_dirs = [str(d) for d in dirs]
+    try:
+        full = pin.buildModelFromUrdf(str(path))
+        collision = pin.buildGeomFromUrdf(full, str(path), pin.COLLISION, package_dirs=str_dirs)
+        visual = pin.buildGeomFromUrdf(full, str(path), pin.VISUAL, package_dirs=str_dirs)
+    except (RuntimeError, ValueError, OSError) as exc:
+        raise ModelError(f"{path}: Pinocchio rejected this URDF: {exc}") from exc
+    return _reduce(full, collision, visual, path, tip, the_task, dict(locked or {}), dirs)
+
+
+def _reduce(
+    full: pin.Model,
+    collision: pin.GeometryModel,
+    visual: pin.GeometryModel,
+    path: Path,
+    tip: str,
+    task: Task,
+    locked_values: dict[str, float],
+    dirs: list[Path],
+) -> Robot:
+    frame_names = [f.name for f in full.frames]
+    if tip not in frame_names:
+        raise ModelError(
+            f"{path}: no frame named {tip!r}; frames: {', '.join(frame_names[1:])}",
+            argument="tip",
+        )
+    for jid in range(1, full.njoints):
+        kind = full.joints[jid].shortname()
+        if "FreeFlyer" in kind or "Planar" in kind or "Spherical" in kind:
+            raise ModelError(
+                f"{path}: joint {full.names[jid]!r} is a {kind}: vffnull controls fixed-base "
+                "serial arms with revolute, continuous and prismatic joints"
+            )
+    chain: list[int] = []
+    jid = full.frames[full.getFrameId(tip)].parentJoint
+    while jid > 0:
+        chain.append(jid)
+        jid = full.parents[jid]
+    chain.reverse()
+    joint_names = list(full.names)[1:]
+    chain_names = {full.names[j] for j in chain}
+    for name in locked_values:
+        if name not in joint_names:
+            raise ModelError(
+                f"{path}: cannot lock joint {name!r}: no such joint; "
+                f"joints: {', '.join(joint_names)}",
+                argument="locked",
+            )
+        if name in chain_names:
+            raise ModelError(
+                f"{path}: joint {name!r} lies on the chain to {tip!r} and cannot be locked; "
+                "choose a tip before it or a URDF without it",
+                argument="locked",
+            )
+    q_ref = pin.neutral(full)
+    to_lock = [j for j in range(1, full.njoints) if j not in chain]
+    locked_report: dict[str, float] = {}
+    for j in to_lock:
+        name = full.names[j]
+        value = float(locked_values.get(name, 0.0))
+        jmodel = full.joints[j]
+        if jmodel.nq == 2:  # continuous
+            q_ref[jmodel.idx_q : jmodel.idx_q + 2] = (np.cos(value), np.sin(value))
+        elif name in locked_values:
+            q_ref[jmodel.idx_q] = value
+        else:
+            value = float(q_ref[jmodel.idx_q])
+        locked_report[name] = value
+    if to_lock:
+        model, (collision_r, visual_r) = pin.buildReducedModel(
+            full, [collision, visual], to_lock, q_ref
+        )
+    else:
+        model, collision_r, visual_r = full, collision, visual
+    if model.nv == 0:
+        raise ModelError(
+            f"{path}: the chain from the root to {tip!r} has no moving joint", argument="tip"
+        )
+    if model.nv <= task.dim:
+        raise ModelError(
+            f"{path}: the chain to {tip!r} has n = {model.nv} joints, task {task.axes!r} has "
+            f"m = {task.dim} components: not redundant (need n > m); choose a longer chain "
+            "or fewer task components",
+            argument="tip",
+        )
+    joints = tuple(describe_joint(model, j) for j in range(1, model.njoints))
+    robot = Robot(
+        name=model.name or path.stem,
+        urdf=path,
+        model=model,
+        collision_model=collision_r,
+        visual_model=visual_r,
+        tip=tip,
+        tip_id=int(model.getFrameId(tip)),
+        task=task,
+        joints=joints,
+        locked=locked_report,
+        package_dirs=tuple(dirs),
+    )
+    _check_mass_matrix(robot, path)
+    return robot
+
+
+def _check_mass_matrix(robot: Robot, path: Path) -> None:
+    """Raise if the mass matrix is singular at the neutral and a few random configurations."""
+    data = robot.model.createData()
+    rng = np.random.default_rng(0)
+    configs = [robot.neutral()] + [robot.random_configuration(rng) for _ in range(3)]
+    for q in configs:
+        M = pin.crba(robot.model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        eig = np.linalg.eigvalsh(M)
+        if eig[0] <= _MASS_RCOND * max(eig[-1], 1e-300):
+            light = [
+                robot.model.names[j]
+                for j in range(1, robot.model.njoints)
+                if robot.model.inertias[j].mass <= 0.0
+            ]
+            detail = f"; massless bodies after joints: {', '.join(light)}" if light else ""
+            raise ModelError(
+                f"{path}: the mass matrix of the chain to {robot.tip!r} is singular "
+                f"(smallest eigenvalue {eig[0]:.3g}, largest {eig[-1]:.3g}){detail}; "
+                "give every moving link a mass and an inertia"
+            )

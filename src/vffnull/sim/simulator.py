@@ -1,0 +1,218 @@
+"""The closed-loop simulation: the controller at its own rate, the torque held between its ticks,
+the plant integrated with RK4 (see :mod:`vffnull.sim.plant`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vffnull.control.controller import Controller, ControllerStep
+from vffnull.errors import DivergenceError, SingularityError, StateError
+from vffnull.kernel import all_finite, tick_norms
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim.log import RunLog, RunningMetrics
+from vffnull.sim.plant import Plant
+
+__all__ = ["SimulationResult", "TickInfo", "simulate"]
+
+
+@dataclass(frozen=True)
+class TickInfo:
+    """What a tick callback (progress bar, live viewer) receives.
+
+    Attributes:
+        t: Time [s].
+        k: Tick index.
+        n_ticks: Number of ticks of the run.
+        q: Configuration, (nq,).
+        x_ref: Reference position [m], (m,).
+        obstacle_positions: (O, 3) [m].
+        step: The controller step at this tick.
+    """
+
+    t: float
+    k: int
+    n_ticks: int
+    q: np.ndarray
+    x_ref: np.ndarray
+    obstacle_positions: np.ndarray
+    step: ControllerStep
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The outcome of a run.
+
+    Attributes:
+        series: Logged time series (see :class:`~vffnull.sim.log.RunLog`).
+        metrics: Metrics over every control tick.
+        status: ``"ok"`` or ``"diverged"``.
+        error: What stopped a diverged run, else None.
+        ticks: Control ticks computed.
+        wall_time: Wall-clock time of the loop [s].
+        sim_time: Simulated time reached [s].
+        first_tick_time: Wall-clock time of the first control tick and plant step [s]: it
+            includes loading or compiling the numba kernels, so timing figures leave it out.
+        timed_sim_time: Simulated time after the first tick [s].
+    """
+
+    series: dict[str, np.ndarray]
+    metrics: RunningMetrics
+    status: str
+    error: str | None
+    ticks: int
+    wall_time: float
+    sim_time: float
+    first_tick_time: float = 0.0
+    timed_sim_time: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float | None:
+        """Simulated per wall-clock time after the first tick (None if there is no such time)."""
+        timed = self.wall_time - self.first_tick_time
+        if self.timed_sim_time <= 0.0 or timed <= 0.0:
+            return None
+        return self.timed_sim_time / timed
+
+
+def simulate(
+    controller: Controller,
+    q0: np.ndarray,
+    reference: Trajectory,
+    obstacles: Sequence[Obstacle],
+    duration: float,
+    *,
+    control_period: float = 1e-3,
+    substeps: int = 1,
+    log_every: int = 10,
+    settle_time: float = 2.0,
+    force: Trajectory | None = None,
+    force_measured: bool = False,
+    on_tick: Callable[[TickInfo], None] | None = None,
+) -> SimulationResult:
+    """Simulate the closed loop from rest at q0.
+
+    Args:
+        controller: The controller (its robot is also the plant).
+        q0: Initial configuration, (nq,); the initial velocity is zero.
+        reference: Tip reference x_r(t) [m], dim m.
+        obstacles: The obstacles.
+        duration: Simulated time [s].
+        control_period: Controller period [s] (1 ms = 1 kHz).
+        substeps: Plant steps per control period.
+        log_every: Log every this many control ticks (and the last one).
+        settle_time: Start [s] of the "after settling" window of the error metrics.
+        force: External tip force [N] (world frame), or None.
+        force_measured: Whether the controller measures that force (f_hat = f).
+        on_tick: Called after every control tick.
+
+    Returns:
+        The result; a non-finite state or torque (or a singularity with the "raise" policy)
+        ends the run early with status "diverged" and what was logged until then.
+    """
+    robot = controller.robot
+    rows = robot.task.rows
+    plant = Plant(robot, force.position_at if force is not None else None)
+    n_ticks = round(duration / control_period)
+    h = control_period / substeps
+    n_links = controller.field.n_links if controller.field is not None else 0
+    log = RunLog(
+        n_ticks // log_every + 2, robot.nq, robot.nv, robot.task.dim, n_links, len(obstacles)
+    )
+    metrics = RunningMetrics(settle_time, n_links)
+    q = np.array(q0, dtype=float)
+    v = np.zeros(robot.nv)
+    status, error, k = "ok", None, 0
+    start = time.perf_counter()
+    no_pairs = np.zeros((n_links, len(obstacles)))
+    zero_n = np.zeros(robot.nv)
+    # constant references and obstacles are evaluated once
+    fixed_ref = reference.evaluate(0.0) if reference.is_constant else None
+    moving = any(not o.trajectory.is_constant for o in obstacles)
+    fixed_positions = np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 3)
+    t = 0.0
+    first_tick_end = None
+    try:
+        for k in range(n_ticks + 1):
+            t = k * control_period
+            ref = fixed_ref if fixed_ref is not None else reference.evaluate(t)
+            if moving:
+                positions = np.array([o.position(t) for o in obstacles]).reshape(len(obstacles), 3)
+            else:
+                positions = fixed_positions
+            f_hat = None
+            if force is not None and force_measured:
+                f_hat = force.position_at(t)[list(rows)]
+            logged = k % log_every == 0 or k == n_ticks
+            try:
+                # a logged tick reads every distance and witness point: no deferral then
+                step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
+            except StateError as exc:
+                raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
+            torque = step.torque
+            tau = torque.tau
+            fr = step.field
+            tau_e = fr.tau_e if fr is not None else zero_n
+            err, max_tau, max_tau_e = tick_norms(torque.e, tau, tau_e)
+            if not math.isfinite(max_tau):
+                bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
+                raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
+            sigma = step.decomposition.sigma_min
+            metrics.update_scalars(t, err, max_tau, max_tau_e, step.leakage, sigma)
+            if fr is not None:
+                # exact running minimum without computing the distances the law did not need
+                fr.fold_clearance(metrics.min_clearance_per_link)
+            if logged:
+                log.append(
+                    t=t,
+                    q=q,
+                    joint_angles=robot.joint_values(q),
+                    v=v,
+                    tau=tau,
+                    tau_e=tau_e,
+                    tau_null=step.torque.tau_null,
+                    x=step.terms.x,
+                    x_ref=ref.position,
+                    tip_position=step.terms.tip_position,
+                    clearance=fr.clearance if fr is not None else np.zeros(0),
+                    eta=fr.eta if fr is not None else no_pairs,
+                    obstacle_position=positions,
+                    witness_link=fr.witness_link if fr is not None else no_pairs[..., None],
+                    witness_obstacle=fr.witness_obstacle if fr is not None else no_pairs[..., None],
+                    force=fr.force if fr is not None else no_pairs[..., None],
+                    leakage=step.leakage,
+                    sigma_min=step.decomposition.sigma_min,
+                )
+            if on_tick is not None:
+                on_tick(TickInfo(t, k, n_ticks, q, ref.position, positions, step))
+            if k == n_ticks:
+                break
+            for j in range(substeps):
+                q, v = plant.step(t + j * h, q, v, tau, h)
+            if first_tick_end is None:
+                first_tick_end = time.perf_counter()
+            if not all_finite(q, v):
+                what = "q" if not np.all(np.isfinite(q)) else "v"
+                raise DivergenceError(
+                    f"t = {t + control_period:.4f} s: the plant state {what} is not finite"
+                )
+    except (DivergenceError, SingularityError) as exc:
+        status, error = "diverged", str(exc)
+    end = time.perf_counter()
+    first = (first_tick_end if first_tick_end is not None else end) - start
+    return SimulationResult(
+        series=log.series(),
+        metrics=metrics,
+        status=status,
+        error=error,
+        ticks=metrics.ticks,
+        wall_time=end - start,
+        sim_time=t,
+        first_tick_time=first,
+        timed_sim_time=max(t - control_period, 0.0) if first_tick_end is not None else 0.0,
+    )
