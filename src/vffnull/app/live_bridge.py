@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from vffnull.app.runner import Run
+    from vffnull.app.run import Run
     from vffnull.sim.simulator import TickInfo
     from vffnull.viz.viewer import LiveViewer
 

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from vffnull.app.runner import Run
+    from vffnull.app.run import Run
     from vffnull.viz.viewer import ReplayData
 
 __all__ = ["reference_points", "replay_data", "write_replay"]

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from vffnull.app.run import Run
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
 from vffnull.control.law_paper import Gains
@@ -26,27 +27,6 @@ from vffnull.scenario import Scenario
 from vffnull.sim.simulator import SimulationResult, TickInfo, simulate
 
 __all__ = ["Run", "RunOutput", "build_run", "run_scenario", "simulate_run", "write_outputs"]
-
-
-@dataclass(frozen=True)
-class Run:
-    """A scenario assembled and ready to simulate.
-
-    Attributes:
-        scenario: The scenario.
-        robot: The robot model.
-        obstacles: The obstacles.
-        field: The force field (built even when disabled: it measures the clearance).
-        controller: The controller.
-        q0: Initial configuration, (nq,).
-    """
-
-    scenario: Scenario
-    robot: Robot
-    obstacles: tuple[Obstacle, ...]
-    field: ForceField
-    controller: Controller
-    q0: np.ndarray
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from vffnull.app.runner import Run
+    from vffnull.app.run import Run
     from vffnull.sim.simulator import SimulationResult
 
 __all__ = ["compute_summary", "package_versions"]

@@ -30,13 +30,10 @@ import os
 from pathlib import Path
 from typing import Any
 
-from vffnull.viz.viewer import (
-    ReplayData,
-    ViewerStyle,
-    _as_replay_data,
-    _import_meshcat,
-    _replay_scene,
-)
+from vffnull.viz.viewer.commands import _import_meshcat
+from vffnull.viz.viewer.data import ReplayData, _as_replay_data
+from vffnull.viz.viewer.replay_scene import _replay_scene
+from vffnull.viz.viewer.style import ViewerStyle
 
 __all__ = ["meshcat_js", "pack_commands", "replay_html", "save_replay"]
 
