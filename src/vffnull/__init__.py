@@ -1,13 +1,20 @@
 """vffnull: torque control of redundant arms with a virtual force field in the null space.
 
-The data flow, one module per stage::
+The data flow, one package per stage (imports point down the flow only)::
 
-    URDF -> robot (robot.py) -> per-step terms (terms.py) -> decomposition (nullspace.py,
-    decomposition.py) -> control law + force field (control_law.py, field/, controller.py)
-    -> plant (plant.py, simulator.py) -> log (log.py) -> summary, plots, viewer
+                      expressions (f(t) of reference and obstacles)
+                           |
+                       obstacles --> field ---+
+                                              v
+    URDF --> model --> dynamics ---------> control ---------> sim ---------> app, viz
+             robot,    terms, null-space   laws, gains,       plant,         summary, npz,
+             task      basis,              controller,        simulator,     figures,
+                       decomposition       null-space terms   log, metrics   replay, live
 
-Scenario files (scenario/) and the command line (cli.py) sit outside it and assemble it
-(runner.py). Importing vffnull loads Pinocchio lazily: nothing is computed at import time.
+``scenario`` (TOML to a :class:`Scenario`) and ``app`` (:func:`build_run`,
+:func:`run_scenario`, the command line) sit outside the flow and assemble it; ``kernel``
+(numba, no vffnull imports) holds the compiled numeric core under it, ``bench`` times it.
+Importing vffnull loads Pinocchio lazily: nothing is computed at import time.
 """
 
 from __future__ import annotations
