@@ -17,8 +17,8 @@ import pinocchio as pin
 from vffnull.app.run import Run
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
-from vffnull.control.law_paper import Gains
-from vffnull.dynamics.decomposition import SingularityPolicy
+from vffnull.control.gains import Gains
+from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.errors import ModelError, ScenarioError, VffnullError
 from vffnull.field import FieldParams, ForceField
 from vffnull.model.robot import Robot, load_robot

@@ -16,8 +16,8 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from vffnull.control.law_paper import Gains
-from vffnull.dynamics.decomposition import SingularityPolicy
+from vffnull.control.gains import Gains
+from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.field import FieldParams, geometry_data
 from vffnull.field.geometry import hull_object
 from vffnull.model.robot import Robot

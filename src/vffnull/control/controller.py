@@ -1,51 +1,65 @@
-"""The controller step: per-step terms, decomposition, force field and control law.
+"""The controller step: terms, decomposition, null-space terms, law.
 
-A step makes the Pinocchio calls of :mod:`vffnull.dynamics.terms`, then the field's coal queries, then
-one call of the compiled :func:`vffnull.kernel.step_kernel` for the decomposition and the
-control law together (the undamped path). Near a singularity (or if a factorisation fails) it
-takes the numpy path instead: :func:`~vffnull.dynamics.decomposition.compute_decomposition` and
-:func:`~vffnull.control.law_paper.compute_torque`, which handle the damping. Both give the same
-results to round-off; the step's :class:`~vffnull.dynamics.terms.Terms`,
-:class:`~vffnull.dynamics.decomposition.Decomposition` and :class:`~vffnull.control.law_paper.ControlTorque`
-are the same either way (on the compiled path their arrays are views of the kernel's output,
-made when first read).
+One step, as data::
+
+    (q, v), reference, obstacle positions
+      -> Terms             Pinocchio's M, C, g, J, dJ          (vffnull.dynamics.terms)
+      -> Decomposition     J_N, Lambda, J#, Xi, J_N#, mu_e      (vffnull.kernel.decompose)
+      -> null-space terms  each a joint torque tau_k            (vffnull.control.terms)
+      -> law               tau = g + J^T F_x + J_N#^T F_theta   (vffnull.control.laws)
+      -> ControllerStep    immutable, read-only arrays
+
+The controller's own state (the transported null-space basis, the Pinocchio data) is private:
+nothing in a :class:`ControllerStep` shares memory with it, and every array there is
+read-only, so what a caller does with a result cannot change the next step.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
-from vffnull.control.law_inverse_dynamics import compute_torque_inverse_dynamics
-from vffnull.control.law_paper import ControlTorque, Gains, compute_torque
-from vffnull.dynamics.decomposition import Decomposition, SingularityPolicy, compute_decomposition
-from vffnull.dynamics.nullspace import NullSpaceBasis
-from vffnull.dynamics.terms import Terms, TermsComputer
-from vffnull.errors import ScenarioError
+from vffnull.control.context import Reference, StepContext
+from vffnull.control.gains import Gains
+from vffnull.control.laws import Law, make_law
+from vffnull.control.terms import FieldTerm, ImpedanceTerm, NullSpaceTerm, ReportingTerm
+from vffnull.control.torque import ControlTorque
+from vffnull.dynamics import (
+    Decomposition,
+    NullSpaceBasis,
+    SingularityPolicy,
+    Terms,
+    TermsComputer,
+    compute_decomposition,
+)
+from vffnull.errors import ScenarioError, StateError
 from vffnull.field import FieldResult, ForceField
-from vffnull.kernel import STATUS_OK, STATUS_SINGULAR, layout, step_kernel
+from vffnull.kernel import all_finite, task_leakage
 from vffnull.model.robot import Robot
 from vffnull.model.state import check_vector
 
 __all__ = ["Controller", "ControllerStep"]
 
-_LAWS = {"paper": compute_torque, "inverse_dynamics": compute_torque_inverse_dynamics}
+_F64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
 class ControllerStep:
-    """Everything one controller step computed.
+    """Everything one controller step computed (read-only; shares nothing with the
+    controller).
 
     Attributes:
         torque: The commanded torque and its parts.
         terms: The per-step terms.
         decomposition: The task / null-space decomposition.
-        field: The force field's distances, forces and torque (None without a field).
+        field: The force field's result (None without a field term).
         leakage: |J M^-1 tau_null| [m/s^2]: the task acceleration the null-space torque
             produces (zero up to round-off when the decoupling is right).
+        reports: Results of the terms that report one (:class:`ReportingTerm`), by name.
     """
 
     torque: ControlTorque
@@ -53,6 +67,7 @@ class ControllerStep:
     decomposition: Decomposition
     field: FieldResult | None
     leakage: float
+    reports: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def tau(self) -> np.ndarray:
@@ -61,7 +76,7 @@ class ControllerStep:
 
 
 class Controller:
-    """Task tracking with null-space impedance and a virtual force field.
+    """Task tracking with null-space terms (impedance, force field, your own).
 
     Args:
         robot: The robot model.
@@ -69,11 +84,14 @@ class Controller:
         q_rest: Stiffness reference configuration, (nq,).
         field: The force field, or None.
         policy: What to do near singularities of the task Jacobian.
-        law: ``"paper"`` (the design note's law, compiled) or ``"inverse_dynamics"`` (see
-            :mod:`vffnull.control.law_inverse_dynamics`; numpy path).
+        law: A law name from :data:`vffnull.control.laws.LAWS` (``"paper"``, the default, or
+            ``"inverse_dynamics"``), or a law object.
+        terms: The null-space terms; None: the impedance toward ``q_rest`` with ``gains.Kv``,
+            then the field if there is one.
+        extra_terms: Terms appended to those (e.g. your own).
 
     Raises:
-        ScenarioError: An unknown law.
+        ScenarioError: An unknown law, or two terms with one name.
     """
 
     def __init__(
@@ -83,46 +101,43 @@ class Controller:
         q_rest: np.ndarray,
         field: ForceField | None = None,
         policy: SingularityPolicy | None = None,
-        law: str = "paper",
+        law: str | Law = "paper",
+        *,
+        terms: Sequence[NullSpaceTerm] | None = None,
+        extra_terms: Sequence[NullSpaceTerm] = (),
     ) -> None:
-        if law not in _LAWS:
-            raise ScenarioError(f"controller.law = {law!r}; valid: {', '.join(map(repr, _LAWS))}")
-        self.law = law
-        self._law = _LAWS[law]
         self.robot = robot
         self.gains = gains
         self.q_rest = check_vector(q_rest, robot.nq, "q_rest", "a configuration")
         self.field = field
         self.policy = policy or SingularityPolicy()
-        self.terms = TermsComputer(robot)
-        self.basis: NullSpaceBasis | None = None
-        self._zero_n = np.zeros(robot.nv)
-        self._zero_m = np.zeros(robot.task.dim)
+        self.law = make_law(law)
+        if terms is None:
+            terms = [ImpedanceTerm(robot.model, self.q_rest, gains.Kv)]
+            if field is not None:
+                terms.append(FieldTerm(field))
+        self.null_space_terms: tuple[NullSpaceTerm, ...] = (*terms, *extra_terms)
+        names = tuple(term.name for term in self.null_space_terms)
+        if len(set(names)) != len(names):
+            raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
+        self.term_names = names
+        self._reporting = tuple(isinstance(t, ReportingTerm) for t in self.null_space_terms)
+        self.dynamics = TermsComputer(robot)
+        self._basis: NullSpaceBasis | None = None
+        m = robot.task.dim
+        self._zero_m = np.zeros(m)
+        self._zero_m.flags.writeable = False
         self._no_obstacles = np.zeros((0, 3))
-        n, m = robot.nv, robot.task.dim
-        self._rows = np.array(robot.task.rows, dtype=np.int64)
-        lay = layout(n, m)
-        self._size = lay.pop("size")[0]
-        self._views = {
-            name: (off, off + int(np.prod(shape)), shape if len(shape) > 1 else None)
-            for name, (off, shape) in lay.items()
-        }
-        self._packed: tuple[Gains, tuple[np.ndarray, ...]] | None = None
+        self._no_obstacles.flags.writeable = False
+
+    @property
+    def basis(self) -> NullSpaceBasis | None:
+        """The transported null-space basis (None before the first step or after reset)."""
+        return self._basis
 
     def reset(self) -> None:
         """Forget the null-space basis (it restarts from the SVD at the next step)."""
-        self.basis = None
-
-    def _gains(self) -> tuple[np.ndarray, ...]:
-        """The gain matrices as float64 C arrays for the kernel (repacked if gains change)."""
-        gains = self.gains
-        if self._packed is None or self._packed[0] is not gains:
-            arrays = tuple(
-                np.ascontiguousarray(k, dtype=float)
-                for k in (gains.Ks, gains.Kp, gains.K_theta, gains.Kv)
-            )
-            self._packed = (gains, arrays)
-        return self._packed[1]
+        self._basis = None
 
     def step(
         self,
@@ -145,77 +160,66 @@ class Controller:
             x_r: Reference position [m], (m,).
             dx_r: Reference velocity [m/s], (m,).
             ddx_r: Reference acceleration [m/s^2], (m,).
-            obstacle_positions: Obstacle centres [m], (O, 3).
+            obstacle_positions: Obstacle centres [m], (O, 3), one row per obstacle of the
+                field.
             f_hat: Measured external tip force, task components [N], (m,).
             t: Time [s] (for messages).
-            defer: Let the field defer what the force does not need (distances, witness
-                points) until it is read; False reads everything now (cheaper when the
+            defer: Let the field defer what the force does not need (far distances, witness
+                points) until it is read; False computes everything now (cheaper when the
                 caller reads the field's arrays anyway, e.g. on logged ticks).
+
+        Raises:
+            StateError: An argument of the wrong shape or with non-finite entries (the
+                message names it, with the shape found and the one expected).
+            SingularityError: Near a singularity with the ``"raise"`` policy.
         """
-        q, v, M, Minv, C, g, J6, dJ6, tip = self.terms.raw(q, v)
-        if self.basis is None:
-            self.basis = NullSpaceBasis(J6[list(self.robot.task.rows)])
-        result = None
-        tau_e = self._zero_n
-        if self.field is not None:
-            positions = obstacle_positions if obstacle_positions is not None else self._no_obstacles
-            # q given: distances the force does not need are computed only when read
-            result = self.field.compute(self.terms.data, positions, t, q=q if defer else None)
-            tau_e = result.tau_e
-        q_err = pin.difference(self.robot.model, self.q_rest, q)
-        x_r = np.asarray(x_r, dtype=float)
-        dx_r = np.asarray(dx_r, dtype=float)
-        ddx_r = np.asarray(ddx_r, dtype=float)
-        f = self._zero_m if f_hat is None else np.asarray(f_hat, dtype=float)
-        m = self._zero_m.shape
-        buf = np.empty(self._size)
-        views = self._views
-        status = -1
-        shapes_ok = x_r.shape == m and dx_r.shape == m and ddx_r.shape == m and f.shape == m
-        if self.law == "paper" and shapes_ok:
-            Ks, Kp, K_theta, Kv = self._gains()
-            status = step_kernel(
-                M,
-                Minv,
-                C,
-                g,
-                J6,
-                dJ6,
-                tip,
-                self._rows,
-                v,
-                self.basis.J_N,
-                x_r,
-                dx_r,
-                ddx_r,
-                q_err,
-                tau_e,
-                f,
-                Ks,
-                Kp,
-                K_theta,
-                Kv,
-                self.policy.threshold,
-                buf,
-            )
-        if status == STATUS_OK:
-            terms = Terms._from_buffer(q, v, M, Minv, C, g, J6, tip, buf, views)
-            sigma_min, leakage = buf[-2:].tolist()
-            dec = Decomposition._from_buffer(terms, buf, views, sigma_min)
-            start, stop, shape = views["J_N"]
-            # the next step's basis: a view of this step's output (dec.J_N is the same view)
-            self.basis.J_N = dec.__dict__["J_N"] = buf[start:stop].reshape(shape)
-            torque = ControlTorque._from_buffer(buf, views)
-        else:
-            if status == STATUS_SINGULAR:
-                self.policy.damping_squared(float(buf[-2]))  # raises with mode "raise"
-            terms = self.terms.assemble(q, v, M, Minv, C, g, J6, dJ6, tip)
-            dec = compute_decomposition(terms, self.basis, self.policy)
-            torque = self._law(terms, dec, self.gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat)
-            leak = terms.J.dot(terms.Minv.dot(torque.tau_null))
-            leakage = math.sqrt(leak.dot(leak))
-        out = object.__new__(ControllerStep)
-        out.__dict__.update(
-            torque=torque, terms=terms, decomposition=dec, field=result, leakage=leakage
+        terms = self.dynamics.compute(q, v)
+        ref = self._reference(x_r, dx_r, ddx_r)
+        f = self._zero_m if f_hat is None else self._task_vector(f_hat, "f_hat", "[N]")
+        positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
+        if self._basis is None:
+            self._basis = NullSpaceBasis(terms.J)
+        dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
+        ctx = StepContext(t, terms.q, terms.v, terms, dec, positions, self.dynamics.data, not defer)
+        tau_in = np.empty((len(self.null_space_terms), self.robot.nv))
+        reports: dict[str, Any] = {}
+        for k, term in enumerate(self.null_space_terms):
+            if self._reporting[k]:
+                tau_k, reports[term.name] = term.evaluate(ctx)  # type: ignore[attr-defined]
+            else:
+                tau_k = term.torque(ctx)
+            tau_in[k] = tau_k
+        torque = self.law.torque(terms, dec, ref, tau_in, self.gains, f, self.term_names)
+        leakage = float(task_leakage(terms.J, terms.Minv, torque.tau_null))
+        self._basis.move_to(dec.J_N)
+        result = reports.get("field")
+        return ControllerStep(
+            torque,
+            terms,
+            dec,
+            result if isinstance(result, FieldResult) else None,
+            leakage,
+            MappingProxyType(reports),
         )
-        return out
+
+    def _task_vector(self, value: Any, what: str, unit: str) -> np.ndarray:
+        m = self.robot.task.dim
+        if (
+            isinstance(value, np.ndarray)
+            and value.dtype is _F64
+            and value.shape == (m,)
+            and all_finite(value, value)
+        ):
+            return value
+        axes = self.robot.task.axes
+        try:
+            return check_vector(value, m, what, f"one value {unit} per task axis {axes!r}")
+        except StateError as exc:
+            raise StateError(f"Controller.step: {exc}") from None
+
+    def _reference(self, x_r: Any, dx_r: Any, ddx_r: Any) -> Reference:
+        return Reference(
+            self._task_vector(x_r, "x_r", "[m]"),
+            self._task_vector(dx_r, "dx_r", "[m/s]"),
+            self._task_vector(ddx_r, "ddx_r", "[m/s^2]"),
+        )

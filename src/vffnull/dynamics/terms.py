@@ -5,29 +5,27 @@ One call of :meth:`TermsComputer.compute` runs exactly these Pinocchio algorithm
 1. ``computeJointJacobiansTimeVariation(q, v)``: forward kinematics (joint placements and
    velocities), the joint Jacobians ``data.J`` and their time variation ``data.dJ``;
 2. ``updateFramePlacement(tip)``: the tip frame's placement;
-3. ``crba(q)``: the mass matrix M (upper triangle, symmetrised here);
-4. ``computeMinverse(q)``: M^-1 (upper triangle, symmetrised here);
+3. ``crba(q)``: the mass matrix M;
+4. ``computeMinverse(q)``: M^-1;
 5. ``computeCoriolisMatrix(q, v)``: C(q, v) with dM/dt = C + C^T;
 6. ``computeGeneralizedGravity(q)``: g(q).
 
 The task Jacobian J and its derivative dJ are the task rows of
 ``getFrameJacobian(tip, LOCAL_WORLD_ALIGNED)`` and ``getFrameJacobianTimeVariation``, read
-from the joint Jacobians computed in step 1; nle = C v + g is a product, not another pass.
+from the joint Jacobians of step 1.
 
-Pinocchio's Python bindings (pin >= 3) return M and M^-1 with both triangles filled; this is
-checked once per robot, and only bindings that fill the upper triangle alone pay for the
-symmetrisation.
+Pinocchio's bindings return new arrays (not views of its data); :class:`Terms` makes them
+read-only and shares them with nothing else. Bindings that fill only the upper triangle of M
+and M^-1 are detected once per robot and symmetrised.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from vffnull.buffers import buffer_view
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
 from vffnull.model.state import check_vector
@@ -38,9 +36,14 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _F64 = np.dtype(np.float64)
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
 @dataclass(frozen=True)
 class Terms:
-    """The terms of one control step, all in the world frame.
+    """The terms of one control step, all in the world frame; every array is read-only.
 
     Attributes:
         q: Configuration, shape (nq,).
@@ -49,7 +52,6 @@ class Terms:
         Minv: Its inverse, shape (n, n), symmetric.
         C: Coriolis matrix, shape (n, n); C v are the Coriolis and centrifugal torques [N m].
         g: Gravity torques [N m], shape (n,).
-        nle: C v + g [N m], shape (n,).
         J: Task Jacobian [m/rad], shape (m, n) (eq. 1: dx = J v).
         dJ: Its time derivative, shape (m, n).
         J_tip: The full translational Jacobian of the tip, shape (3, n).
@@ -63,57 +65,26 @@ class Terms:
     Minv: np.ndarray
     C: np.ndarray
     g: np.ndarray
-    nle: np.ndarray
     J: np.ndarray
     dJ: np.ndarray
     J_tip: np.ndarray
     x: np.ndarray
     tip_position: np.ndarray
 
-    @classmethod
-    def _from_buffer(
-        cls,
-        q: np.ndarray,
-        v: np.ndarray,
-        M: np.ndarray,
-        Minv: np.ndarray,
-        C: np.ndarray,
-        g: np.ndarray,
-        J6: np.ndarray,
-        tip: np.ndarray,
-        buf: np.ndarray,
-        views: dict[str, tuple[int, int, tuple[int, ...] | None]],
-    ) -> Terms:
-        """Terms whose J, dJ, x and nle are read from the step kernel's buffer when first
-        accessed, and J_tip from J6 (see :mod:`vffnull.kernel`)."""
-        self = object.__new__(cls)
-        self.__dict__.update(
-            q=q, v=v, M=M, Minv=Minv, C=C, g=g, tip_position=tip, _J6=J6, _buf=buf, _views=views
-        )
-        return self
-
-    def __getattr__(self, name: str) -> Any:
-        # only called for attributes not yet in __dict__: those read from the kernel's buffer
-        d = self.__dict__
-        if name in _BUFFER_FIELDS and "_buf" in d:
-            tip_rows = name == "J_tip"
-            value = d["_J6"][:3] if tip_rows else buffer_view(d["_buf"], d["_views"], name)
-            d[name] = value
-            return value
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @property
+    def nle(self) -> np.ndarray:
+        """C v + g [N m], shape (n,)."""
+        return self.C.dot(self.v) + self.g
 
     @property
     def dx(self) -> np.ndarray:
         """Task velocity dx = J v [m/s], shape (m,)."""
-        return self.J @ self.v
+        return self.J.dot(self.v)
 
     @property
     def dM(self) -> np.ndarray:
         """dM/dt = C + C^T, shape (n, n)."""
         return self.C + self.C.T
-
-
-_BUFFER_FIELDS = ("J", "dJ", "x", "nle", "J_tip")
 
 
 class TermsComputer:
@@ -127,10 +98,9 @@ class TermsComputer:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
-        self._rows = list(robot.task.rows)
         rows = robot.task.rows
         contiguous = rows == tuple(range(rows[0], rows[0] + len(rows)))
-        self._row_index: slice | list[int] = (
+        self._rows: slice | list[int] = (
             slice(rows[0], rows[0] + len(rows)) if contiguous else list(rows)
         )
         self._tip = robot.tip_id
@@ -147,43 +117,6 @@ class TermsComputer:
         Raises:
             StateError: q or v has the wrong length or non-finite entries.
         """
-        return self.assemble(*self.raw(q, v, check=check))
-
-    def assemble(
-        self,
-        q: np.ndarray,
-        v: np.ndarray,
-        M: np.ndarray,
-        Minv: np.ndarray,
-        C: np.ndarray,
-        g: np.ndarray,
-        J6: np.ndarray,
-        dJ6: np.ndarray,
-        tip: np.ndarray,
-    ) -> Terms:
-        """:class:`Terms` from the outputs of :meth:`raw` (task rows picked, nle = C v + g)."""
-        rows = self._row_index
-        return Terms(
-            q=q,
-            v=v,
-            M=M,
-            Minv=Minv,
-            C=C,
-            g=g,
-            nle=C.dot(v) + g,
-            J=J6[rows],
-            dJ=dJ6[rows],
-            J_tip=J6[:3],
-            x=tip[rows],
-            tip_position=tip,
-        )
-
-    def raw(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> tuple[np.ndarray, ...]:
-        """The algorithms' outputs, not yet assembled: (q, v, M, Minv, C, g, J6, dJ6, tip).
-
-        J6 and dJ6 are the tip frame's full (6, n) Jacobian and its derivative
-        (LOCAL_WORLD_ALIGNED), tip its position (3,); q and v are copies (see :meth:`compute`).
-        """
         model, data = self.model, self.data
         if check and _finite_pair(q, v, model.nq, model.nv):
             q, v = q.copy(), v.copy()
@@ -194,7 +127,6 @@ class TermsComputer:
             q = np.array(q, dtype=float)
             v = np.array(v, dtype=float)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        # (the returned placement is a copy: its translation is the step's own)
         tip = pin.updateFramePlacement(model, data, self._tip).translation
         M = pin.crba(model, data, q)
         Minv = pin.computeMinverse(model, data, q)
@@ -203,9 +135,22 @@ class TermsComputer:
             Minv = np.triu(Minv) + np.triu(Minv, 1).T
         C = pin.computeCoriolisMatrix(model, data, q, v)
         g = pin.computeGeneralizedGravity(model, data, q)
-        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
+        J6 = _frozen(pin.getFrameJacobian(model, data, self._tip, _LWA))
         dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
-        return q, v, M, Minv, C, g, J6, dJ6, tip
+        rows = self._rows
+        return Terms(
+            q=_frozen(q),
+            v=_frozen(v),
+            M=_frozen(M),
+            Minv=_frozen(Minv),
+            C=_frozen(C),
+            g=_frozen(g),
+            J=_frozen(J6[rows]),
+            dJ=_frozen(dJ6[rows]),
+            J_tip=J6[:3],
+            x=_frozen(tip[rows]),
+            tip_position=_frozen(tip),
+        )
 
 
 def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:

@@ -9,13 +9,13 @@ __all__ = ["cache_present"]
 
 
 def cache_present() -> bool:
-    """True when the compiled :func:`~vffnull.kernel.step_kernel` is in numba's cache.
+    """True when the compiled :func:`~vffnull.kernel.decompose` is in numba's cache.
 
     Looks where numba writes with ``cache=True``: ``NUMBA_CACHE_DIR`` if set, else the
     ``__pycache__`` folder beside the kernel's source. A False answer means that the next run
     compiles the kernels first (about 20-30 s on a 2-core machine, once).
     """
-    pattern = "step.step_kernel-*.nbc"
+    pattern = "decompose.decompose-*.nbc"
     custom = os.environ.get("NUMBA_CACHE_DIR")
     if custom:
         return any(Path(custom).glob(f"**/{pattern}"))

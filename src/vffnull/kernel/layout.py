@@ -1,47 +1,78 @@
-"""The layout of the step kernel's output buffer and its status codes."""
+"""The packed layouts of the kernels' outputs, stated once for the kernels and for Python.
+
+A decomposition and a torque are each one flat float64 buffer; these functions give the
+offsets of its parts. They are compiled so that the kernels use them, and callable from Python
+so that the records (:class:`vffnull.dynamics.Decomposition`,
+:class:`vffnull.control.ControlTorque`) read their arrays from the same offsets.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
-__all__ = ["STATUS_FAILED", "STATUS_OK", "STATUS_SINGULAR", "layout"]
+__all__ = [
+    "DECOMPOSITION_PARTS",
+    "STATUS_FAILED",
+    "STATUS_OK",
+    "TORQUE_PARTS",
+    "decomposition_offsets",
+    "torque_offsets",
+]
 
 STATUS_OK = 0
-STATUS_SINGULAR = 1  # sigma_min below the threshold: the caller applies the policy
-STATUS_FAILED = 2  # a factorisation failed: the caller takes the numpy path
+STATUS_FAILED = 1  # a factorisation failed (J J^T, the task inertia or Xi not positive definite)
 
-_SCALARS = 2  # sigma_min, leakage
+#: the parts of a packed decomposition, in buffer order (shapes in decomposition_offsets)
+DECOMPOSITION_PARTS = (
+    "J_N",  # (n, r)
+    "dJ_N",  # (n, r)
+    "Lambda",  # (m, m)
+    "J_sharp",  # (n, m)
+    "Xi",  # (r, r)
+    "J_N_sharp",  # (r, n)
+    "dJ_N_sharp",  # (r, n)
+    "mu_e",  # (n, n)
+    "theta",  # (r,)
+    "scalars",  # (2,): sigma_min, damping2
+)
+
+#: the parts of a packed torque, in buffer order (k null-space terms)
+TORQUE_PARTS = (
+    "tau",  # (n,)
+    "tau_task",  # (n,)
+    "tau_null",  # (n,)
+    "tau_terms",  # (k, n)
+    "e",  # (m,)
+    "s",  # (m,)
+    "F_x",  # (m,)
+    "F_theta",  # (r,)
+)
 
 
-def layout(n: int, m: int) -> dict[str, tuple[int, tuple[int, ...]]]:
-    """Offsets and shapes of the kernel's output buffer: name -> (offset, shape)."""
+@njit(cache=True)
+def decomposition_offsets(n, m):
+    """Start offsets of :data:`DECOMPOSITION_PARTS` and the total size last, (11,) int64."""
     r = n - m
-    shapes: list[tuple[str, tuple[int, ...]]] = [
-        ("tau", (n,)),
-        ("tau_task", (n,)),
-        ("tau_null", (n,)),
-        ("tau_field", (n,)),
-        ("e", (m,)),
-        ("s", (m,)),
-        ("F_x", (m,)),
-        ("F_theta", (r,)),
-        ("J_N", (n, r)),
-        ("dJ_N", (n, r)),
-        ("Lambda", (m, m)),
-        ("J_sharp", (n, m)),
-        ("Xi", (r, r)),
-        ("J_N_sharp", (r, n)),
-        ("theta", (r,)),
-        ("J", (m, n)),
-        ("dJ", (m, n)),
-        ("x", (m,)),
-        ("nle", (n,)),
-        ("scalars", (_SCALARS,)),
-    ]
-    out: dict[str, tuple[int, tuple[int, ...]]] = {}
+    sizes = (n * r, n * r, m * m, n * m, r * r, r * n, r * n, n * n, r, 2)
+    out = np.empty(len(sizes) + 1, dtype=np.int64)
     k = 0
-    for name, shape in shapes:
-        out[name] = (k, shape)
-        k += int(np.prod(shape))
-    out["size"] = (k, ())
+    for i in range(len(sizes)):
+        out[i] = k
+        k += sizes[i]
+    out[len(sizes)] = k
+    return out
+
+
+@njit(cache=True)
+def torque_offsets(n, m, k):
+    """Start offsets of :data:`TORQUE_PARTS` and the total size last, (9,) int64."""
+    r = n - m
+    sizes = (n, n, n, k * n, m, m, m, r)
+    out = np.empty(len(sizes) + 1, dtype=np.int64)
+    j = 0
+    for i in range(len(sizes)):
+        out[i] = j
+        j += sizes[i]
+    out[len(sizes)] = j
     return out

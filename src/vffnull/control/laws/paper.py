@@ -1,0 +1,62 @@
+"""The paper's law (``controller.law = "paper"``, the default), eqs. 19-26 corrected.
+
+    F_x     = Lambda ddx_s + mu11 dx_s + mu12 theta - Kp s - f_hat
+    F_theta = J_N^T tau_in - K_theta theta + mu21 dx
+    tau     = g + J^T F_x + J_N#^T F_theta
+
+with e = x - x_r, dx_s = dx_r - Ks e, s = dx - dx_s, ddx_s = ddx_r - Ks (dx - dx_r), and
+tau_in the sum of the null-space terms (the impedance -Kv q_err and the field's tau_e by
+default). The closed loop is then
+
+    task:  Lambda ds/dt + (Kp + mu11) s = f - f_hat
+    null:  Xi dtheta/dt + (K_theta + mu22) theta = J_N^T tau_in
+
+J_N#^T J_N^T = I - J^T J#^T is the dynamically consistent null-space projector: the null-space
+torque cannot accelerate the tip (J M^-1 J_N#^T = 0). The arithmetic is the compiled
+:func:`vffnull.kernel.paper_law`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vffnull.control.context import Reference
+from vffnull.control.gains import Gains
+from vffnull.control.torque import ControlTorque
+from vffnull.dynamics import Decomposition, Terms
+from vffnull.dynamics.packed import freeze
+from vffnull.kernel import paper_law
+
+__all__ = ["PaperLaw"]
+
+
+class PaperLaw:
+    """The paper's law (module docstring); see :class:`~vffnull.control.laws.base.Law`."""
+
+    name = "paper"
+
+    def torque(
+        self,
+        terms: Terms,
+        dec: Decomposition,
+        ref: Reference,
+        tau_in: np.ndarray,
+        gains: Gains,
+        f_hat: np.ndarray,
+        term_names: tuple[str, ...],
+    ) -> ControlTorque:
+        """The torque of one step (see :meth:`vffnull.control.laws.base.Law.torque`)."""
+        packed = paper_law(
+            terms.g,
+            terms.J,
+            terms.v,
+            terms.x,
+            dec.packed,
+            np.asarray(ref, dtype=float),
+            f_hat,
+            tau_in,
+            gains.Ks,
+            gains.Kp,
+            gains.K_theta,
+        )
+        return ControlTorque(freeze(packed), dec.n, dec.m, term_names)

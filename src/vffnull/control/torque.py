@@ -1,0 +1,101 @@
+"""The torque of one step and its parts (:class:`ControlTorque`), a read-only packed record."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vffnull.dynamics.packed import freeze, part, torque_slices
+
+__all__ = ["ControlTorque"]
+
+
+@dataclass(frozen=True)
+class ControlTorque:
+    """The commanded torque and its parts; every array is a read-only view of ``packed``.
+
+    Attributes:
+        packed: The law's packed output (see :mod:`vffnull.kernel.layout`).
+        n: Joints.
+        m: Task dimension.
+        term_names: The null-space terms, in the order of :attr:`tau_terms`.
+    """
+
+    packed: np.ndarray
+    n: int
+    m: int
+    term_names: tuple[str, ...]
+
+    @classmethod
+    def from_parts(
+        cls,
+        *,
+        tau_task: np.ndarray,
+        tau_null: np.ndarray,
+        tau_terms: np.ndarray,
+        e: np.ndarray,
+        s: np.ndarray,
+        F_x: np.ndarray,
+        F_theta: np.ndarray,
+        term_names: tuple[str, ...],
+    ) -> ControlTorque:
+        """Pack the parts computed by a law written with numpy (tau = tau_task + tau_null)."""
+        parts = (tau_task + tau_null, tau_task, tau_null, tau_terms, e, s, F_x, F_theta)
+        packed = np.concatenate([np.ravel(p) for p in parts]).astype(float, copy=False)
+        return cls(freeze(packed), int(tau_task.shape[0]), int(e.shape[0]), term_names)
+
+    def _part(self, index: int, shape: tuple[int, ...] | None = None) -> np.ndarray:
+        spans = torque_slices(self.n, self.m, len(self.term_names))
+        return part(self.packed, spans[index], shape)
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Commanded joint torque [N m], (n,)."""
+        return self._part(0)
+
+    @property
+    def tau_task(self) -> np.ndarray:
+        """g + J^T F_x [N m], (n,) (the paper's law; for other laws, see their docstring)."""
+        return self._part(1)
+
+    @property
+    def tau_null(self) -> np.ndarray:
+        """The null-space torque J_N#^T F_theta [N m], (n,)."""
+        return self._part(2)
+
+    @property
+    def tau_terms(self) -> np.ndarray:
+        """Each null-space term's share J_N#^T J_N^T tau_k [N m], (k, n)."""
+        return self._part(3, (len(self.term_names), self.n))
+
+    @property
+    def e(self) -> np.ndarray:
+        """Task error x - x_r [m], (m,)."""
+        return self._part(4)
+
+    @property
+    def s(self) -> np.ndarray:
+        """Sliding variable [m/s], (m,)."""
+        return self._part(5)
+
+    @property
+    def F_x(self) -> np.ndarray:
+        """Task-space force [N], (m,)."""
+        return self._part(6)
+
+    @property
+    def F_theta(self) -> np.ndarray:
+        """Null-space generalised force, (r,)."""
+        return self._part(7)
+
+    def term_torque(self, name: str) -> np.ndarray:
+        """The share of the null-space term ``name`` [N m], (n,); zeros if there is none."""
+        if name not in self.term_names:
+            return np.zeros(self.n)
+        return self.tau_terms[self.term_names.index(name)]
+
+    @property
+    def tau_field(self) -> np.ndarray:
+        """The force field's share of tau_null [N m], (n,) (zeros without a field term)."""
+        return self.term_torque("field")

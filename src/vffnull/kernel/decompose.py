@@ -1,0 +1,128 @@
+"""The task / null-space decomposition of one step, compiled (the production implementation).
+
+:func:`decompose` is the design note's decomposition written out, damped near singularities:
+
+    sigma    = smallest singular value of J;  lambda^2 = lambda_max^2 (1 - (sigma/threshold)^2)
+               below the threshold, else 0 (damped least squares, Nakamura and Maciejewski)
+    J^+      = J^T (J J^T + lambda^2 I)^-1
+    J_N      = polar(J_N' - J^+ J J_N'),   dJ_N = -J^+ dJ J_N      (transported basis)
+    Lambda   = (J M^-1 J^T + lambda^2 s I)^-1,   s = tr(J M^-1 J^T) / tr(J J^T)
+    J#       = M^-1 J^T Lambda
+    Xi       = J_N^T M J_N,   J_N# = Xi^-1 J_N^T M,   theta = J_N# v
+    dXi      = dJ_N^T M J_N + J_N^T dM J_N + J_N^T M dJ_N,   dM = C + C^T
+    d(J_N#)/dt = Xi^-1 (dJ_N^T M + J_N^T dM - dXi J_N#)
+    J_e^-1   = [J#, J_N],   dJ_e = [dJ; d(J_N#)/dt]
+    mu_e     = J_e^-T (C - M J_e^-1 dJ_e) J_e^-1
+
+Away from singularities (lambda = 0) every identity of the design note holds to round-off;
+below the threshold the terms stay bounded and the decoupling is approximate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from vffnull.kernel.layout import STATUS_FAILED, STATUS_OK, decomposition_offsets
+from vffnull.kernel.linalg import mm, mmt, mtm, mv
+from vffnull.kernel.polar import _polar
+from vffnull.kernel.spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
+
+__all__ = ["decompose"]
+
+
+@njit(cache=True, error_model="numpy")
+def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
+    """Decompose the dynamics at one state (the module docstring's formulas).
+
+    Args:
+        M: Mass matrix [kg m^2], (n, n).
+        Minv: Its inverse, (n, n).
+        C: Coriolis matrix, (n, n).
+        J: Task Jacobian [m/rad], (m, n).
+        dJ: Its time derivative, (m, n).
+        v: Joint velocity, (n,).
+        J_N_prev: The previous null-space basis, (n, r).
+        policy: (threshold [m/rad], lambda_max [m/rad]) of the singularity damping, (2,).
+
+    Returns:
+        (out, status): the packed decomposition (see
+        :func:`vffnull.kernel.layout.decomposition_offsets`) and ``STATUS_OK`` or
+        ``STATUS_FAILED`` (a factorisation failed; ``out`` then holds sigma_min and lambda^2
+        only).
+    """
+    n = M.shape[0]
+    m = J.shape[0]
+    r = n - m
+    o = decomposition_offsets(n, m)
+    out = np.empty(o[-1])
+    J_N = out[o[0] : o[1]].reshape((n, r))
+    dJ_N = out[o[1] : o[2]].reshape((n, r))
+    Lambda = out[o[2] : o[3]].reshape((m, m))
+    J_sharp = out[o[3] : o[4]].reshape((n, m))
+    Xi = out[o[4] : o[5]].reshape((r, r))
+    J_N_sharp = out[o[5] : o[6]].reshape((r, n))
+    dJ_N_sharp = out[o[6] : o[7]].reshape((r, n))
+    mu_e = out[o[7] : o[8]].reshape((n, n))
+    theta = out[o[8] : o[9]]
+    scalars = out[o[9] : o[10]]
+
+    # singularity: sigma_min of J and the damping lambda^2 it calls for
+    JJt = mmt(J, J)
+    sigma = _sigma_min(J, JJt)
+    threshold, lam_max = policy[0], policy[1]
+    lam2 = 0.0
+    if sigma < threshold:
+        lam2 = lam_max * lam_max * (1.0 - (sigma / threshold) ** 2)
+    scalars[0] = sigma
+    scalars[1] = lam2
+
+    # transported null-space basis
+    JJt_d = JJt.copy()
+    for i in range(m):
+        JJt_d[i, i] += lam2
+    W = np.empty((m, m))
+    if not _spd_inv(JJt_d, W):
+        return out, STATUS_FAILED
+    J_pinv = mtm(J, W)
+    if not _polar(J_N_prev - mm(J_pinv, mm(J, J_N_prev)), J_N):
+        return out, STATUS_FAILED
+    dJ_N[:, :] = -mm(J_pinv, mm(dJ, J_N))
+
+    # task inertia Lambda and the inertia-weighted inverse J#
+    JMinv = mm(J, Minv)
+    Lambda_inv = mmt(JMinv, J)
+    if lam2 > 0.0:
+        tr_l = 0.0
+        tr_j = 0.0
+        for i in range(m):
+            tr_l += Lambda_inv[i, i]
+            tr_j += JJt[i, i]
+        scale = tr_l / max(tr_j, 1e-300)
+        for i in range(m):
+            Lambda_inv[i, i] += lam2 * scale
+    if not _spd_inv(Lambda_inv, Lambda):
+        return out, STATUS_FAILED
+    J_sharp[:, :] = mtm(JMinv, Lambda)
+
+    # null-space inertia Xi, J_N# and theta
+    MJ_N = mm(M, J_N)
+    Xi[:, :] = mtm(J_N, MJ_N)
+    L = np.zeros((r, r))
+    if not _cholesky(Xi, L):
+        return out, STATUS_FAILED
+    _cholesky_solve(L, MJ_N.T, J_N_sharp)
+    theta[:] = mv(J_N_sharp, v)
+
+    # coupling mu_e, with d(J_N#)/dt
+    dM = C + C.T
+    dXi = mtm(dJ_N, MJ_N) + mtm(J_N, mm(dM, J_N)) + mtm(MJ_N, dJ_N)
+    _cholesky_solve(L, mtm(dJ_N, M) + mtm(J_N, dM) - mm(dXi, J_N_sharp), dJ_N_sharp)
+    J_e_inv = np.empty((n, n))
+    J_e_inv[:, :m] = J_sharp
+    J_e_inv[:, m:] = J_N
+    dJ_e = np.empty((n, n))
+    dJ_e[:m, :] = dJ
+    dJ_e[m:, :] = dJ_N_sharp
+    mu_e[:, :] = mtm(J_e_inv, mm(C - mm(M, mm(J_e_inv, dJ_e)), J_e_inv))
+    return out, STATUS_OK

@@ -1,0 +1,86 @@
+"""The paper's control law, compiled (the production implementation of ``law = "paper"``).
+
+Errors (eqs. 19-20, the sign of eq. 20 corrected):
+
+    e = x - x_r,   dx_s = dx_r - Ks e,   s = dx - dx_s,   ddx_s = ddx_r - Ks (dx - dx_r)
+
+Generalised forces (theta_d = 0), with tau_in the sum of the null-space terms' joint torques:
+
+    F_x     = Lambda ddx_s + mu11 dx_s + mu12 theta - Kp s - f_hat
+    F_theta = J_N^T tau_in - K_theta theta + mu21 dx
+    tau     = g + J^T F_x + J_N#^T F_theta
+
+Each term's share of the null-space torque, J_N#^T J_N^T tau_k, is reported too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from vffnull.kernel.layout import decomposition_offsets, torque_offsets
+from vffnull.kernel.linalg import mtv, mv
+
+__all__ = ["paper_law"]
+
+
+@njit(cache=True, error_model="numpy")
+def paper_law(g, J, v, x, dec, ref, f_hat, tau_in, Ks, Kp, K_theta):
+    """The torque of the paper's law (the module docstring's formulas).
+
+    Args:
+        g: Gravity torques [N m], (n,).
+        J: Task Jacobian, (m, n).
+        v: Joint velocity, (n,).
+        x: Task position [m], (m,).
+        dec: The packed decomposition of :func:`vffnull.kernel.decompose`.
+        ref: Reference position [m], velocity [m/s] and acceleration [m/s^2], (3, m).
+        f_hat: Measured external task force [N], (m,).
+        tau_in: The null-space terms' joint torques [N m], (k, n).
+        Ks: Sliding gain [1/s], (m, m).
+        Kp: Task damping [kg/s], (m, m).
+        K_theta: Null-space damping, (r, r).
+
+    Returns:
+        The packed torque (see :func:`vffnull.kernel.layout.torque_offsets`).
+    """
+    n = g.shape[0]
+    m = J.shape[0]
+    r = n - m
+    k = tau_in.shape[0]
+    d = decomposition_offsets(n, m)
+    J_N = dec[d[0] : d[1]].reshape((n, r))
+    Lambda = dec[d[2] : d[3]].reshape((m, m))
+    J_N_sharp = dec[d[5] : d[6]].reshape((r, n))
+    mu_e = dec[d[7] : d[8]].reshape((n, n))
+    theta = dec[d[8] : d[9]]
+    o = torque_offsets(n, m, k)
+    out = np.empty(o[-1])
+    tau = out[o[0] : o[1]]
+    tau_task = out[o[1] : o[2]]
+    tau_null = out[o[2] : o[3]]
+    tau_terms = out[o[3] : o[4]].reshape((k, n))
+    e = out[o[4] : o[5]]
+    s = out[o[5] : o[6]]
+    F_x = out[o[6] : o[7]]
+    F_theta = out[o[7] : o[8]]
+
+    x_r, dx_r, ddx_r = ref[0], ref[1], ref[2]
+    dx = mv(J, v)
+    e[:] = x - x_r
+    dx_s = dx_r - mv(Ks, e)
+    s[:] = dx - dx_s
+    ddx_s = ddx_r - mv(Ks, dx - dx_r)
+    mu11 = mu_e[:m, :m]
+    mu12 = mu_e[:m, m:]
+    mu21 = mu_e[m:, :m]
+    F_x[:] = mv(Lambda, ddx_s) + mv(mu11, dx_s) + mv(mu12, theta) - mv(Kp, s) - f_hat
+    tau_sum = np.zeros(n)
+    for j in range(k):
+        tau_sum += tau_in[j]
+        tau_terms[j] = mtv(J_N_sharp, mtv(J_N, tau_in[j]))
+    F_theta[:] = mtv(J_N, tau_sum) - mv(K_theta, theta) + mv(mu21, dx)
+    tau_task[:] = g + mtv(J, F_x)
+    tau_null[:] = mtv(J_N_sharp, F_theta)
+    tau[:] = tau_task + tau_null
+    return out
