@@ -157,3 +157,24 @@ def pytest_terminal_summary(terminalreporter: Any) -> None:
         terminalreporter.section("measured by the checks")
         for line in lines:
             terminalreporter.write_line(line)
+
+
+def law_torque(
+    law: str,
+    terms: Any,
+    dec: Any,
+    gains: Any,
+    x_r: np.ndarray,
+    dx_r: np.ndarray,
+    ddx_r: np.ndarray,
+    q_err: np.ndarray,
+    tau_e: np.ndarray,
+    f_hat: np.ndarray | None = None,
+) -> Any:
+    """A law's torque with the default null-space terms' torques: -Kv q_err, then tau_e."""
+    from vffnull.control import make_law
+
+    tau_in = np.array([-gains.Kv @ q_err, tau_e], dtype=float)
+    f = np.zeros(len(x_r)) if f_hat is None else np.asarray(f_hat, dtype=float)
+    ref = np.array((x_r, dx_r, ddx_r), dtype=float)
+    return make_law(law).torque(terms, dec, ref, tau_in, gains, f, ("impedance", "field"))

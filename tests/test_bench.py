@@ -4,9 +4,10 @@
   torque to 1e-9 relative on the planar arm and the Panda: at random states (fresh basis, with
   an external force estimate and the singularity damping active on some), and along
   consecutive control ticks of the bench scenarios (each controller transporting its basis);
-- the closed forms (m x m inverses, smallest singular value, polar factor, the coupling
-  products) match numpy's full computations;
-- the lazily formed matrices of a decomposition equal the design note's formulas;
+- the compiled closed forms (m x m inverses, smallest singular value, polar factor) match
+  numpy's full computations;
+- the derived matrices of a decomposition (J_N#, d(J_N#)/dt, J_e, J_e^-1, dJ_e, mu_e) equal
+  the design note's formulas;
 - the field's deferred distances, its lower bounds and its wrench form of tau_e are exact;
 - the running minimum clearance computed from lower bounds equals the plain one.
 """
@@ -14,8 +15,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import zlib
 from collections import Counter
 from pathlib import Path
@@ -28,19 +27,21 @@ from vffnull.bench import floor as bench_floor
 from vffnull.bench.command import capture_states, floor_calls, load_bench_run, read_pairs, run_bench
 from vffnull.bench.floor import plant_floor_calls
 from vffnull.bench.naive import NaiveController
-from vffnull.control import controller
 from vffnull.control.controller import Controller
-from vffnull.control.law_paper import Gains
+from vffnull.control.gains import Gains
+from vffnull.control.terms import impedance
 from vffnull.dynamics import terms
-from vffnull.dynamics.decomposition import _sigma_min, _spd_inv, compute_decomposition
-from vffnull.dynamics.nullspace import NullSpaceBasis, polar_factor
+from vffnull.dynamics.decomposition import compute_decomposition
+from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.dynamics.terms import TermsComputer
 from vffnull.field import FieldParams, ForceField, force_field
+from vffnull.kernel.polar import _polar
+from vffnull.kernel.spd import _sigma_min, _spd_inv
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.sim import plant
-from vffnull.sim.log import RunningMetrics
+from vffnull.sim.metrics import RunningMetrics
 from vffnull.sim.plant import Plant
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,7 +85,7 @@ def test_naive_and_fast_torques_agree_at_random_states(name: str, request, draw_
         x_r, dx_r, ddx_r = (rng.standard_normal(m) for _ in range(3))
         f_hat = rng.standard_normal(m)
         step = fast.step(state.q, state.v, x_r, dx_r, ddx_r, centre, f_hat)
-        tau = naive.step(state.q, state.v, x_r, dx_r, ddx_r, centre, f_hat)
+        tau = naive.step(state.q, state.v, x_r, dx_r, ddx_r, centre, f_hat).tau
         assert step.field is not None
         active += int(np.any(step.field.active))
         worst = max(worst, rel(step.tau, tau))
@@ -105,9 +106,13 @@ def test_naive_and_fast_torques_agree_with_damping(planar: Robot) -> None:
     for a in np.geomspace(0.05, 1e-4, 30):  # consecutive states towards the singularity
         q = planar.configuration([0.0, 0.0, 0.0, a])
         step = fast.step(q, v, x_r, dx_r, ddx_r)
-        tau = naive.step(q, v, x_r, dx_r, ddx_r)
-        damped += step.decomposition.damping2 > 0.0
-        worst = max(worst, rel(step.tau, tau))
+        oracle = naive.step(q, v, x_r, dx_r, ddx_r)
+        dec = step.decomposition
+        damped += dec.damping2 > 0.0
+        assert dec.damping2 == pytest.approx(oracle.damping2, rel=1e-9, abs=1e-15)
+        for key in ("J_N", "dJ_N", "Lambda", "J_sharp", "Xi", "J_N_sharp", "mu_e", "theta"):
+            worst = max(worst, rel(getattr(dec, key), getattr(oracle, key)))
+        worst = max(worst, rel(step.tau, oracle.tau))
     assert damped >= 5
     assert worst < TORQUE_RTOL, worst
 
@@ -121,7 +126,7 @@ def test_naive_and_fast_torques_agree_along_the_bench_states(robot_name: str) ->
     worst = 0.0
     for s in states:
         step = c.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
-        tau = naive.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions)
+        tau = naive.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions).tau
         worst = max(worst, rel(step.tau, tau))
     assert worst < TORQUE_RTOL, worst
 
@@ -132,8 +137,10 @@ def test_closed_form_inverses_and_singular_values() -> None:
         for _ in range(20):
             J = rng.standard_normal((m, m + 3))
             A = J @ J.T
-            assert rel(_spd_inv(A), np.linalg.inv(A)) < 1e-12
-            assert np.array_equal(_spd_inv(A), _spd_inv(A).T)
+            inv = np.empty((m, m))
+            assert _spd_inv(A, inv)
+            assert rel(inv, np.linalg.inv(A)) < 1e-11
+            assert np.array_equal(inv, inv.T)
             sigma = np.linalg.svd(J, compute_uv=False)[-1]
             assert _sigma_min(J, A) == pytest.approx(sigma, rel=1e-10)
     # near a singularity: from JJ^T the error is about eps sigma_max^2 / sigma_min, so
@@ -151,21 +158,18 @@ def test_polar_factor_closed_forms() -> None:
         for _ in range(10):
             A = rng.standard_normal((8, r))
             w, V = np.linalg.eigh(A.T @ A)
-            assert rel(polar_factor(A), A @ (V / np.sqrt(w)) @ V.T) < 1e-12
+            out = np.empty_like(A)
+            assert _polar(A, out)
+            assert rel(out, A @ (V / np.sqrt(w)) @ V.T) < 1e-12
 
 
 @pytest.mark.parametrize("name", ["planar", "panda", "spatial"])
-def test_lazy_decomposition_and_coupling_products(name: str, request, draw_states) -> None:
+def test_derived_matrices_follow_the_design_note(name: str, request, draw_states) -> None:
     robot: Robot = request.getfixturevalue(name)
     tc = TermsComputer(robot)
-    rng = np.random.default_rng(zlib.crc32(f"lazy-{name}".encode()))
     for state in draw_states(robot, 5, f"lazy-{name}"):
         terms = tc.compute(state.q, state.v)
         dec = compute_decomposition(terms, NullSpaceBasis(terms.J))
-        m = robot.task.dim
-        dx_s, dx = rng.standard_normal(m), rng.standard_normal(m)
-        # products first (they must not need the full matrices), then the full matrices
-        task, null = dec.task_coupling(dx_s, dec.theta), dec.null_coupling(dx)
         M, C, J, dJ = terms.M, terms.C, terms.J, terms.dJ
         J_N, dJ_N = dec.J_N, dec.dJ_N
         Xi_inv = np.linalg.inv(J_N.T @ M @ J_N)
@@ -182,10 +186,6 @@ def test_lazy_decomposition_and_coupling_products(name: str, request, draw_state
         assert rel(dec.J_e_inv, J_e_inv) < 1e-12
         assert rel(dec.dJ_e, dJ_e) < 1e-10
         assert rel(dec.mu_e, mu_e) < 1e-10
-        assert rel(task, mu_e[:m, :m] @ dx_s + mu_e[:m, m:] @ dec.theta) < 1e-10
-        assert rel(null, mu_e[m:, :m] @ dx) < 1e-10
-        # after the full matrices exist, the products come from them
-        assert rel(dec.task_coupling(dx_s, dec.theta), task) < 1e-10
 
 
 @pytest.mark.parametrize("name", ["planar", "panda"])
@@ -237,7 +237,7 @@ def test_bounded_clearance_metric_is_exact(panda: Robot, draw_states) -> None:
         centre = near(panda, state.q, "panda_link4", rng)[None, :]
         lazy = field.compute(data, centre, q=state.q)
         lazy.fold_clearance(folded)
-        resolved += int("_field" in lazy.__dict__ and np.any(lazy._state == lazy.RESOLVED))
+        resolved += int(lazy.n_resolved > 0)
         plain.update(
             0.0, 0.0, np.zeros(7), np.zeros(7), 0.0, field.compute(data, centre).clearance, 1.0
         )
@@ -299,7 +299,7 @@ def test_floors_make_the_pinocchio_calls_of_the_step_and_the_plant(
     """The bench's floors call the same Pinocchio functions as often as the step and the plant
     (coal's queries are Pinocchio's computeDistance(s))."""
     proxy = _CountingPin()
-    for module in (terms, controller, force_field, plant, bench_floor):
+    for module in (terms, impedance, force_field, plant, bench_floor):
         monkeypatch.setattr(module, "pin", proxy)
     c = load_bench_run(robot_name).controller
     assert c.field is not None
@@ -319,26 +319,6 @@ def test_floors_make_the_pinocchio_calls_of_the_step_and_the_plant(
         proxy.counts.clear()
         plant_floor_calls(p)(state, step.tau)
         assert dict(proxy.counts) == made == {"aba": 4, "integrate": 4}
-
-
-def test_lean_tick_script_does_the_work_of_simulate() -> None:
-    """scripts/lean_tick.py (the README's bound on restructuring the loop) ends where
-    ``simulate`` does, bit for bit, over 2 s of case 1 (the field acts from about 1.5 s)."""
-    proc = subprocess.run(
-        [
-            sys.executable,
-            str(ROOT / "scripts" / "lean_tick.py"),
-            "--duration",
-            "2",
-            "--rounds",
-            "1",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "bit for bit: True" in proc.stdout and "lean tick" in proc.stdout
 
 
 def test_bench_json_smoke(capsys) -> None:

@@ -5,8 +5,8 @@ On 20 seeded random states of each test robot (planar arm, Panda, spatial chain)
 1. J J_N = 0, J_N^T J_N = I, J_e J_e^-1 = I, J# J + J_N J_N# = I, and the off-diagonal blocks
    of J_e^-T M J_e^-1 vanish;
 2. dJ, dM = C + C^T, dJ_N and d(J_N#)/dt agree with central finite differences along v
-   (``pin.integrate``; J_N(q') is the basis projected to q' by ``NullSpaceBasis.project``, the
-   map whose derivative dJ_N is);
+   (``pin.integrate``; J_N(q') is the basis projected to q' by the decomposition's transport
+   step, the map whose derivative dJ_N is);
 3. the extended dynamics hold with dv from ABA, and the paper's printed eq. 14 fails them;
 4. mu12 = -mu21^T and dLambda_e/dt - 2 mu_e is skew-symmetric.
 
@@ -102,7 +102,7 @@ def shifted(robot: Robot, q: np.ndarray, v: np.ndarray, h: float) -> tuple[Terms
 
 def projected_basis(terms: Terms, J_N: np.ndarray) -> np.ndarray:
     """J_N(q'): ``J_N`` projected onto ker J(q') and re-orthonormalised."""
-    return NullSpaceBasis.project(terms.J, np.linalg.pinv(terms.J), J_N)
+    return compute_decomposition(terms, NullSpaceBasis(terms.J, J_N), advance=False).J_N
 
 
 def null_sharp(M: np.ndarray, J_N: np.ndarray) -> np.ndarray:

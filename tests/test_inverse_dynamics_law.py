@@ -10,10 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import load_case, random_states
+from conftest import law_torque, load_case, random_states
 
-from vffnull.control.law_inverse_dynamics import compute_torque_inverse_dynamics
-from vffnull.control.law_paper import Gains
+from vffnull.control.gains import Gains
 from vffnull.dynamics.decomposition import compute_decomposition
 from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.dynamics.terms import TermsComputer
@@ -44,8 +43,8 @@ def test_closed_loops_hold(name: str) -> None:
         tau_e = rng.normal(size=n) * 5.0
         f = rng.normal(size=m) * 3.0
         f_hat = f + rng.normal(size=m)
-        out = compute_torque_inverse_dynamics(
-            terms, dec, gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat
+        out = law_torque(
+            "inverse_dynamics", terms, dec, gains, x_r, dx_r, ddx_r, q_err, tau_e, f_hat
         )
         f_world = np.zeros(3)
         f_world[list(robot.task.rows)] = f
@@ -72,16 +71,14 @@ def test_closed_loops_hold(name: str) -> None:
 
 def test_differs_from_the_paper_law_in_the_null_space() -> None:
     """Same task loop, different null-space impedance: the torques differ where v != 0."""
-    from vffnull.control.law_paper import compute_torque
-
     robot = load_case("planar")
     state = random_states(robot, 1, "id-vs-paper")[0]
     terms = TermsComputer(robot).compute(state.q, state.v)
     dec = compute_decomposition(terms, NullSpaceBasis(terms.J))
     gains = Gains.from_values(2, 4, Ks=8.0, Kp=30.0, K_theta=10.0, Kv=2.0)
     args = (terms, dec, gains, terms.x, np.zeros(2), np.zeros(2), np.zeros(4), np.zeros(4))
-    paper = compute_torque(*args)
-    inv = compute_torque_inverse_dynamics(*args)
+    paper = law_torque("paper", *args)
+    inv = law_torque("inverse_dynamics", *args)
     assert np.max(np.abs(paper.tau - inv.tau)) > 1e-3
 
 
@@ -100,8 +97,8 @@ def test_controller_runs_the_chosen_law() -> None:
         by_law[law] = controller.step(state.q, state.v, *ref)
     step = by_law["inverse_dynamics"]
     q_err = pin.difference(robot.model, q_rest, state.q)
-    direct = compute_torque_inverse_dynamics(
-        step.terms, step.decomposition, gains, *ref, q_err, np.zeros(7)
+    direct = law_torque(
+        "inverse_dynamics", step.terms, step.decomposition, gains, *ref, q_err, np.zeros(7)
     )
     assert np.allclose(step.tau, direct.tau, rtol=1e-12, atol=1e-12)
     assert np.max(np.abs(step.tau - by_law["paper"].tau)) > 1e-6

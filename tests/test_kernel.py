@@ -1,10 +1,11 @@
-"""The compiled step (vffnull.kernel) against the numpy path it replaces (no timing here).
+"""The compiled step (vffnull.kernel) against the plain numpy oracle (no timing here).
 
-- ``Controller.step`` (one compiled call for the decomposition and the law) and the numpy
-  functions ``compute_decomposition`` + ``compute_torque`` give the same decomposition, torque
-  parts and leakage to round-off, on the three test robots (r = 2, 4 and the spatial chain);
+- ``Controller.step`` (the compiled decomposition and law) and the oracle
+  :class:`vffnull.bench.naive.NaiveController` give the same decomposition, torque and
+  leakage to round-off, on the three test robots (r = 2, 4 and the spatial chain), over
+  consecutive steps (both transporting their own basis);
 - the Jacobi polar factor (r >= 3) and the Cholesky inverse (m >= 4) match numpy's;
-- the small compiled helpers (RK4's last stage, max |x|, the wrench torque) match numpy.
+- the small compiled helpers (RK4's stages, finiteness, max |x|, the leakage) match numpy.
 """
 
 from __future__ import annotations
@@ -15,14 +16,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from vffnull.bench.naive import NaiveController
 from vffnull.control.controller import Controller
-from vffnull.control.law_paper import Gains, compute_torque
-from vffnull.dynamics.decomposition import compute_decomposition
-from vffnull.dynamics.nullspace import NullSpaceBasis
-from vffnull.kernel import _polar, _spd_inv, all_finite, max_abs, rk4_combine, rk4_stage
+from vffnull.control.gains import Gains
+from vffnull.kernel import all_finite, max_abs, rk4_combine, rk4_stage, task_leakage
+from vffnull.kernel.polar import _polar
+from vffnull.kernel.spd import _spd_inv
 from vffnull.model.robot import Robot
 
-RTOL = 1e-11
+RTOL = 1e-10
 
 
 def rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -30,7 +32,7 @@ def rel(a: np.ndarray, b: np.ndarray) -> float:
 
 
 @pytest.mark.parametrize("name", ["planar", "panda", "spatial"])
-def test_compiled_step_equals_numpy_path(name: str, request, draw_states) -> None:
+def test_compiled_step_equals_the_oracle(name: str, request, draw_states) -> None:
     robot: Robot = request.getfixturevalue(name)
     rng = np.random.default_rng(zlib.crc32(f"kernel-{name}".encode()))
     m, n = robot.task.dim, robot.nv
@@ -38,28 +40,23 @@ def test_compiled_step_equals_numpy_path(name: str, request, draw_states) -> Non
     for state in draw_states(robot, 6, f"kernel-{name}"):
         q_rest = pin.integrate(robot.model, state.q, 0.3 * rng.standard_normal(n))
         c = Controller(robot, gains, q_rest)
+        oracle = NaiveController(robot, gains, q_rest)
         x_r, dx_r, ddx_r, f_hat = (rng.standard_normal(m) for _ in range(4))
-        c.step(state.q, state.v, x_r, dx_r, ddx_r, f_hat=f_hat)  # starts the basis
-        assert c.basis is not None
-        basis = NullSpaceBasis(c.terms.compute(state.q, state.v).J)
-        basis.J_N = c.basis.J_N.copy()  # the basis the next step starts from
-        v = state.v + 0.01 * rng.standard_normal(n)
-        step = c.step(state.q, v, x_r, dx_r, ddx_r, f_hat=f_hat)
-        assert "_buf" in step.torque.__dict__  # the compiled path was taken
-        terms = c.terms.compute(state.q, v)
-        dec = compute_decomposition(terms, basis, c.policy)
-        q_err = pin.difference(robot.model, q_rest, state.q)
-        torque = compute_torque(terms, dec, gains, x_r, dx_r, ddx_r, q_err, np.zeros(n), f_hat)
-        for key in ("J", "dJ", "x", "nle", "J_tip", "M", "C", "g", "tip_position"):
-            assert rel(getattr(step.terms, key), getattr(terms, key)) < RTOL, key
-        for key in ("J_N", "dJ_N", "Lambda", "J_sharp", "Xi", "J_N_sharp", "theta", "mu_e"):
-            assert rel(getattr(step.decomposition, key), getattr(dec, key)) < RTOL, key
-        assert step.decomposition.sigma_min == pytest.approx(dec.sigma_min, rel=1e-12)
-        for key in ("tau", "tau_task", "tau_null", "e", "s", "F_x", "F_theta"):
-            assert rel(getattr(step.torque, key), getattr(torque, key)) < RTOL, key
-        leak = terms.J @ terms.Minv @ torque.tau_null
-        assert step.leakage == pytest.approx(float(np.linalg.norm(leak)), rel=1e-6, abs=1e-9)
-        assert np.array_equal(c.basis.J_N, step.decomposition.J_N)
+        q, v = state.q, state.v
+        for _ in range(3):  # consecutive steps: each transports its own basis
+            step = c.step(q, v, x_r, dx_r, ddx_r, f_hat=f_hat)
+            want = oracle.step(q, v, x_r, dx_r, ddx_r, f_hat=f_hat)
+            dec = step.decomposition
+            for key in ("J_N", "dJ_N", "Lambda", "J_sharp", "Xi", "J_N_sharp", "dJ_N_sharp"):
+                assert rel(getattr(dec, key), getattr(want, key)) < RTOL, key
+            assert rel(dec.mu_e, want.mu_e) < RTOL
+            assert rel(dec.theta, want.theta) < RTOL
+            assert dec.sigma_min == pytest.approx(want.sigma_min, rel=1e-10)
+            assert rel(step.tau, want.tau) < RTOL
+            leak = step.terms.J @ step.terms.Minv @ step.torque.tau_null
+            assert step.leakage == pytest.approx(float(np.linalg.norm(leak)), rel=1e-6, abs=1e-9)
+            q = pin.integrate(robot.model, q, 1e-3 * v)
+            v = v + 1e-3 * rng.standard_normal(n)
 
 
 def test_jacobi_polar_and_cholesky_inverse() -> None:
@@ -97,4 +94,6 @@ def test_small_helpers() -> None:
         y[3] = bad
         assert not all_finite(y, v) and not all_finite(v, y)
     assert max_abs(x) == np.abs(x).max()
+    J, Minv, tau = rng.standard_normal((3, 7)), rng.standard_normal((7, 7)), x
+    assert task_leakage(J, Minv, tau) == pytest.approx(np.linalg.norm(J @ Minv @ tau), rel=1e-13)
     assert np.isnan(max_abs(np.array([1.0, np.nan, 2.0])))

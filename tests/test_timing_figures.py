@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from vffnull.kernel.cache import cache_present
-from vffnull.sim.log import RunningMetrics
+from vffnull.sim.metrics import RunningMetrics
 from vffnull.sim.simulator import SimulationResult
 
 

@@ -6,7 +6,7 @@ This module sits outside the data flow and only assembles it.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,6 +18,7 @@ from vffnull.app.run import Run
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
 from vffnull.control.gains import Gains
+from vffnull.control.terms import NullSpaceTerm
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.errors import ModelError, ScenarioError, VffnullError
 from vffnull.field import FieldParams, ForceField
@@ -64,8 +65,13 @@ def _joint_values(robot: Robot, values: tuple[float, ...], key: str, source: str
     return robot.configuration(values, key)
 
 
-def build_run(scenario: Scenario) -> Run:
+def build_run(scenario: Scenario, *, extra_terms: Sequence[NullSpaceTerm] = ()) -> Run:
     """Assemble a scenario.
+
+    Args:
+        scenario: The scenario.
+        extra_terms: Null-space terms of your own, added to the controller's impedance and
+            field (see :class:`vffnull.control.NullSpaceTerm`).
 
     Raises:
         ModelError: The robot cannot be built.
@@ -116,7 +122,9 @@ def build_run(scenario: Scenario) -> Run:
     )
     field = ForceField(robot, obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
-    controller = Controller(robot, gains, q_rest, field, policy, law=c.law)
+    controller = Controller(
+        robot, gains, q_rest, field, policy, law=c.law, extra_terms=tuple(extra_terms)
+    )
     return Run(scenario, robot, obstacles, field, controller, q0)
 
 

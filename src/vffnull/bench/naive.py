@@ -1,17 +1,24 @@
-"""The controller step written the straightforward way: the comparison of ``vffnull bench``.
+"""The controller step written the straightforward way: the oracle of the tests and the
+comparison of ``vffnull bench``.
 
-:class:`NaiveController` computes the same torque as :class:`vffnull.control.controller.Controller`
-(the paper's law, corrected as in the design note, with the same transported null-space basis,
-singularity damping and force field), but the way the equations read: ``np.linalg.inv`` and
-``np.linalg.pinv``, every matrix of the decomposition formed in full (J_e, J_e^-1, dJ_e, mu_e),
-nothing reused between the terms, every link-obstacle distance computed each step. It is kept
-as the yardstick of the fast path and as an independent check of it: ``tests/test_bench.py``
-asserts that both give the same torque to 1e-9 relative.
+:class:`NaiveController` computes the same torque as :class:`vffnull.control.Controller` (the
+paper's law, corrected, with the same transported null-space basis, singularity damping,
+impedance and force field), but the way the equations read, with plain numpy:
+``np.linalg.inv`` and ``np.linalg.pinv``, every matrix of the decomposition formed in full
+(J_e^-1, dJ_e, mu_e), nothing reused between the terms, every link-obstacle distance computed
+each step.
+
+This is a second statement of the decomposition and the law **on purpose**: the production
+path is the compiled :func:`vffnull.kernel.decompose` and :func:`vffnull.kernel.paper_law`,
+and this independent twin checks it (``tests/test_kernel.py`` and ``tests/test_bench.py``
+compare every part to round-off) and is the yardstick of its speed. It shares no code with the
+production path beyond Pinocchio, coal and the field's force magnitude.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -23,7 +30,26 @@ from vffnull.field.geometry import hull_object
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 
-__all__ = ["NaiveController"]
+__all__ = ["NaiveController", "NaiveStep"]
+
+
+class NaiveStep(NamedTuple):
+    """The oracle's torque [N m] (n,) and the decomposition it computed on the way."""
+
+    tau: np.ndarray
+    J_N: np.ndarray
+    dJ_N: np.ndarray
+    Lambda: np.ndarray
+    J_sharp: np.ndarray
+    Xi: np.ndarray
+    J_N_sharp: np.ndarray
+    dJ_N_sharp: np.ndarray
+    mu_e: np.ndarray
+    theta: np.ndarray
+    sigma_min: float
+    damping2: float
+    tau_e: np.ndarray
+
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -115,8 +141,8 @@ class NaiveController:
         ddx_r: np.ndarray,
         obstacle_positions: np.ndarray | None = None,
         f_hat: np.ndarray | None = None,
-    ) -> np.ndarray:
-        """The commanded torque [N m] at (q, v); advances the null-space basis."""
+    ) -> NaiveStep:
+        """The commanded torque [N m] at (q, v) and its decomposition; advances the basis."""
         model, data, gains = self.model, self.data, self.gains
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
@@ -134,7 +160,10 @@ class NaiveController:
         Minv = np.linalg.inv(M)
         # singularity damping
         sigma_min = float(np.linalg.svd(J, compute_uv=False)[-1])
-        lam2 = self.policy.damping_squared(sigma_min)
+        threshold, lam_max = self.policy.threshold, self.policy.damping
+        lam2 = 0.0
+        if sigma_min < threshold:
+            lam2 = lam_max**2 * (1.0 - (sigma_min / threshold) ** 2)
         if lam2 == 0.0:
             J_pinv = np.linalg.pinv(J)
         else:
@@ -176,4 +205,8 @@ class NaiveController:
             F_x = F_x - f_hat
         q_err = pin.difference(model, self.q_rest, q)
         F_theta = -gains.K_theta @ theta - J_N.T @ gains.Kv @ q_err + J_N.T @ tau_e + mu21 @ dx
-        return np.asarray(g + J.T @ F_x + J_N_sharp.T @ F_theta)
+        tau = np.asarray(g + J.T @ F_x + J_N_sharp.T @ F_theta)
+        return NaiveStep(
+            tau, J_N, dJ_N, Lambda, J_sharp, Xi, J_N_sharp, dJ_N_sharp, mu_e, theta,
+            sigma_min, lam2, tau_e,
+        )  # fmt: skip

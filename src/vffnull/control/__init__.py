@@ -3,7 +3,7 @@
 Terms, Decomposition -> null-space terms (impedance, field, yours) -> law -> torque
 """
 
-from vffnull.control.context import Reference, StepContext
+from vffnull.control.context import StepContext
 from vffnull.control.controller import Controller, ControllerStep
 from vffnull.control.gains import Gains
 from vffnull.control.laws import LAWS, InverseDynamicsLaw, Law, PaperLaw, make_law
@@ -28,7 +28,6 @@ __all__ = [
     "Law",
     "NullSpaceTerm",
     "PaperLaw",
-    "Reference",
     "ReportingTerm",
     "StepContext",
     "TermOutput",

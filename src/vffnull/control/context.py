@@ -9,21 +9,7 @@ import pinocchio as pin
 
 from vffnull.dynamics import Decomposition, Terms
 
-__all__ = ["Reference", "StepContext"]
-
-
-class Reference(NamedTuple):
-    """The tip reference at one step, each (m,).
-
-    Attributes:
-        position: x_r [m].
-        velocity: dx_r [m/s].
-        acceleration: ddx_r [m/s^2].
-    """
-
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
+__all__ = ["StepContext"]
 
 
 class StepContext(NamedTuple):

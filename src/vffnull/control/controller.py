@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from vffnull.control.context import Reference, StepContext
+from vffnull.control.context import StepContext
 from vffnull.control.gains import Gains
 from vffnull.control.laws import Law, make_law
 from vffnull.control.terms import FieldTerm, ImpedanceTerm, NullSpaceTerm, ReportingTerm
@@ -125,6 +125,7 @@ class Controller:
         self.dynamics = TermsComputer(robot)
         self._basis: NullSpaceBasis | None = None
         m = robot.task.dim
+        self._ref_shape = (3, m)
         self._zero_m = np.zeros(m)
         self._zero_m.flags.writeable = False
         self._no_obstacles = np.zeros((0, 3))
@@ -217,9 +218,20 @@ class Controller:
         except StateError as exc:
             raise StateError(f"Controller.step: {exc}") from None
 
-    def _reference(self, x_r: Any, dx_r: Any, ddx_r: Any) -> Reference:
-        return Reference(
+    def _reference(self, x_r: Any, dx_r: Any, ddx_r: Any) -> np.ndarray:
+        """x_r, dx_r and ddx_r as the rows of one (3, m) array, checked."""
+        try:
+            ref = np.array((x_r, dx_r, ddx_r), dtype=float)
+        except (TypeError, ValueError):
+            ref = None
+        if ref is not None and ref.shape == self._ref_shape:
+            flat = ref.reshape(-1)
+            if all_finite(flat, flat):
+                return ref
+        # the per-argument checks name what is wrong
+        rows = (
             self._task_vector(x_r, "x_r", "[m]"),
             self._task_vector(dx_r, "dx_r", "[m/s]"),
             self._task_vector(ddx_r, "ddx_r", "[m/s^2]"),
         )
+        return np.array(rows)

@@ -53,9 +53,13 @@ class Decomposition:
     J: np.ndarray
     dJ: np.ndarray
 
-    def _part(self, index: int, shape: tuple[int, ...] | None) -> np.ndarray:
+    def _part(self, index: int, rows: str, cols: str = "") -> np.ndarray:
+        """Part ``index`` of ``packed``, shaped (rows, cols) with each a letter n, m or r."""
         m, n = self.J.shape
-        return part(self.packed, decomposition_slices(n, m)[index], shape)
+        sizes = {"n": n, "m": m, "r": n - m}
+        span = decomposition_slices(n, m)[index]
+        shape = (sizes[rows], sizes[cols]) if cols else None
+        return part(self.packed, span, shape)
 
     @property
     def n(self) -> int:
@@ -75,47 +79,47 @@ class Decomposition:
     @property
     def J_N(self) -> np.ndarray:
         """Null-space basis, (n, r): J J_N = 0, J_N^T J_N = I."""
-        return self._part(0, (self.n, self.r))
+        return self._part(0, "n", "r")
 
     @property
     def dJ_N(self) -> np.ndarray:
         """Its time derivative -J^+ dJ J_N, (n, r)."""
-        return self._part(1, (self.n, self.r))
+        return self._part(1, "n", "r")
 
     @property
     def Lambda(self) -> np.ndarray:
         """Task inertia [kg], (m, m)."""
-        return self._part(2, (self.m, self.m))
+        return self._part(2, "m", "m")
 
     @property
     def J_sharp(self) -> np.ndarray:
         """Inertia-weighted inverse J# = M^-1 J^T Lambda, (n, m)."""
-        return self._part(3, (self.n, self.m))
+        return self._part(3, "n", "m")
 
     @property
     def Xi(self) -> np.ndarray:
         """Null-space inertia J_N^T M J_N, (r, r)."""
-        return self._part(4, (self.r, self.r))
+        return self._part(4, "r", "r")
 
     @property
     def J_N_sharp(self) -> np.ndarray:
         """J_N# = Xi^-1 J_N^T M, (r, n)."""
-        return self._part(5, (self.r, self.n))
+        return self._part(5, "r", "n")
 
     @property
     def dJ_N_sharp(self) -> np.ndarray:
         """d(J_N#)/dt, (r, n)."""
-        return self._part(6, (self.r, self.n))
+        return self._part(6, "r", "n")
 
     @property
     def mu_e(self) -> np.ndarray:
         """Coupling matrix, (n, n); blocks mu11 (m, m), mu12 (m, r), mu21 (r, m), mu22."""
-        return self._part(7, (self.n, self.n))
+        return self._part(7, "n", "n")
 
     @property
     def theta(self) -> np.ndarray:
         """Null-space velocity J_N# v, (r,)."""
-        return self._part(8, None)
+        return self._part(8, "r")
 
     @property
     def sigma_min(self) -> float:

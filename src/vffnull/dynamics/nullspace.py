@@ -86,4 +86,4 @@ class NullSpaceBasis:
 
     def move_to(self, J_N: np.ndarray) -> None:
         """Make ``J_N`` (copied) the basis the next step starts from."""
-        self._J_N = np.array(J_N, dtype=float)
+        self._J_N = J_N.copy()

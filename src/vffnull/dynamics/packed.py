@@ -15,7 +15,7 @@ __all__ = ["decomposition_slices", "freeze", "part", "torque_slices"]
 
 def freeze(a: np.ndarray) -> np.ndarray:
     """``a`` itself, made read-only (for arrays that nothing else holds)."""
-    a.flags.writeable = False
+    a.setflags(write=False)
     return a
 
 

@@ -14,9 +14,11 @@ The task Jacobian J and its derivative dJ are the task rows of
 ``getFrameJacobian(tip, LOCAL_WORLD_ALIGNED)`` and ``getFrameJacobianTimeVariation``, read
 from the joint Jacobians of step 1.
 
-Pinocchio's bindings return new arrays (not views of its data); :class:`Terms` makes them
-read-only and shares them with nothing else. Bindings that fill only the upper triangle of M
-and M^-1 are detected once per robot and symmetrised.
+Pinocchio's bindings return new arrays (copies, not views of its data), and q and v are
+copied: every array of a :class:`Terms` is made for that step alone and shares no memory with
+the computer's state or with another step (they are left writeable: making a dozen arrays
+read-only would cost more than the rest of the record). Bindings that fill only the upper
+triangle of M and M^-1 are detected once per robot and symmetrised.
 """
 
 from __future__ import annotations
@@ -36,14 +38,10 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _F64 = np.dtype(np.float64)
 
 
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a.flags.writeable = False
-    return a
-
-
 @dataclass(frozen=True)
 class Terms:
-    """The terms of one control step, all in the world frame; every array is read-only.
+    """The terms of one control step, all in the world frame; every array is this step's own
+    (see the module docstring).
 
     Attributes:
         q: Configuration, shape (nq,).
@@ -135,21 +133,21 @@ class TermsComputer:
             Minv = np.triu(Minv) + np.triu(Minv, 1).T
         C = pin.computeCoriolisMatrix(model, data, q, v)
         g = pin.computeGeneralizedGravity(model, data, q)
-        J6 = _frozen(pin.getFrameJacobian(model, data, self._tip, _LWA))
+        J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
         dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
         rows = self._rows
         return Terms(
-            q=_frozen(q),
-            v=_frozen(v),
-            M=_frozen(M),
-            Minv=_frozen(Minv),
-            C=_frozen(C),
-            g=_frozen(g),
-            J=_frozen(J6[rows]),
-            dJ=_frozen(dJ6[rows]),
+            q=q,
+            v=v,
+            M=M,
+            Minv=Minv,
+            C=C,
+            g=g,
+            J=J6[rows],
+            dJ=dJ6[rows],
             J_tip=J6[:3],
-            x=_frozen(tip[rows]),
-            tip_position=_frozen(tip),
+            x=tip[rows],
+            tip_position=tip,
         )
 
 

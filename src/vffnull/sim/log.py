@@ -1,17 +1,19 @@
-"""The run's log: time series sampled every ``log_every`` control ticks, and running metrics
-over every tick."""
+"""The run's log: time series sampled every ``log_every`` control ticks.
+
+The log grows with the run, in chunks of :data:`CHUNK` samples: memory is taken as the run
+goes, never sized in advance from the requested duration.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
-from vffnull.kernel import max_abs
+__all__ = ["CHUNK", "SERIES", "RunLog"]
 
-__all__ = ["RunLog", "RunningMetrics"]
+#: samples per chunk of the log
+CHUNK = 1024
 
-_SERIES = {
+SERIES = {
     # name: (shape after the time axis, as a function of (nq, n, m, L, O))
     "t": lambda nq, n, m, L, O: (),
     "q": lambda nq, n, m, L, O: (nq,),
@@ -35,111 +37,48 @@ _SERIES = {
 
 
 class RunLog:
-    """Preallocated time series of a run.
+    """Time series of a run, grown in chunks.
 
     Args:
-        rows: Capacity (number of logged samples).
         nq: Configuration dimension.
         n: Number of joints.
         m: Task dimension.
         n_links: L, number of links with collision geometry.
         n_obstacles: O, number of obstacles.
+        chunk: Samples per chunk.
     """
 
-    def __init__(self, rows: int, nq: int, n: int, m: int, n_links: int, n_obstacles: int) -> None:
+    def __init__(
+        self, nq: int, n: int, m: int, n_links: int, n_obstacles: int, chunk: int = CHUNK
+    ) -> None:
         dims = (nq, n, m, n_links, n_obstacles)
-        self.arrays = {
-            name: np.full((rows, *shape(*dims)), np.nan) for name, shape in _SERIES.items()
-        }
+        self._shapes = {name: shape(*dims) for name, shape in SERIES.items()}
+        self._chunk = chunk
+        self._full: list[dict[str, np.ndarray]] = []
+        self._current = self._new_chunk()
+        self._k = 0
         self.rows = 0
+
+    def _new_chunk(self) -> dict[str, np.ndarray]:
+        return {name: np.empty((self._chunk, *s)) for name, s in self._shapes.items()}
 
     def append(self, **values: np.ndarray | float) -> None:
         """Record one sample; every series of the log must be given."""
-        k = self.rows
-        for name, array in self.arrays.items():
+        if self._k == self._chunk:
+            self._full.append(self._current)
+            self._current = self._new_chunk()
+            self._k = 0
+        k = self._k
+        for name, array in self._current.items():
             array[k] = values[name]
+        self._k += 1
         self.rows += 1
 
     def series(self) -> dict[str, np.ndarray]:
-        """The recorded samples, each array of length ``rows`` along its first axis."""
-        return {name: array[: self.rows].copy() for name, array in self.arrays.items()}
-
-
-def _max_abs(x: np.ndarray) -> float:
-    """max |x_i| (compiled for a float64 vector)."""
-    if isinstance(x, np.ndarray) and x.ndim == 1 and x.dtype == np.float64 and x.size:
-        return float(max_abs(x))
-    return float(np.abs(x).max())
-
-
-@dataclass
-class RunningMetrics:
-    """Metrics updated at every control tick (not only the logged ones).
-
-    Attributes:
-        settle_time: Time [s] after which the tracking error counts as "after settling".
-        n_links: L.
-    """
-
-    settle_time: float
-    n_links: int
-    ticks: int = 0
-    sum_sq_error: float = 0.0
-    max_error_after_settle: float = 0.0
-    final_error: float = float("nan")
-    max_abs_torque: float = 0.0
-    max_abs_field_torque: float = 0.0
-    max_leakage: float = 0.0
-    min_sigma: float = float("inf")
-    min_clearance_per_link: np.ndarray = field(default_factory=lambda: np.zeros(0))
-
-    def __post_init__(self) -> None:
-        self.min_clearance_per_link = np.full(self.n_links, np.inf)
-
-    def update(
-        self,
-        t: float,
-        error: float,
-        tau: np.ndarray,
-        tau_e: np.ndarray,
-        leakage: float,
-        clearance: np.ndarray | None,
-        sigma_min: float,
-    ) -> None:
-        """Fold one tick into the metrics (error [m], torques [N m], clearance [m]).
-
-        ``clearance`` None: the caller folds it in, e.g. with
-        :meth:`vffnull.field.FieldResult.fold_clearance` (exact, without deferred distances).
-        """
-        self.update_scalars(t, error, _max_abs(tau), _max_abs(tau_e), leakage, sigma_min)
-        if clearance is not None:
-            np.minimum(self.min_clearance_per_link, clearance, out=self.min_clearance_per_link)
-
-    def update_scalars(
-        self,
-        t: float,
-        error: float,
-        max_abs_torque: float,
-        max_abs_field_torque: float,
-        leakage: float,
-        sigma_min: float,
-    ) -> None:
-        """Fold one tick in from its scalars: |e| [m], max |tau_i| and max |tau_e_i| [N m]."""
-        self.ticks += 1
-        self.sum_sq_error += error * error
-        if t >= self.settle_time and error > self.max_error_after_settle:
-            self.max_error_after_settle = error
-        self.final_error = error
-        if max_abs_torque > self.max_abs_torque:
-            self.max_abs_torque = max_abs_torque
-        if max_abs_field_torque > self.max_abs_field_torque:
-            self.max_abs_field_torque = max_abs_field_torque
-        if leakage > self.max_leakage:
-            self.max_leakage = leakage
-        if sigma_min < self.min_sigma:
-            self.min_sigma = sigma_min
-
-    @property
-    def rms_error(self) -> float:
-        """Root mean square of the tip error over all ticks [m]."""
-        return float(np.sqrt(self.sum_sq_error / self.ticks)) if self.ticks else float("nan")
+        """The recorded samples, each array of length ``rows`` along its first axis (new
+        arrays)."""
+        k = self._k
+        return {
+            name: np.concatenate([c[name] for c in self._full] + [self._current[name][:k]])
+            for name in self._shapes
+        }

@@ -1,5 +1,15 @@
 """The closed-loop simulation: the controller at its own rate, the torque held between its ticks,
-the plant integrated with RK4 (see :mod:`vffnull.sim.plant`)."""
+the plant integrated with RK4 (see :mod:`vffnull.sim.plant`).
+
+A run ends with one of :data:`STATUSES`, and whatever stops it, its log up to then is kept:
+
+- ``"ok"``: it reached its duration;
+- ``"diverged"``: a non-finite state or torque, or a singularity with the ``"raise"`` policy
+  (the message says which quantity, where and when);
+- ``"failed"``: an expression of the reference or of an obstacle's path could not be
+  evaluated (the message names it and the time);
+- ``"interrupted"``: KeyboardInterrupt (Ctrl-C, or a SIGTERM handler that raises it).
+"""
 
 from __future__ import annotations
 
@@ -11,14 +21,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
-from vffnull.errors import DivergenceError, SingularityError, StateError
+from vffnull.errors import DivergenceError, ExpressionError, SingularityError, StateError
 from vffnull.kernel import all_finite, tick_norms
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
-from vffnull.sim.log import RunLog, RunningMetrics
+from vffnull.sim.log import RunLog
+from vffnull.sim.metrics import RunningMetrics
 from vffnull.sim.plant import Plant
 
-__all__ = ["SimulationResult", "TickInfo", "simulate"]
+__all__ = ["STATUSES", "SimulationResult", "TickInfo", "simulate"]
+
+#: how a run can end (see the module docstring)
+STATUSES = ("ok", "diverged", "failed", "interrupted")
 
 
 @dataclass(frozen=True)
@@ -51,8 +65,8 @@ class SimulationResult:
     Attributes:
         series: Logged time series (see :class:`~vffnull.sim.log.RunLog`).
         metrics: Metrics over every control tick.
-        status: ``"ok"`` or ``"diverged"``.
-        error: What stopped a diverged run, else None.
+        status: One of :data:`STATUSES`.
+        error: What stopped a run that is not ``"ok"``, else None.
         ticks: Control ticks computed.
         wall_time: Wall-clock time of the loop [s].
         sim_time: Simulated time reached [s].
@@ -112,8 +126,7 @@ def simulate(
         on_tick: Called after every control tick.
 
     Returns:
-        The result; a non-finite state or torque (or a singularity with the "raise" policy)
-        ends the run early with status "diverged" and what was logged until then.
+        The result, with what was logged until the run ended (see :data:`STATUSES`).
     """
     robot = controller.robot
     rows = robot.task.rows
@@ -121,9 +134,7 @@ def simulate(
     n_ticks = round(duration / control_period)
     h = control_period / substeps
     n_links = controller.field.n_links if controller.field is not None else 0
-    log = RunLog(
-        n_ticks // log_every + 2, robot.nq, robot.nv, robot.task.dim, n_links, len(obstacles)
-    )
+    log = RunLog(robot.nq, robot.nv, robot.task.dim, n_links, len(obstacles))
     metrics = RunningMetrics(settle_time, n_links)
     q = np.array(q0, dtype=float)
     v = np.zeros(robot.nv)
@@ -203,6 +214,10 @@ def simulate(
                 )
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
+    except ExpressionError as exc:
+        status, error = "failed", f"t = {t:.4f} s: {exc}"
+    except KeyboardInterrupt:
+        status, error = "interrupted", f"interrupted at t = {t:.4f} s"
     end = time.perf_counter()
     first = (first_tick_end if first_tick_end is not None else end) - start
     return SimulationResult(

@@ -6,7 +6,6 @@ from typing import Protocol
 
 import numpy as np
 
-from vffnull.control.context import Reference
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition, Terms
@@ -27,7 +26,7 @@ class Law(Protocol):
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: Reference,
+        ref: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
         f_hat: np.ndarray,
@@ -38,7 +37,7 @@ class Law(Protocol):
         Args:
             terms: Per-step terms.
             dec: Their decomposition.
-            ref: The tip reference.
+            ref: The tip reference x_r [m], dx_r [m/s], ddx_r [m/s^2] as rows, (3, m).
             tau_in: The null-space terms' joint torques [N m], (k, n); the law passes them
                 through the null space (J_N^T).
             gains: The gains (Ks, Kp, K_theta; Kv belongs to the impedance term).

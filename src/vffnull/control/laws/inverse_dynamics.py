@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from vffnull.control.context import Reference
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition, Terms
@@ -42,7 +41,7 @@ class InverseDynamicsLaw:
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: Reference,
+        ref: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
         f_hat: np.ndarray,

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from vffnull.control.context import Reference
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition, Terms
@@ -39,7 +38,7 @@ class PaperLaw:
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: Reference,
+        ref: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
         f_hat: np.ndarray,
@@ -52,7 +51,7 @@ class PaperLaw:
             terms.v,
             terms.x,
             dec.packed,
-            np.asarray(ref, dtype=float),
+            ref,
             f_hat,
             tau_in,
             gains.Ks,
