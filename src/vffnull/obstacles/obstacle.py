@@ -8,28 +8,36 @@ import coal
 import numpy as np
 
 from vffnull.errors import ScenarioError
+from vffnull.obstacles.names import NAME_RULE, name_problem
+from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS, SizeValue, shape_names
 from vffnull.obstacles.trajectory import Trajectory
 
-__all__ = ["SHAPES", "Obstacle"]
-
-SHAPES = ("sphere", "cylinder", "box", "capsule")
+__all__ = ["Obstacle"]
 
 
 @dataclass(frozen=True)
 class Obstacle:
     """A rigid obstacle translating along a trajectory (no rotation).
 
-    Cylinders and capsules have their axis along world z (the paper's disk is a cylinder whose
-    axis is normal to the plane of motion).
+    The shape and its sizes are checked against the shape registry
+    (:data:`~vffnull.obstacles.shapes.SHAPES`): a shape takes exactly its size keys, each a
+    length > 0 [m]. Cylinders and capsules have their axis along world z (the paper's disk is a
+    cylinder whose axis is normal to the plane of motion).
 
     Attributes:
-        name: Unique name.
-        shape: One of ``SHAPES``.
+        name: Unique name (see :data:`~vffnull.obstacles.names.NAME_RULE`).
+        shape: A name of the shape registry: ``"sphere"``, ``"cylinder"``, ``"box"``,
+            ``"capsule"``.
         trajectory: Position of the shape's centre [m] as a function of time, dim 3.
-        radius: Radius [m] (sphere, cylinder, capsule).
-        length: Length along z [m] (cylinder, capsule; the capsule's without its caps).
-        size: Edge lengths [m] along x, y, z (box).
+        radius: Radius [m] (sphere, cylinder, capsule), else None.
+        length: Length along z [m] (cylinder, capsule; the capsule's without its caps), else
+            None.
+        size: Edge lengths [m] along x, y, z (box), else None.
         color: RGB in [0, 1] for plots and the viewer.
+
+    Raises:
+        ScenarioError: An invalid name, an unknown shape, a missing or invalid size, a size the
+            shape does not take, or a trajectory that is not 3-dimensional.
     """
 
     name: str
@@ -42,33 +50,36 @@ class Obstacle:
 
     def __post_init__(self) -> None:
         where = f"obstacle {self.name!r}"
-        if self.shape not in SHAPES:
-            raise ScenarioError(f"{where}: shape {self.shape!r}; valid shapes: {SHAPES}")
+        why = name_problem(self.name)
+        if why is not None:
+            raise ScenarioError(f"{where}: invalid name: {why}; a name has {NAME_RULE}")
+        entry = SHAPES.get(self.shape)
+        if entry is None:
+            raise ScenarioError(
+                f"{where}: shape {self.shape!r}; valid shapes: {', '.join(shape_names())}"
+            )
         if self.trajectory.dim != 3:
             raise ScenarioError(f"{where}: position needs 3 components, got {self.trajectory.dim}")
-        need = {
-            "sphere": ("radius",),
-            "cylinder": ("radius", "length"),
-            "capsule": ("radius", "length"),
-            "box": ("size",),
-        }[self.shape]
-        for key in need:
-            value = getattr(self, key)
-            values = value if isinstance(value, tuple) else (value,)
-            if value is None or not all(np.isfinite(x) and x > 0 for x in values):
-                raise ScenarioError(f"{where}: {self.shape} needs {key} > 0, got {value!r}")
+        why = entry.size_problem(self._given_sizes())
+        if why is not None:
+            raise ScenarioError(f"{where}: {why}")
+
+    def _given_sizes(self) -> dict[str, object]:
+        """Every size field, by size key (None: not given)."""
+        return {key: getattr(self, key) for key in SIZE_KEYS}
+
+    def sizes(self) -> dict[str, SizeValue]:
+        """The sizes of the shape [m], by size key (a fresh dict): ``{"radius": 0.2}``."""
+        return SHAPES[self.shape].sizes_of(self._given_sizes())
 
     def geometry(self) -> coal.ShapeBase:
-        """The coal shape, centred at the origin."""
-        if self.shape == "sphere":
-            return coal.Sphere(float(self.radius))  # type: ignore[arg-type]
-        if self.shape == "cylinder":
-            return coal.Cylinder(float(self.radius), float(self.length))  # type: ignore[arg-type]
-        if self.shape == "capsule":
-            return coal.Capsule(float(self.radius), float(self.length))  # type: ignore[arg-type]
-        assert self.size is not None  # checked in __post_init__
-        return coal.Box(*map(float, self.size))
+        """The coal shape, centred at the origin (from the shape registry)."""
+        return SHAPES[self.shape].coal_geometry(self.sizes())
 
     def position(self, t: float) -> np.ndarray:
-        """Centre position [m] at time t [s], shape (3,)."""
+        """Centre position [m] at time t [s], shape (3,).
+
+        Raises:
+            ExpressionError: If a coordinate is undefined or not finite at ``t``.
+        """
         return self.trajectory.position_at(t)

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vffnull.errors import StateError
+from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS
 
 if TYPE_CHECKING:
     import pinocchio as pin
@@ -19,8 +20,6 @@ __all__ = ["ObstacleShape", "ObstacleTrack", "OverlayFrame", "Overlays", "Replay
 
 #: The obstacle shapes the viewer draws.
 ShapeKind = Literal["sphere", "cylinder", "box", "capsule"]
-
-_SHAPES = ("sphere", "cylinder", "box", "capsule")
 
 
 def _float_array(x: ArrayLike, shape: tuple[int | None, ...], what: str) -> NDArray[np.float64]:
@@ -62,29 +61,19 @@ class ObstacleShape:
     def __post_init__(self) -> None:
         if not self.name or "/" in self.name:
             raise StateError(f"obstacle name must be non-empty without '/': {self.name!r}")
-        if self.shape not in _SHAPES:
+        if self.shape not in SHAPES:  # the shape registry
             raise StateError(f"obstacle {self.name!r}: unknown shape {self.shape!r}")
-        need_r = self.shape in ("sphere", "cylinder", "capsule")
-        need_l = self.shape in ("cylinder", "capsule")
-        if need_r and (self.radius is None or not self.radius > 0):
-            raise StateError(f"obstacle {self.name!r} ({self.shape}) needs a radius > 0")
-        if need_l and (self.length is None or not self.length >= 0):
-            raise StateError(f"obstacle {self.name!r} ({self.shape}) needs a length >= 0")
-        if self.shape == "box":
-            if self.size is None or len(self.size) != 3 or not all(s > 0 for s in self.size):
-                raise StateError(f"obstacle {self.name!r} (box) needs a size of 3 lengths > 0")
+        why = SHAPES[self.shape].size_problem({k: getattr(self, k) for k in SIZE_KEYS})
+        if why is not None:
+            raise StateError(f"obstacle {self.name!r}: {why}")
+        if self.size is not None:
             object.__setattr__(self, "size", tuple(float(s) for s in self.size))
 
     def half_extent(self) -> NDArray[np.float64]:
         """Half the axis-aligned extent of the shape, shape (3,) [m]."""
-        if self.shape == "box":
-            assert self.size is not None
-            return 0.5 * np.asarray(self.size, dtype=float)
-        r = float(self.radius or 0.0)
-        if self.shape == "sphere":
-            return np.array([r, r, r])
-        half_len = 0.5 * float(self.length or 0.0)
-        return np.array([r, r, half_len + (r if self.shape == "capsule" else 0.0)])
+        entry = SHAPES[self.shape]
+        sizes = entry.sizes_of({k: getattr(self, k) for k in SIZE_KEYS})
+        return np.array(entry.half_extent(sizes))
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vffnull.errors import StateError
+from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS, VIEWER_KINDS
 from vffnull.viz.viewer.commands import _col_major
 from vffnull.viz.viewer.data import ObstacleShape
 from vffnull.viz.viewer.geometry import (
@@ -124,17 +126,41 @@ def _mesh_file_object(
 
 
 def _obstacle_object(ids: _Ids, style: ViewerStyle, ob: ObstacleShape) -> dict[str, Any]:
-    """three.js JSON of an obstacle's shape, centred at the origin."""
+    """three.js JSON of an obstacle's shape, centred at the origin.
+
+    The shape registry (:data:`vffnull.obstacles.shapes.SHAPES`) gives the obstacle's viewer
+    geometry as plain data (a kind and its dimensions); this function draws each kind.
+
+    Raises:
+        StateError: An unknown shape, invalid sizes, or a viewer kind it cannot draw.
+    """
+    entry = SHAPES.get(ob.shape)
+    if entry is None:
+        raise StateError(f"obstacle {ob.name!r}: unknown shape {ob.shape!r}")
+    try:
+        sizes = entry.sizes_of({key: getattr(ob, key) for key in SIZE_KEYS})
+    except ValueError as exc:
+        raise StateError(f"obstacle {ob.name!r}: {exc}") from None
+    geometry = entry.viewer_geometry(sizes)
     mat = _material(ids, style.obstacle_color)
-    if ob.shape == "sphere":
-        return _mesh_object(ids, _sphere_geom(ids, float(ob.radius or 0.0)), mat)
-    if ob.shape == "box":
-        assert ob.size is not None
-        return _mesh_object(ids, _box_geom(ids, ob.size), mat)
-    r = float(ob.radius or 0.0)
-    length = float(ob.length or 0.0)
-    if ob.shape == "cylinder":
-        g = _cylinder_geom(ids, max(length, 1e-4), r, r, 48)
+    kind = geometry.get("kind")
+    if kind == "sphere":
+        return _mesh_object(ids, _sphere_geom(ids, float(geometry["radius"])), mat)
+    if kind == "box":
+        return _mesh_object(ids, _box_geom(ids, geometry["size"]), mat)
+    if kind == "cylinder":  # three.js: axis y, radiusTop at +y; turned so that y is world z
+        g = _cylinder_geom(
+            ids,
+            float(geometry["height"]),
+            float(geometry["radius_top"]),
+            float(geometry["radius_bottom"]),
+            48,
+        )
         return _mesh_object(ids, g, mat, _Y_TO_Z)
-    v, f = capsule_mesh(r, length)
-    return _mesh_object(ids, _buffer_geom(ids, v, f), mat)
+    if kind == "capsule":
+        v, f = capsule_mesh(float(geometry["radius"]), float(geometry["length"]))
+        return _mesh_object(ids, _buffer_geom(ids, v, f), mat)
+    raise StateError(
+        f"obstacle {ob.name!r}: the viewer cannot draw the geometry kind {kind!r} of shape "
+        f"{ob.shape!r}; it draws {', '.join(VIEWER_KINDS)}"
+    )
