@@ -15,7 +15,7 @@ import pytest
 import vffnull.expressions as expressions_module
 import vffnull.obstacles.trajectory as trajectory_module
 from vffnull.errors import ExpressionError, ScenarioError
-from vffnull.expressions import Expression, Jet, compile_expression
+from vffnull.expressions import EvaluationError, Expression, Jet, compile_expression
 from vffnull.obstacles.trajectory import Trajectory, TrajectoryPoint
 
 FIELD = "reference.position[1]"
@@ -429,3 +429,76 @@ def test_trajectory_evaluation_matches_scalar_expressions() -> None:
         for i, text in enumerate(texts):
             jet = compile_expression(text, "x").derivatives(t)
             assert (point.position[i], point.velocity[i], point.acceleration[i]) == jet
+
+
+# --------------------------------------------------------------------------------------------------
+# Evaluation errors name the file, the key path and the time
+# --------------------------------------------------------------------------------------------------
+
+
+def test_evaluation_error_carries_what_failed() -> None:
+    expr = compile_expression("1/(t - 0.1)", "obstacles[0].position[1]")
+    with pytest.raises(EvaluationError) as info:
+        expr.value(0.1)
+    exc = info.value
+    assert isinstance(exc, ExpressionError) and isinstance(exc, ScenarioError)
+    assert (exc.field, exc.text, exc.t, exc.reason, exc.source) == (
+        "obstacles[0].position[1]",
+        "1/(t - 0.1)",
+        0.1,
+        "division by zero",
+        "",
+    )
+    assert str(exc) == (
+        "obstacles[0].position[1]: expression '1/(t - 0.1)' cannot be evaluated at t = 0.1 s: "
+        "division by zero"
+    )
+    named = exc.with_source("scenarios/x.toml")
+    assert str(named) == "scenarios/x.toml: " + str(exc) and named.source == "scenarios/x.toml"
+    assert named.with_source("other.toml") is named
+    clone = pickle.loads(pickle.dumps(named))
+    assert type(clone) is EvaluationError and str(clone) == str(named) and clone.t == 0.1
+
+
+def test_trajectory_names_its_source_and_paths_in_errors() -> None:
+    traj = Trajectory.from_spec([0.5, "1/(t - 0.1)", "log(t)"], "obstacles[0].position", "s.toml")
+    assert traj.source == "s.toml"
+    assert traj.paths == (
+        "obstacles[0].position[0]",
+        "obstacles[0].position[1]",
+        "obstacles[0].position[2]",
+    )
+    for call in (traj.position_at, traj.evaluate):
+        with pytest.raises(EvaluationError) as info:
+            call(0.1)
+        assert str(info.value).startswith("s.toml: obstacles[0].position[1]: ")
+        assert info.value.t == 0.1 and info.value.source == "s.toml"
+    with pytest.raises(EvaluationError, match=r"^s\.toml: obstacles\[0\]\.position\[2\]: .*log"):
+        traj.position_at(-1.0)
+    # compile errors name the file too
+    with pytest.raises(ExpressionError, match=r"^s\.toml: reference\.position\[1\]: "):
+        Trajectory.from_spec(["t", "x"], "reference.position", "s.toml")
+    with pytest.raises(ScenarioError, match=r"^s\.toml: reference\.position: "):
+        Trajectory.from_spec([], "reference.position", "s.toml")
+    # without a source, the messages are the expressions' own
+    with pytest.raises(EvaluationError, match=r"^obstacles\[0\]\.position\[1\]: "):
+        Trajectory.from_spec([0.5, "1/(t - 0.1)", 0], "obstacles[0].position").position_at(0.1)
+
+
+def test_trajectory_check_times() -> None:
+    traj = Trajectory.from_spec(["sqrt(abs(1 - t))", "log(abs(t - 2))"], "ref", "s.toml")
+    traj.check_times([0.0, 0.5, 1.0, 1.5])  # values: all defined
+    with pytest.raises(EvaluationError) as info:
+        traj.check_times([0.0, 0.5, 1.0, 1.5], derivatives=True)
+    assert info.value.t == 1.0 and info.value.field == "ref[0]" and "unbounded" in str(info.value)
+    with pytest.raises(EvaluationError) as info:
+        traj.check_times([0.0, 2.0, 3.0])
+    assert info.value.t == 2.0 and info.value.field == "ref[1]"
+    Trajectory.constant([1.0, 2.0]).check_times([0.0, 1e300])  # nothing depends on t
+
+
+def test_trajectory_pickles_with_its_source() -> None:
+    traj = Trajectory.from_spec(["sin(t)", 1.0], "reference.position", "s.toml")
+    clone = pickle.loads(pickle.dumps(traj))
+    assert clone.source == "s.toml" and clone.paths == traj.paths
+    np.testing.assert_array_equal(clone.evaluate(0.3).position, traj.evaluate(0.3).position)

@@ -504,3 +504,320 @@ def test_scenario_is_frozen() -> None:
     s = build(copy.deepcopy(base()))
     with pytest.raises(AttributeError):
         s.duration = 1.0  # type: ignore[misc]
+
+
+# ---------------------------------------------------------------------------------------------
+# Bounds: refused at load, one line naming the file and the key
+# ---------------------------------------------------------------------------------------------
+
+
+def one_line_error(data: dict[str, Any], *keys: str) -> str:
+    """The error of ``data``: one line, no raw control character, naming the file and ``keys``."""
+    message = error_of(data)
+    assert "\n" not in message and "\x1b" not in message and "\x07" not in message
+    for key in keys:
+        assert key in message, (key, message)
+    return message
+
+
+def test_limits_are_documented_constants() -> None:
+    import vffnull.scenario as scenario
+
+    assert scenario.MAX_TICKS == 10_000_000
+    assert (scenario.MIN_RATE_HZ, scenario.MAX_RATE_HZ) == (1.0, 100_000.0)
+    assert scenario.MIN_DT == 1e-6 and scenario.MAX_SUBSTEPS == 1000
+    assert scenario.MAX_NAME_LENGTH == 64
+    doc = scenario.__doc__ or ""
+    for name in ("MAX_TICKS", "MIN_RATE_HZ", "MAX_RATE_HZ", "MIN_DT", "MAX_SUBSTEPS"):
+        assert name in doc
+
+
+def test_control_ticks_at_most_1e7() -> None:
+    data = base()
+    data["duration"] = 10_000.0  # 10^7 ticks at 1 kHz: the limit itself is allowed
+    assert build(data).duration == 10_000.0
+    data["duration"] = 10_001.0
+    message = one_line_error(data, "duration", "10,001,000 control ticks", "10,000,000")
+    assert "controller.rate_hz = 1000 Hz" in message
+    for duration in (2e4, 1e5, 1e308):
+        data["duration"] = duration
+        one_line_error(data, "duration", "control ticks")
+    data["duration"] = 200.0
+    data["controller"]["rate_hz"] = 100_000
+    assert "20,000,000 control ticks" in one_line_error(data, "duration")
+
+
+@pytest.mark.parametrize(("rate", "ok"), [(1, True), (1e5, True), (0.5, False), (1e6, False)])
+def test_rate_between_1_hz_and_100_khz(rate: float, ok: bool) -> None:
+    data = base()
+    data["controller"]["rate_hz"] = rate
+    if ok:
+        assert build(data).controller.rate_hz == rate
+    else:
+        one_line_error(data, "controller.rate_hz", ">= 1 and <= 100000")
+
+
+@pytest.mark.parametrize("dt", [1e-9, 1e-7, 9.9e-7])
+def test_dt_at_least_1_us(dt: float) -> None:
+    data = base()
+    data["sim"] = {"dt": dt}
+    one_line_error(data, "sim.dt", ">= 1e-06")
+
+
+def test_substeps_at_most_1000() -> None:
+    data = base()
+    data["controller"]["rate_hz"] = 1
+    data["sim"] = {"dt": 1e-3}
+    assert build(data).sim.substeps == 1000
+    data["sim"] = {"dt": 1e-4}
+    one_line_error(data, "sim.dt", "10000 plant steps", "limit of 1000", "sim.dt >= 0.001")
+    data["controller"]["rate_hz"] = 1000
+    data["sim"] = {"dt": 1e-6}
+    assert build(data).sim.substeps == 1000
+
+
+HUGE = 10**400
+
+
+@pytest.mark.parametrize(
+    ("path", "key"),
+    [
+        (("duration",), "duration"),
+        (("controller", "rate_hz"), "controller.rate_hz"),
+        (("controller", "Ks"), "controller.Ks"),
+        (("field", "gamma"), "field.gamma"),
+        (("field", "f_max"), "field.f_max"),
+        (("metrics", "settle_time"), "metrics.settle_time"),
+        (("sim", "log_every"), "sim.log_every"),
+        (("sim", "dt"), "sim.dt"),
+    ],
+)
+def test_huge_integers_are_refused(path: tuple[str, ...], key: str) -> None:
+    data = base()
+    table = data
+    for part in path[:-1]:
+        table = table.setdefault(part, {})
+    table[path[-1]] = HUGE
+    message = one_line_error(data, key, "integer of about 401 digits")
+    assert len(message) < 300
+
+
+@pytest.mark.parametrize(
+    ("where", "key"),
+    [
+        (lambda d: d["robot"]["q0"], "robot.q0[1]"),
+        (
+            lambda d: d["controller"].__setitem__("Kp", [1.0, 1.0]) or d["controller"]["Kp"],
+            "controller.Kp[1]",
+        ),
+        (lambda d: d["obstacles"][1]["size"], "obstacles[1].size[1]"),
+        (lambda d: d["reference"]["position"], "reference.position[1]"),
+    ],
+)
+def test_huge_integers_in_arrays_are_refused(where: Any, key: str) -> None:
+    data = base()
+    where(data)[1] = HUGE
+    one_line_error(data, key, "finite")
+    data["obstacles"][0]["radius"] = HUGE
+    one_line_error(data, "finite")
+
+
+def test_huge_integers_in_a_file_and_in_an_override(tmp_path: Path) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(VALID_TOML.replace("duration = 4.0", "duration = " + "9" * 5000), "utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert str(path) in message and "integer too long" in message and len(message) < 300
+    path.write_text(VALID_TOML, encoding="utf-8")
+    for value in ("9" * 400, "9" * 5000, "[" + "9" * 5000 + "]"):
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path, [f"duration={value}"])
+        assert str(path) in str(info.value) and len(str(info.value)) < 400
+    with pytest.raises(ScenarioError, match="out of range"):
+        load_scenario(path, ["obstacles." + "9" * 5000 + ".radius=1"])
+
+
+@pytest.mark.parametrize("depth", [20, 600, 5000])
+def test_deep_nesting_in_a_file(tmp_path: Path, depth: int) -> None:
+    path = tmp_path / "deep.toml"
+    for value in ("[" * depth + "]" * depth, "{a = " * depth + "1" + "}" * depth):
+        path.write_text(VALID_TOML.replace("q0 = [", f"q_deep = {value}\nq0 = ["), "utf-8")
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(path)
+        message = str(info.value)
+        assert str(path) in message and "nested" in message and "\n" not in message
+        if depth == 20:  # readable: the key path of the too deep value is named
+            assert "robot.q_deep" in message
+
+
+def test_deep_nesting_in_an_override_and_a_dict(tmp_path: Path) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text(VALID_TOML, encoding="utf-8")
+    for depth in (20, 5000):
+        with pytest.raises(ScenarioError, match="nested"):
+            load_scenario(path, ["robot.q0=" + "[" * depth + "]" * depth])
+    data = base()
+    deep: list[Any] = []
+    data["robot"]["q0"] = deep
+    for _ in range(3000):
+        deep.append([])
+        deep = deep[0]
+    one_line_error(data, "robot.q0", "nested more than 16 deep")
+
+
+def test_files_that_are_too_large_or_not_files(tmp_path: Path) -> None:
+    path = tmp_path / "big.toml"
+    path.write_text(VALID_TOML + "#" * 1_000_000 + "\n", encoding="utf-8")
+    with pytest.raises(ScenarioError, match="larger than the limit of 1,000,000 bytes"):
+        load_scenario(path)
+    with pytest.raises(ScenarioError, match="not a regular file"):
+        load_scenario(tmp_path)
+    with pytest.raises(ScenarioError, match="not a regular file"):
+        load_scenario("/dev/zero")
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        (lambda d: d.__setitem__("duration", math.nan), "duration"),
+        (lambda d: d["controller"].__setitem__("Kp", math.inf), "controller.Kp"),
+        (lambda d: d["robot"].__setitem__("gravity", [0, 0, math.nan]), "robot.gravity[2]"),
+        (lambda d: d["obstacles"][0].__setitem__("color", [0, math.inf, 0]), "color[1]"),
+        (lambda d: d["field"].__setitem__("f_max", math.inf), "field.f_max"),
+        (lambda d: d["reference"].__setitem__("position", [math.nan, 0.0]), "position[0]"),
+        (lambda d: d["obstacles"][0].__setitem__("radius", math.inf), "obstacles[0].radius"),
+    ],
+)
+def test_nan_and_inf_are_refused(change: Any, key: str) -> None:
+    data = base()
+    change(data)
+    one_line_error(data, key, "finite")
+
+
+# ---------------------------------------------------------------------------------------------
+# Names
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("name", "why"),
+    [
+        ("", "empty"),
+        ("  ", "empty"),
+        ("a/b", "'/'"),
+        ("..\\x", "'\\\\'"),
+        ("ball\x1b]0;pwned\x07", "U+001B"),
+        ("\x1b[2J", "U+001B"),
+        ("tab\there", "U+0009"),
+        ("rtl\u202etxt", "U+202E"),
+        ("x" * 65, "65 characters"),
+        (3, "a string"),
+    ],
+)
+def test_obstacle_names_are_validated(name: Any, why: str) -> None:
+    data = base()
+    data["obstacles"][1]["name"] = name
+    message = one_line_error(data, "obstacles[1].name", why)
+    assert "1 to 64 characters" in message and "'/'" in message and "control characters" in message
+
+
+def test_obstacle_names_that_are_fine() -> None:
+    data = base()
+    data["obstacles"][0]["name"] = "x" * 64
+    data["obstacles"][1]["name"] = "Hindernis 2 (grün) <b>&"
+    s = build(data)
+    assert [o.name for o in s.obstacles] == ["x" * 64, "Hindernis 2 (grün) <b>&"]
+
+
+@pytest.mark.parametrize("name", ["a" * 65, "a/b", "a\\b", "x\x1by", "", ".hidden"])
+def test_scenario_names_are_safe_folder_names(name: str) -> None:
+    data = base()
+    data["name"] = name
+    one_line_error(data, "name", "1 to 64 letters")
+    data["name"] = "a" * 64
+    assert build(data).name == "a" * 64
+
+
+def test_control_characters_in_keys_are_escaped_in_messages() -> None:
+    data = base()
+    data["field"]["\x1b]0;pwned\x07"] = 1.0
+    message = one_line_error(data, "field.\\x1b]0;pwned\\x07")
+    assert "valid keys" in message
+    with pytest.raises(ScenarioError) as info:
+        apply_overrides(base(), ["field.\x1b[2J=1"], source=SOURCE)
+    assert "\x1b" not in str(info.value) and "\\x1b[2J" in str(info.value)
+
+
+# ---------------------------------------------------------------------------------------------
+# Expressions: checked over the whole run, and named when they fail during it
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("table", "value", "key", "t", "why"),
+    [
+        ("obstacle", [0.5, "1/(t - 0.1)", 0.0], "obstacles[0].position[1]", 0.1, "division"),
+        ("obstacle", [0.5, "log(abs(t - 1.5))", 0.0], "obstacles[0].position[1]", 1.5, "log"),
+        ("obstacle", [0.5, "sqrt(1 - t)", 0], "obstacles[0].position[1]", 1001 * 0.001, "sqrt"),
+        ("reference", [0.4, "sqrt(abs(1 - t))"], "reference.position[1]", 1.0, "unbounded"),
+        ("force", [0, 0, "1/(t - 0.5)"], "external_force.force[2]", 0.5, "division"),
+    ],
+)
+def test_expressions_failing_during_the_run_are_refused_at_load(
+    table: str, value: list[Any], key: str, t: float, why: str
+) -> None:
+    data = base()
+    if table == "obstacle":
+        data["obstacles"][0]["position"] = value
+    elif table == "reference":
+        data["reference"]["position"] = value
+    else:
+        data["external_force"] = {"force": value}
+    with pytest.raises(ExpressionError) as info:
+        build(data)
+    message = str(info.value)
+    assert message.startswith(f"{SOURCE}: ") and key in message and why in message
+    assert f"t = {t!r} s" in message
+    assert info.value.t == t and info.value.field.endswith(key)  # type: ignore[attr-defined]
+
+
+def test_expressions_of_a_long_run_are_sampled_on_round_ticks() -> None:
+    data = base()
+    data["duration"] = 1000.0  # 10^6 ticks: every 500th (0.5 s) is checked
+    data["obstacles"][0]["position"] = [0.5, "1/(t - 137.5)", 0.0]
+    with pytest.raises(ExpressionError, match=r"t = 137\.5 s: division by zero"):
+        build(data)
+    data["obstacles"][0]["position"] = [0.5, "1/(t - 137.501)", 0.0]  # between the samples
+    build(data)
+
+
+def test_an_expression_failing_between_the_samples_names_file_key_and_time() -> None:
+    data = base()
+    data["duration"] = 10.0  # 10,001 ticks: every 5th is checked at load
+    data["obstacles"][0]["position"] = [0.5, "1/(t - 0.101)", 0.0]
+    s = build(data)
+    t = 101 * s.controller.period  # the simulator's tick time
+    trajectory = s.obstacles[0].position
+    assert trajectory.source == SOURCE and trajectory.paths[1] == "obstacles[0].position[1]"
+    with pytest.raises(ExpressionError) as info:
+        trajectory.position_at(t)
+    assert str(info.value) == (
+        f"{SOURCE}: obstacles[0].position[1]: expression '1/(t - 0.101)' cannot be evaluated "
+        "at t = 0.101 s: division by zero"
+    )
+    with pytest.raises(ExpressionError, match=r"obstacles\[0\]\.position\[1\]"):
+        trajectory.evaluate(t)
+
+
+def test_with_duration_checks_the_new_run() -> None:
+    data = base()
+    data["obstacles"][0]["position"] = [0.5, "1/(t - 3)", 0.0]
+    s = build(data)
+    with pytest.raises(ExpressionError, match=r"obstacles\[0\]\.position\[1\].*t = 3\.0 s"):
+        s.with_duration(7.5)
+    with pytest.raises(ScenarioError, match="control ticks"):
+        s.with_duration(1e5)
+    with pytest.raises(ScenarioError, match=r"scenario\.toml: duration: expected a finite"):
+        s.with_duration(10**400)
+    assert s.with_duration(2.9).raw["duration"] == 2.9

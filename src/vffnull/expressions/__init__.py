@@ -22,6 +22,10 @@ exact up to floating-point rounding; there are no finite differences. ``abs``, `
 use the derivative of the active branch; at a tie the branch that is active just after ``t`` is
 chosen (ties are broken on the first, then the second derivative).
 
+An expression undefined at some ``t`` (``log(t - 5)`` before 5 s) raises an
+:class:`EvaluationError` there (an :class:`~vffnull.errors.ExpressionError`), whose attributes
+give the key path, the text, the time and what failed.
+
 Subtrees that do not depend on ``t`` are folded into constants at compile time, so a formula with a
 math error that does not depend on ``t`` (``log(-1)``) is refused at compile time.
 
@@ -41,6 +45,7 @@ from vffnull.expressions.language import (
     MAX_DEPTH,
     MAX_LENGTH,
 )
+from vffnull.expressions.messages import EvaluationError
 
 __all__ = [
     "ALLOWED_CONSTANTS",
@@ -48,6 +53,7 @@ __all__ = [
     "ALLOWED_SUMMARY",
     "MAX_DEPTH",
     "MAX_LENGTH",
+    "EvaluationError",
     "Expression",
     "Jet",
     "compile_expression",

@@ -8,7 +8,7 @@ from numbers import Real
 from vffnull.errors import ExpressionError
 from vffnull.expressions.jets import EVALUATION_ERRORS, Jet
 from vffnull.expressions.language import ALLOWED_SUMMARY, as_float
-from vffnull.expressions.messages import quote, reason
+from vffnull.expressions.messages import EvaluationError, reason
 from vffnull.expressions.nodes import Const
 from vffnull.expressions.parser import parse
 
@@ -80,8 +80,9 @@ class Expression:
             The value at ``t``.
 
         Raises:
-            ExpressionError: If the expression is undefined at ``t`` (e.g. log of a negative
-                number, division by zero) or its value is not finite.
+            EvaluationError: If the expression is undefined at ``t`` (e.g. log of a negative
+                number, division by zero) or its value is not finite (an
+                :class:`~vffnull.errors.ExpressionError`).
         """
         t = float(t)
         try:
@@ -102,8 +103,8 @@ class Expression:
             ``Jet(value, first, second)``: the value [unit], d/dt [unit/s] and d²/dt² [unit/s²].
 
         Raises:
-            ExpressionError: If the expression or one of its derivatives is undefined or not
-                finite at ``t``.
+            EvaluationError: If the expression or one of its derivatives is undefined or not
+                finite at ``t`` (an :class:`~vffnull.errors.ExpressionError`).
         """
         t = float(t)
         try:
@@ -116,10 +117,8 @@ class Expression:
             )
         return Jet(float(f), float(f1), float(f2))
 
-    def _evaluation_error(self, t: float, why: str) -> ExpressionError:
-        return ExpressionError(
-            f"{self._field}: expression {quote(self._text)} cannot be evaluated at t = {t!r}: {why}"
-        )
+    def _evaluation_error(self, t: float, why: str) -> EvaluationError:
+        return EvaluationError(self._field, self._text, t, why)
 
     def __repr__(self) -> str:
         return f"Expression({self._text!r}, field={self._field!r})"
@@ -133,9 +132,10 @@ class Expression:
         return hash((self._text, self._field))
 
     def __setattr__(self, name: str, value: object) -> None:
+        # __init__ sets the three slots, _root last; after that the expression is immutable
         if hasattr(self, "_root"):
             raise AttributeError(f"{type(self).__name__} is immutable")
-        object.__setattr__(self, name, value)
+        super().__setattr__(name, value)
 
     def __reduce__(self) -> tuple[type[Expression], tuple[str, str]]:
         return (Expression, (self._text, self._field))

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import ast
 
+from vffnull.errors import ExpressionError
 from vffnull.expressions.language import ALLOWED_FUNCTIONS
 
-__all__ = ["OPERATOR_SYMBOLS", "RefusedError", "describe", "quote", "reason"]
+__all__ = ["OPERATOR_SYMBOLS", "EvaluationError", "RefusedError", "describe", "quote", "reason"]
 
 #: How each operator of Python's syntax is written, for messages.
 OPERATOR_SYMBOLS: dict[type[ast.AST], str] = {
@@ -38,6 +39,44 @@ class RefusedError(Exception):
         if col is not None:
             what = f"{what} (column {col + 1})"
         super().__init__(what)
+
+
+class EvaluationError(ExpressionError):
+    """An expression that is undefined, or not finite, at a time ``t``.
+
+    The message names the scenario file (if known), the key path, the expression, the time and
+    what failed: ``"scenarios/x.toml: obstacles[0].position[1]: expression '1/(t - 0.1)' cannot
+    be evaluated at t = 0.1 s: division by zero"``. A simulator that meets one during a run can
+    end the run with this message.
+
+    Attributes:
+        field: The key path of the expression (``obstacles[0].position[1]``).
+        text: The expression's text.
+        t: The time [s].
+        reason: What failed (``division by zero``, ``log of the non-positive number -4.9``).
+        source: The scenario file, or ``""`` if unknown.
+    """
+
+    def __init__(self, field: str, text: str, t: float, reason: str, source: str = "") -> None:
+        prefix = f"{source}: " if source else ""
+        super().__init__(
+            f"{prefix}{field}: expression {quote(text)} cannot be evaluated at t = {t!r} s: "
+            f"{reason}"
+        )
+        self.field = field
+        self.text = text
+        self.t = t
+        self.reason = reason
+        self.source = source
+
+    def with_source(self, source: str) -> EvaluationError:
+        """The same error naming the scenario file ``source`` (itself if it already does)."""
+        if not source or self.source:
+            return self
+        return EvaluationError(self.field, self.text, self.t, self.reason, source)
+
+    def __reduce__(self) -> tuple[type[EvaluationError], tuple[str, str, float, str, str]]:
+        return (EvaluationError, (self.field, self.text, self.t, self.reason, self.source))
 
 
 def quote(text: str) -> str:

@@ -6,18 +6,25 @@ A scenario gives a reference such as
 :func:`~vffnull.expressions.compile_expression` (entry ``i`` is named ``f"{field}[{i}]"`` in error
 messages) and :meth:`Trajectory.evaluate` returns the position with its exact velocity and
 acceleration.
+
+A trajectory knows the key path of each component (:attr:`Trajectory.paths`) and the scenario
+file it came from (:attr:`Trajectory.source`), so that an expression that fails during a run
+raises an :class:`~vffnull.expressions.EvaluationError` (an
+:class:`~vffnull.errors.ExpressionError`) naming both, the time and what failed:
+``"scenarios/x.toml: obstacles[0].position[1]: expression '1/(t - 0.1)' cannot be evaluated at
+t = 0.1 s: division by zero"``. :meth:`Trajectory.check_times` samples it before a run.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from vffnull.errors import ScenarioError
-from vffnull.expressions import Expression, compile_expression
+from vffnull.expressions import EvaluationError, Expression, compile_expression
 
 __all__ = ["Trajectory", "TrajectoryPoint"]
 
@@ -42,34 +49,51 @@ class Trajectory:
     Attributes:
         expressions: The compiled expressions, one per coordinate.
         field: The scenario field the trajectory came from.
+        source: The scenario file it came from, or ``""``.
+        paths: The key path of each coordinate (``obstacles[0].position[1]``).
         dim: The number of coordinates.
         is_constant: True if no coordinate depends on ``t``.
         texts: The source texts of the coordinates.
     """
 
-    __slots__ = ("_base", "_dim", "_expressions", "_field", "_is_constant", "_varying")
+    __slots__ = (
+        "_base",
+        "_dim",
+        "_expressions",
+        "_field",
+        "_is_constant",
+        "_source",
+        "_varying",
+    )
 
-    def __init__(self, expressions: Iterable[Expression], field: str = "trajectory") -> None:
+    def __init__(
+        self, expressions: Iterable[Expression], field: str = "trajectory", source: str = ""
+    ) -> None:
         """Build a trajectory from already compiled expressions.
 
         Args:
-            expressions: One expression per coordinate (at least one).
+            expressions: One expression per coordinate (at least one); each expression's
+                :attr:`~vffnull.expressions.Expression.field` is its key path.
             field: The scenario field, for error messages.
+            source: The scenario file, named in error messages (``""``: none).
 
         Raises:
             ScenarioError: If there are no expressions or an entry is not an
                 :class:`~vffnull.expressions.Expression`.
         """
+        prefix = f"{source}: " if source else ""
         exprs = tuple(expressions)
         if not exprs:
-            raise ScenarioError(f"{field}: a trajectory needs at least one coordinate")
+            raise ScenarioError(f"{prefix}{field}: a trajectory needs at least one coordinate")
         for i, expr in enumerate(exprs):
             if not isinstance(expr, Expression):
                 raise ScenarioError(
-                    f"{field}[{i}]: expected a compiled Expression, got {type(expr).__name__}"
+                    f"{prefix}{field}[{i}]: expected a compiled Expression, got "
+                    f"{type(expr).__name__}"
                 )
         self._expressions = exprs
         self._field = field
+        self._source = source
         self._dim = len(exprs)
         self._is_constant = all(expr.is_constant for expr in exprs)
         # position_at: the constant coordinates' values (evaluated at the first call) and the
@@ -78,13 +102,16 @@ class Trajectory:
         self._varying = tuple((i, e) for i, e in enumerate(exprs) if not e.is_constant)
 
     @classmethod
-    def from_spec(cls, spec: Sequence[str | float | int], field: str) -> Trajectory:
+    def from_spec(
+        cls, spec: Sequence[str | float | int], field: str, source: str = ""
+    ) -> Trajectory:
         """Compile a scenario list of expressions.
 
         Args:
             spec: One entry per coordinate, each an expression string in ``t`` or a number.
             field: The scenario field, e.g. ``reference.position``; entry ``i`` is reported as
                 ``f"{field}[{i}]"``.
+            source: The scenario file, named in every error message (``""``: none).
 
         Returns:
             The compiled trajectory.
@@ -94,18 +121,26 @@ class Trajectory:
             ExpressionError: If an entry is not an allowed expression (a subclass of
                 :class:`~vffnull.errors.ScenarioError`).
         """
+        prefix = f"{source}: " if source else ""
         if isinstance(spec, str | bytes | Mapping) or not isinstance(spec, Iterable):
             raise ScenarioError(
-                f"{field}: expected a list of expressions of t or numbers, got "
+                f"{prefix}{field}: expected a list of expressions of t or numbers, got "
                 f"{type(spec).__name__}"
             )
         entries = list(spec)
         if not entries:
-            raise ScenarioError(f"{field}: expected a non-empty list of expressions, got []")
-        return cls(
-            (compile_expression(entry, f"{field}[{i}]") for i, entry in enumerate(entries)),
-            field,
-        )
+            raise ScenarioError(
+                f"{prefix}{field}: expected a non-empty list of expressions, got []"
+            )
+        try:
+            exprs = [compile_expression(entry, f"{field}[{i}]") for i, entry in enumerate(entries)]
+        except EvaluationError as exc:
+            raise exc.with_source(source) from None
+        except ScenarioError as exc:  # ExpressionError included: keep the class
+            if not source:
+                raise
+            raise type(exc)(f"{prefix}{exc}") from None
+        return cls(exprs, field, source)
 
     @classmethod
     def constant(cls, values: ArrayLike, field: str = "constant") -> Trajectory:
@@ -143,6 +178,16 @@ class Trajectory:
         return self._field
 
     @property
+    def source(self) -> str:
+        """The scenario file the trajectory came from, or ``""``."""
+        return self._source
+
+    @property
+    def paths(self) -> tuple[str, ...]:
+        """The key path of each coordinate, e.g. ``("reference.position[0]", ...)``."""
+        return tuple(expr.field for expr in self._expressions)
+
+    @property
     def dim(self) -> int:
         """The number of coordinates."""
         return self._dim
@@ -167,9 +212,14 @@ class Trajectory:
             A :class:`TrajectoryPoint` of three fresh arrays of shape ``(dim,)``.
 
         Raises:
-            ExpressionError: If a coordinate is undefined or not finite at ``t``.
+            EvaluationError: If a coordinate or a derivative is undefined or not finite at
+                ``t``; the message names :attr:`source`, the key path and ``t`` (an
+                :class:`~vffnull.errors.ExpressionError`).
         """
-        jets = [expr.derivatives(t) for expr in self._expressions]
+        try:
+            jets = [expr.derivatives(t) for expr in self._expressions]
+        except EvaluationError as exc:
+            raise exc.with_source(self._source) from None
         table = np.array(jets, dtype=float).reshape(self._dim, 3)
         return TrajectoryPoint(table[:, 0].copy(), table[:, 1].copy(), table[:, 2].copy())
 
@@ -183,19 +233,54 @@ class Trajectory:
             A fresh array of shape ``(dim,)``.
 
         Raises:
-            ExpressionError: If a coordinate is undefined or not finite at ``t``.
+            EvaluationError: If a coordinate is undefined or not finite at ``t``; the message
+                names :attr:`source`, the key path and ``t`` (an
+                :class:`~vffnull.errors.ExpressionError`).
         """
         base = self._base
         if base is None:
             base = np.array([0.0 if not e.is_constant else e.value(0.0) for e in self._expressions])
             self._base = base
         out = base.copy()
-        for i, expr in self._varying:
-            out[i] = expr.value(t)
+        try:
+            for i, expr in self._varying:
+                out[i] = expr.value(t)
+        except EvaluationError as exc:
+            raise exc.with_source(self._source) from None
         return out
+
+    def check_times(self, times: Iterable[float], *, derivatives: bool = False) -> None:
+        """Evaluate every coordinate that depends on ``t`` at each of ``times``, in order.
+
+        Used before a run, to refuse a formula that fails during it (``1/(t - 0.1)``,
+        ``log(t - 5)``, ``sqrt(1 - t)``) before the first step.
+
+        Args:
+            times: The times [s].
+            derivatives: Check the first and second derivatives too (as :meth:`evaluate`
+                needs), not only the values (as :meth:`position_at` needs).
+
+        Raises:
+            EvaluationError: At the first time where a coordinate fails, naming :attr:`source`,
+                its key path, the time and what failed.
+        """
+        if not self._varying:
+            return
+        methods: list[Callable[[float], object]] = [
+            expr.derivatives if derivatives else expr.value for _, expr in self._varying
+        ]
+        try:
+            for t in times:
+                for method in methods:
+                    method(t)
+        except EvaluationError as exc:
+            raise exc.with_source(self._source) from None
 
     def __len__(self) -> int:
         return self._dim
 
     def __repr__(self) -> str:
         return f"Trajectory({list(self.texts)!r}, field={self._field!r})"
+
+    def __reduce__(self) -> tuple[type[Trajectory], tuple[tuple[Expression, ...], str, str]]:
+        return (Trajectory, (self._expressions, self._field, self._source))

@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
 from vffnull.errors import ScenarioError
+from vffnull.obstacles.names import NAME_RULE, name_problem, printable
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.gains import Gain
 from vffnull.scenario.schema import Table, join, valid_keys, where
@@ -38,8 +39,14 @@ def _type_name(value: object) -> str:
 
 
 def short(value: object) -> str:
-    """``repr(value)``, cut to 80 characters."""
-    text = repr(value)
+    """``repr(value)``, cut to 80 characters (an integer too long to print: its digit count)."""
+    if isinstance(value, int) and value.bit_length() > 256:
+        digits = int(value.bit_length() * math.log10(2)) + 1
+        return f"<an integer of about {digits} digits>"
+    try:
+        text = repr(value)
+    except ValueError:  # an array holding an integer too long to print
+        return f"<{type(value).__name__} holding an integer too long to print>"
     return text if len(text) <= 80 else text[:77] + "..."
 
 
@@ -59,10 +66,13 @@ class Checker:
         self.source = source
 
     def fail(self, path: str, message: str) -> ScenarioError:
-        """A :class:`ScenarioError` ``"<source>: <path>: <message>"`` (to raise)."""
-        return ScenarioError(
-            f"{self.source}: {path}: {message}" if path else f"{self.source}: {message}"
-        )
+        """A :class:`ScenarioError` ``"<source>: <path>: <message>"`` (to raise).
+
+        Control characters (of keys or values written into the message) are escaped, so the
+        message is one safe terminal line.
+        """
+        text = f"{self.source}: {path}: {message}" if path else f"{self.source}: {message}"
+        return ScenarioError(printable(text))
 
     def table(self, value: object, path: str, schema: Table) -> dict[str, Any]:
         """A table with no unknown keys and every required key."""
@@ -106,6 +116,7 @@ class Checker:
         strict: bool = False,
         maximum: float | None = None,
         maximum_text: str | None = None,
+        inclusive_maximum: bool = False,
     ) -> float:
         """A finite number (an integer or a float, not a boolean) within bounds.
 
@@ -114,26 +125,41 @@ class Checker:
             path: The key path, for messages.
             minimum: The lower bound, or None.
             strict: Whether the lower bound is excluded.
-            maximum: An exclusive upper bound, or None.
+            maximum: The upper bound, or None.
             maximum_text: How to name the upper bound in messages (default: its value).
+            inclusive_maximum: Whether the upper bound is allowed (default: excluded).
         """
         if _is_number(value):
-            x = float(cast(float, value))
+            try:
+                x = float(cast(float, value))
+            except OverflowError:  # an integer too large for a float
+                x = math.inf
             above = minimum is None or x > minimum or (x == minimum and not strict)
-            if math.isfinite(x) and above and (maximum is None or x < maximum):
+            below = maximum is None or x < maximum or (x == maximum and inclusive_maximum)
+            if math.isfinite(x) and above and below:
                 return x
         bound = ""
         if minimum is not None:
             bound = f" {'>' if strict else '>='} {minimum:g}"
         if maximum is not None:
-            bound += f"{' and' if bound else ''} < {maximum_text or format(maximum, 'g')}"
+            top = maximum_text or format(maximum, "g")
+            bound += f"{' and' if bound else ''} {'<=' if inclusive_maximum else '<'} {top}"
         raise self.fail(path, f"expected a finite number{bound}, {found(value)}")
 
-    def integer(self, value: object, path: str, *, minimum: int) -> int:
-        """An integer >= ``minimum``."""
-        if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-            raise self.fail(path, f"expected an integer >= {minimum}, {found(value)}")
+    def integer(self, value: object, path: str, *, minimum: int, maximum: int) -> int:
+        """An integer in [``minimum``, ``maximum``]."""
+        if not isinstance(value, int) or isinstance(value, bool) or not minimum <= value <= maximum:
+            raise self.fail(
+                path, f"expected an integer >= {minimum} and <= {maximum}, {found(value)}"
+            )
         return value
+
+    def name(self, value: object, path: str) -> str:
+        """A name (of an obstacle), see :data:`~vffnull.obstacles.names.NAME_RULE`."""
+        why = name_problem(value)
+        if why is not None:
+            raise self.fail(path, f"expected a name of {NAME_RULE}; {why}: {found(value)}")
+        return cast(str, value)
 
     def length(self, value: Sequence[object], path: str, length: int, length_text: str) -> None:
         """Refuse an array that has not ``length`` entries (``length_text`` says which)."""
@@ -162,19 +188,17 @@ class Checker:
             raise self.fail(path, "expected a non-empty array of numbers, found []")
         if length is not None:
             self.length(value, path, length, length_text)
-        out = []
-        for i, item in enumerate(value):
-            sub = f"{path}[{i}]"
-            if inclusive_maximum and maximum is not None:
-                x = self.number(item, sub, minimum=minimum, strict=strict)
-                if x > maximum:
-                    raise self.fail(
-                        sub, f"expected a number in [{minimum:g}, {maximum:g}], {found(item)}"
-                    )
-            else:
-                x = self.number(item, sub, minimum=minimum, strict=strict, maximum=maximum)
-            out.append(x)
-        return tuple(out)
+        return tuple(
+            self.number(
+                item,
+                f"{path}[{i}]",
+                minimum=minimum,
+                strict=strict,
+                maximum=maximum,
+                inclusive_maximum=inclusive_maximum,
+            )
+            for i, item in enumerate(value)
+        )
 
     def gain(
         self, value: object, path: str, *, strict: bool, length: int | None = None, what: str = ""
@@ -200,14 +224,12 @@ class Checker:
         *,
         length: int,
         length_text: str,
-        duration: float,
-        jets: bool = False,
     ) -> Trajectory:
         """A trajectory of time: an array of numbers or expression strings of ``t``.
 
-        The trajectory is evaluated at ``t = 0`` and ``t = duration``, so that a formula that
-        is undefined there is refused now rather than during the run; with ``jets`` its first
-        and second derivatives too (a reference).
+        Only compiled here: it is evaluated over the whole run once the control rate is known
+        (:func:`~vffnull.scenario.limits.check_expressions`). The trajectory knows the file
+        and the key path of each entry, and names them in its errors.
         """
         if not isinstance(value, list | tuple):
             raise self.fail(
@@ -216,13 +238,4 @@ class Checker:
                 f"({length_text}), {found(value)}",
             )
         self.length(value, path, length, length_text)
-        try:
-            trajectory = Trajectory.from_spec(list(value), path)
-            for t in (0.0, duration):
-                if jets:
-                    trajectory.evaluate(t)
-                else:
-                    trajectory.position_at(t)
-        except ScenarioError as exc:  # ExpressionError included: keep the class
-            raise type(exc)(f"{self.source}: {exc}") from exc
-        return trajectory
+        return Trajectory.from_spec(list(value), path, self.source)

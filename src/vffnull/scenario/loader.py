@@ -1,8 +1,10 @@
 """Build a :class:`~.specs.Scenario` from a dictionary or a TOML file.
 
 :func:`scenario_from_dict` validates the tables in order (each with what it needs of the earlier
-ones); :func:`load_scenario` reads the file, applies the overrides and validates the result, so
-overrides are validated like the file itself.
+ones), then checks the run's bounds and samples its expressions over the whole run
+(:mod:`.limits`); :func:`load_scenario` reads the file (at most
+:data:`~.limits.MAX_FILE_BYTES`), applies the overrides and validates the result, so overrides
+are validated like the file itself.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from vffnull.errors import ScenarioError
-from vffnull.scenario import obstacle_table, sections
+from vffnull.obstacles.names import printable
+from vffnull.scenario import limits, obstacle_table, sections
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.overrides import apply_overrides
 from vffnull.scenario.schema import ROOT
@@ -23,7 +26,7 @@ from vffnull.scenario.specs import Scenario
 
 __all__ = ["load_scenario", "scenario_from_dict"]
 
-_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+_NAME_RE = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{limits.MAX_NAME_LENGTH - 1}}}")
 _LINE_RE = re.compile(r"\(at line (\d+), column (\d+)\)")
 
 
@@ -41,29 +44,32 @@ def scenario_from_dict(
         The validated scenario.
 
     Raises:
-        ScenarioError: A missing, unknown or invalid key; the message names ``source`` and the
-            key path.
-        ExpressionError: An expression string that is not an allowed function of ``t``.
+        ScenarioError: A missing, unknown or invalid key, a value out of the bounds of
+            :mod:`.limits`; the message names ``source`` and the key path.
+        ExpressionError: An expression string that is not an allowed function of ``t``, or
+            one that fails during the run (:class:`~vffnull.expressions.EvaluationError`).
     """
     c = Checker(source)
     base_dir = Path(base_dir)
+    limits.check_nesting(data, source)
     d = c.table(data, "", ROOT)
     name = d["name"]
     if not isinstance(name, str) or not _NAME_RE.fullmatch(name):
         raise c.fail(
             "name",
-            "expected a safe directory name (1 to 100 letters, digits, '.', '_' or '-', "
-            f"starting with a letter or a digit), {found(name)}",
+            f"expected a safe directory name (1 to {limits.MAX_NAME_LENGTH} letters, digits, "
+            f"'.', '_' or '-', starting with a letter or a digit), {found(name)}",
         )
     description = d.get("description", "")
     if not isinstance(description, str):
         raise c.fail("description", f"expected a string, {found(description)}")
     duration = c.number(d["duration"], "duration", minimum=0.0, strict=True)
     robot, raw_robot = sections.robot(c, d["robot"], base_dir)
-    reference, raw_reference = sections.reference(c, d["reference"], robot, duration)
+    reference, raw_reference = sections.reference(c, d["reference"], robot)
     controller, raw_controller = sections.controller(c, d["controller"], robot.m)
+    limits.check_ticks(c, duration, controller.rate_hz)
     field, raw_field = sections.field(c, d["field"])
-    obstacles, raw_obstacles = obstacle_table.obstacles(c, d.get("obstacles", []), duration)
+    obstacles, raw_obstacles = obstacle_table.obstacles(c, d.get("obstacles", []))
     external_force = None
     raw: dict[str, Any] = {
         "name": name,
@@ -76,12 +82,10 @@ def scenario_from_dict(
         "obstacles": raw_obstacles,
     }
     if "external_force" in d:
-        external_force, raw["external_force"] = sections.external_force(
-            c, d["external_force"], duration
-        )
+        external_force, raw["external_force"] = sections.external_force(c, d["external_force"])
     sim, raw["sim"] = sections.sim(c, d.get("sim", {}), controller.rate_hz)
     metrics, raw["metrics"] = sections.metrics(c, d.get("metrics", {}))
-    return Scenario(
+    scenario = Scenario(
         name=name,
         description=description,
         duration=duration,
@@ -97,6 +101,8 @@ def scenario_from_dict(
         source=source,
         base_dir=base_dir,
     )
+    limits.check_expressions(scenario.trajectories(), duration, controller.rate_hz)
+    return scenario
 
 
 def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
@@ -117,17 +123,48 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     file = Path(path)
     source = str(file)
     try:
-        text = file.read_text(encoding="utf-8")
+        if file.exists() and not file.is_file():  # a folder, a device, a FIFO: never read
+            raise ScenarioError(f"{printable(source)}: the scenario is not a regular file")
+        with file.open("rb") as fh:
+            content = fh.read(limits.MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise ScenarioError(f"{source}: scenario file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{source}: cannot read the scenario file: {exc}") from exc
+        raise ScenarioError(f"{printable(source)}: scenario file not found") from None
+    except OSError as exc:
+        raise ScenarioError(
+            f"{printable(source)}: cannot read the scenario file: {printable(str(exc))}"
+        ) from exc
+    if len(content) > limits.MAX_FILE_BYTES:
+        raise ScenarioError(
+            f"{printable(source)}: the scenario file is larger than the limit of "
+            f"{limits.MAX_FILE_BYTES:,} bytes"
+        )
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        match = _LINE_RE.search(str(exc))
-        where = f"line {match.group(1)}, column {match.group(2)}" if match else "unknown line"
-        message = _LINE_RE.sub("", str(exc)).strip()
-        raise ScenarioError(f"{source}: TOML syntax error at {where}: {message}") from exc
+        text = content.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{printable(source)}: cannot read the scenario file: {exc}") from exc
+    data = _parse_toml(text, source)
+    limits.check_nesting(data, source)
     data = apply_overrides(data, overrides, source=source)
     return scenario_from_dict(data, base_dir=file.resolve().parent, source=source)
+
+
+def _parse_toml(text: str, source: str) -> dict[str, Any]:
+    """The parsed TOML text; any failure is one :class:`ScenarioError` line."""
+    where = printable(source)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        match = _LINE_RE.search(str(exc))
+        at = f"line {match.group(1)}, column {match.group(2)}" if match else "unknown line"
+        message = _LINE_RE.sub("", str(exc)).strip()
+        raise ScenarioError(f"{where}: TOML syntax error at {at}: {message}") from exc
+    except RecursionError:
+        raise ScenarioError(
+            f"{where}: arrays or inline tables nested too deep to read (at most "
+            f"{limits.MAX_NESTING} levels are allowed; a scenario needs 3)"
+        ) from None
+    except ValueError:  # Python refuses integers of more than 4300 digits
+        raise ScenarioError(
+            f"{where}: an integer too long to read (thousands of digits); expected numbers that "
+            "fit a float"
+        ) from None

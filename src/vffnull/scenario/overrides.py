@@ -13,6 +13,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from vffnull.errors import ScenarioError
+from vffnull.obstacles.names import printable
 from vffnull.scenario.checks import found
 from vffnull.scenario.schema import ROOT, Map, SchemaNode, Table, Tables, join, valid_keys, where
 
@@ -21,12 +22,16 @@ __all__ = ["apply_overrides"]
 _Fail = Callable[[str], ScenarioError]
 
 
-def _parse_value(text: str) -> Any:
+def _parse_value(text: str, fail: _Fail) -> Any:
     """A TOML value (``v = <text>``), or the text itself if that is not one TOML value."""
     try:
         parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise fail("the value's arrays or inline tables are nested too deep to read") from None
+    except ValueError:  # Python refuses integers of more than 4300 digits
+        raise fail("the value holds an integer too long to read (thousands of digits)") from None
     if list(parsed) != ["v"]:
         return text
     return parsed["v"]
@@ -37,11 +42,12 @@ def _index(part: str, container: object, path: str, fail: _Fail) -> int:
         raise fail(f"'{path}' is not an array here ({found(container)}); cannot index it")
     if not re.fullmatch(r"\d+", part):
         raise fail(f"'{path}' is an array: expected an integer index after it, found {part!r}")
-    i = int(part)
+    i = int(part) if len(part) <= 18 else len(container)  # no int() of thousands of digits
     if i >= len(container):
         valid = f"0 to {len(container) - 1}" if container else "none, the array is empty"
         raise fail(
-            f"index {i} out of range for '{path}' ({len(container)} entries; valid: {valid})"
+            f"index {part if len(part) <= 18 else part[:15] + '...'} out of range for '{path}' "
+            f"({len(container)} entries; valid: {valid})"
         )
     return i
 
@@ -124,15 +130,17 @@ def apply_overrides(
 
     Raises:
         ScenarioError: An override without ``=``, an empty key, a key path that does not exist
-            in the scenario schema (the message lists the valid keys at that level) or an index
-            out of range. The values themselves are validated later by
-            :func:`scenario_from_dict`.
+            in the scenario schema (the message lists the valid keys at that level), an index
+            out of range, or a value nested too deep or holding an integer too long to read.
+            The values themselves are validated later by :func:`scenario_from_dict`.
     """
     out: dict[str, Any] = copy.deepcopy(dict(data))
     for override in overrides:
 
         def fail(message: str, override: str = override) -> ScenarioError:
-            return ScenarioError(f"{source}: override {override!r}: {message}")
+            long = isinstance(override, str) and len(override) > 200
+            shown = override[:150] + "..." if long else override
+            return ScenarioError(printable(f"{source}: override {shown!r}: {message}"))
 
         if not isinstance(override, str) or "=" not in override:
             raise fail("expected KEY=VALUE (such as 'field.gamma=0'), found no '='")
@@ -140,5 +148,5 @@ def apply_overrides(
         parts = [p.strip() for p in key.strip().split(".")]
         if not key.strip() or any(not p for p in parts):
             raise fail(f"expected a dotted key path before '=', found {key.strip()!r}")
-        _set(out, parts, _parse_value(text.strip()), fail)
+        _set(out, parts, _parse_value(text.strip(), fail), fail)
     return out

@@ -1,14 +1,17 @@
 """The schema of a scenario file: its tables, their keys, which are required, which are arrays.
 
 The schema names the valid keys in unknown-key errors and tells an override (``KEY=VALUE``) which
-key paths exist and which may be indexed. :data:`SHAPE_SIZES` gives the size keys of each obstacle
-shape.
+key paths exist and which may be indexed. The obstacle shapes and the size keys each takes come
+from the shape registry (:mod:`vffnull.obstacles.shapes`): :data:`SHAPE_SIZES` is its view, and
+an obstacle table's keys are its size keys with ``name``, ``shape``, ``position`` and ``color``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
+
+from vffnull.obstacles.shapes import SHAPE_SIZES, SIZE_KEYS
 
 __all__ = [
     "CONTROLLER",
@@ -22,6 +25,7 @@ __all__ = [
     "SHAPE_SIZES",
     "SIM",
     "SIZE_KEYS",
+    "XYZ",
     "Map",
     "SchemaNode",
     "Table",
@@ -32,16 +36,8 @@ __all__ = [
     "where",
 ]
 
-#: The obstacle shapes, each with the size keys it takes (all required).
-SHAPE_SIZES: Mapping[str, tuple[str, ...]] = {
-    "sphere": ("radius",),
-    "cylinder": ("radius", "length"),
-    "box": ("size",),
-    "capsule": ("radius", "length"),
-}
-
-#: Every size key of an obstacle, whatever its shape.
-SIZE_KEYS = ("radius", "length", "size")
+#: The length text of a vector of the world frame.
+XYZ = "x, y, z"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,9 +107,7 @@ OBSTACLE = Table(
     {
         "name": _V,
         "shape": _V,
-        "radius": _V,
-        "length": _V,
-        "size": _L,
+        **{key.name: (_L if key.count > 1 else _V) for key in SIZE_KEYS.values()},
         "position": _L,
         "color": _L,
     },

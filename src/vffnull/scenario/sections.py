@@ -5,7 +5,8 @@ Every function takes a :class:`~.checks.Checker` and the table as parsed, and re
 the table in its validated form (defaults filled in, keys whose value is None left out), which goes
 into :attr:`~vffnull.scenario.Scenario.raw`. The tables are validated in the order of
 :func:`~vffnull.scenario.scenario_from_dict`, each with what it needs of the earlier ones (the task
-dimension ``m``, the duration, the control rate).
+dimension ``m``, the control rate); the expressions of time are only compiled here and checked
+over the whole run by :func:`~.limits.check_expressions`.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from vffnull.field.params import MESH_MODES
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.gains import Gain, resolve_gain
+from vffnull.scenario.limits import MAX_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, MIN_DT, MIN_RATE_HZ
 from vffnull.scenario.schema import (
     CONTROLLER,
     EXTERNAL_FORCE,
@@ -26,6 +28,7 @@ from vffnull.scenario.schema import (
     REFERENCE,
     ROBOT,
     SIM,
+    XYZ,
 )
 from vffnull.scenario.specs import (
     ControllerSpec,
@@ -37,7 +40,6 @@ from vffnull.scenario.specs import (
 )
 
 __all__ = [
-    "XYZ",
     "Raw",
     "controller",
     "external_force",
@@ -52,9 +54,6 @@ _TASK_LETTERS = "xyz"
 _SINGULARITY_MODES = ("damp", "raise")
 _LAWS = ("paper", "inverse_dynamics")
 _DT_TOLERANCE = 1e-9
-
-#: The length text of a vector of the world frame.
-XYZ = "x, y, z"
 
 #: A table in its validated form.
 Raw = dict[str, Any]
@@ -134,9 +133,7 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
     return spec, raw
 
 
-def reference(
-    c: Checker, value: object, spec: RobotSpec, duration: float
-) -> tuple[Trajectory, Raw]:
+def reference(c: Checker, value: object, spec: RobotSpec) -> tuple[Trajectory, Raw]:
     """``[reference]``: one position entry per task component of ``spec``."""
     d = c.table(value, "reference", REFERENCE)
     position = c.trajectory(
@@ -144,8 +141,6 @@ def reference(
         "reference.position",
         length=spec.m,
         length_text=f"one per task component of robot.task = {spec.task!r}",
-        duration=duration,
-        jets=True,
     )
     return position, {"position": list(d["position"])}
 
@@ -153,7 +148,13 @@ def reference(
 def controller(c: Checker, value: object, m: int) -> tuple[ControllerSpec, Raw]:
     """``[controller]``; ``Ks`` and ``Kp`` have ``m`` entries (the task dimension)."""
     d = c.table(value, "controller", CONTROLLER)
-    rate = c.number(d.get("rate_hz", 1000.0), "controller.rate_hz", minimum=0.0, strict=True)
+    rate = c.number(
+        d.get("rate_hz", 1000.0),
+        "controller.rate_hz",
+        minimum=MIN_RATE_HZ,
+        maximum=MAX_RATE_HZ,
+        inclusive_maximum=True,
+    )
     what = "one per task component, len(robot.task)"
     ks = c.gain(d["Ks"], "controller.Ks", strict=True, length=m, what=what)
     kp = c.gain(d["Kp"], "controller.Kp", strict=True, length=m, what=what)
@@ -211,21 +212,20 @@ def field(c: Checker, value: object) -> tuple[FieldSpec, Raw]:
     return spec, raw
 
 
-def external_force(c: Checker, value: object, duration: float) -> tuple[ExternalForceSpec, Raw]:
+def external_force(c: Checker, value: object) -> tuple[ExternalForceSpec, Raw]:
     """``[external_force]``: a force at the tip, unmeasured unless ``measured = true``."""
     d = c.table(value, "external_force", EXTERNAL_FORCE)
-    force = c.trajectory(
-        d["force"], "external_force.force", length=3, length_text=XYZ, duration=duration
-    )
+    force = c.trajectory(d["force"], "external_force.force", length=3, length_text=XYZ)
     measured = c.boolean(d.get("measured", False), "external_force.measured")
     return ExternalForceSpec(force, measured), {"force": list(d["force"]), "measured": measured}
 
 
 def sim(c: Checker, value: object, rate_hz: float) -> tuple[SimSpec, Raw]:
-    """``[sim]``; ``dt`` divides the control period ``1 / rate_hz`` [s]."""
+    """``[sim]``; ``dt`` >= 1 us divides the control period ``1 / rate_hz`` [s] in at most
+    :data:`~.limits.MAX_SUBSTEPS` steps."""
     d = c.table(value, "sim", SIM)
     period = 1.0 / rate_hz
-    dt = c.number(d.get("dt", period), "sim.dt", minimum=0.0, strict=True)
+    dt = c.number(d.get("dt", period), "sim.dt", minimum=MIN_DT)
     substeps = round(period / dt)
     if substeps < 1 or abs(substeps * dt - period) > _DT_TOLERANCE * period:
         raise c.fail(
@@ -234,7 +234,14 @@ def sim(c: Checker, value: object, rate_hz: float) -> tuple[SimSpec, Raw]:
             f"{period!r} s; expected the period divided by a whole number (such as {period!r}, "
             f"{period / 2!r} or {period / 10!r})",
         )
-    log_every = c.integer(d.get("log_every", 10), "sim.log_every", minimum=1)
+    if substeps > MAX_SUBSTEPS:
+        raise c.fail(
+            "sim.dt",
+            f"found {dt!r}, which makes {substeps} plant steps per control period "
+            f"1/controller.rate_hz = {period!r} s, more than the limit of {MAX_SUBSTEPS}; "
+            f"expected sim.dt >= {period / MAX_SUBSTEPS!r} s",
+        )
+    log_every = c.integer(d.get("log_every", 10), "sim.log_every", minimum=1, maximum=MAX_TICKS)
     return SimSpec(dt, log_every, substeps), {"dt": dt, "log_every": log_every}
 
 

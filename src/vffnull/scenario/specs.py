@@ -11,6 +11,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from vffnull.obstacles.trajectory import Trajectory
+from vffnull.scenario import limits
+from vffnull.scenario.checks import Checker
 from vffnull.scenario.gains import Gain, resolve_gain
 
 __all__ = [
@@ -145,11 +147,13 @@ class FieldSpec:
 class ObstacleSpec:
     """One obstacle.
 
-    Cylinders and capsules have their axis along the world z axis; every shape is centred at
-    ``position``.
+    The shape is a name of the shape registry (:data:`vffnull.obstacles.shapes.SHAPES`), which
+    says which sizes it takes. Cylinders and capsules have their axis along the world z axis;
+    every shape is centred at ``position``.
 
     Attributes:
-        name: A name unique among the scenario's obstacles.
+        name: A name unique among the scenario's obstacles, of 1 to 64 characters without
+            ``/``, ``\\`` or control characters.
         shape: ``"sphere"``, ``"cylinder"``, ``"box"`` or ``"capsule"``.
         radius: The radius [m] of a sphere, cylinder or capsule; None for a box.
         length: The length along z [m] of a cylinder, or of the cylindrical part of a capsule
@@ -160,7 +164,7 @@ class ObstacleSpec:
     """
 
     name: str
-    shape: Literal["sphere", "cylinder", "box", "capsule"]
+    shape: str
     radius: float | None
     length: float | None
     size: tuple[float, float, float] | None
@@ -251,14 +255,28 @@ class Scenario:
     def with_duration(self, duration: float) -> Scenario:
         """A copy with another duration [s] (the ``--duration`` option).
 
-        Raises:
-            ScenarioError: A duration that is not a finite number > 0.
-        """
-        from vffnull.scenario.loader import (
-            scenario_from_dict,  # the loader builds scenarios: import it late
-        )
+        The duration is validated like the file's: a finite number > 0, within the tick limit
+        (:data:`~vffnull.scenario.limits.MAX_TICKS`) at the scenario's rate, and every
+        expression of time is checked over the new run.
 
+        Raises:
+            ScenarioError: A duration that is not a finite number > 0, or too many ticks.
+            EvaluationError: An expression that fails during the new run (an
+                :class:`~vffnull.errors.ExpressionError`).
+        """
+        c = Checker(self.source)
+        duration = c.number(duration, "duration", minimum=0.0, strict=True)
+        rate = self.controller.rate_hz
+        limits.check_ticks(c, duration, rate)
+        limits.check_expressions(self.trajectories(), duration, rate)
         raw = copy.deepcopy(self.raw)
         raw["duration"] = duration
-        # validated again, the duration like the file's; the trajectories are checked at it
-        return scenario_from_dict(raw, base_dir=self.base_dir, source=self.source)
+        return dataclasses.replace(self, duration=duration, raw=raw)
+
+    def trajectories(self) -> tuple[tuple[Trajectory, bool], ...]:
+        """Every trajectory of time, each with whether its derivatives are read (the reference)."""
+        out = [(self.reference, True)]
+        out += [(o.position, False) for o in self.obstacles]
+        if self.external_force is not None:
+            out.append((self.external_force.force, False))
+        return tuple(out)

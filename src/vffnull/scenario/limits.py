@@ -1,0 +1,176 @@
+"""The bounds of a scenario, checked at load before anything is allocated or simulated.
+
+A scenario outside these bounds is refused with one :class:`~vffnull.errors.ScenarioError` line
+that names the file and the key:
+
+- at most :data:`MAX_TICKS` control ticks (``duration * controller.rate_hz``, 10^7);
+- ``controller.rate_hz`` in [:data:`MIN_RATE_HZ`, :data:`MAX_RATE_HZ`] (1 Hz to 100 kHz);
+- ``sim.dt`` >= :data:`MIN_DT` (1 us), and at most :data:`MAX_SUBSTEPS` plant steps per
+  control period (``1 / (controller.rate_hz * sim.dt)``, 1000);
+- ``sim.log_every`` at most :data:`MAX_TICKS`;
+- obstacle and scenario names of at most :data:`MAX_NAME_LENGTH` characters (64), see
+  :data:`~vffnull.obstacles.names.NAME_RULE`;
+- arrays and tables nested at most :data:`MAX_NESTING` deep (a scenario needs 3), a file of at
+  most :data:`MAX_FILE_BYTES`; numbers finite (no ``nan``, ``inf`` or integers too large for a
+  float) wherever a number is read.
+
+The expressions of time (the reference, the obstacles' positions, the external force) are
+evaluated before the run at every control tick, or at :data:`MAX_CHECK_SAMPLES` ticks evenly
+spread over the run (both ends included) when the run is longer: a formula that fails during the
+run (``1/(t - 0.1)``, ``log(t - 5)``, ``sqrt(1 - t)``) is refused with its key path, the time and
+what failed. The reference is checked with its first and second derivatives, which the
+controller reads. A failure between the sampled times is still reported during the run, by the
+same :class:`~vffnull.expressions.EvaluationError`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+from vffnull.errors import ScenarioError
+from vffnull.obstacles.names import MAX_NAME_LENGTH, printable
+from vffnull.obstacles.trajectory import Trajectory
+from vffnull.scenario.checks import Checker
+
+__all__ = [
+    "MAX_CHECK_SAMPLES",
+    "MAX_FILE_BYTES",
+    "MAX_NAME_LENGTH",
+    "MAX_NESTING",
+    "MAX_RATE_HZ",
+    "MAX_SUBSTEPS",
+    "MAX_TICKS",
+    "MIN_DT",
+    "MIN_RATE_HZ",
+    "check_expressions",
+    "check_nesting",
+    "check_ticks",
+    "sample_times",
+]
+
+#: The most control ticks of a run (``duration * controller.rate_hz``).
+MAX_TICKS = 10_000_000
+
+#: The lowest control rate [Hz].
+MIN_RATE_HZ = 1.0
+
+#: The highest control rate [Hz].
+MAX_RATE_HZ = 100_000.0
+
+#: The shortest plant step ``sim.dt`` [s].
+MIN_DT = 1e-6
+
+#: The most plant steps per control period.
+MAX_SUBSTEPS = 1000
+
+#: The deepest nesting of arrays and inline tables in a scenario (the file needs 3).
+MAX_NESTING = 16
+
+#: The largest scenario file [bytes].
+MAX_FILE_BYTES = 1_000_000
+
+#: The most times at which each expression is checked before a run.
+MAX_CHECK_SAMPLES = 4001
+
+
+def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
+    """The number of control ticks after the first, refused beyond :data:`MAX_TICKS`.
+
+    Args:
+        c: The checker, for messages.
+        duration: The validated duration [s].
+        rate_hz: The validated control rate [Hz].
+
+    Returns:
+        ``round(duration * rate_hz)``, as the simulator counts them.
+
+    Raises:
+        ScenarioError: On ``duration``, with the count and the limit.
+    """
+    ticks = duration * rate_hz
+    if not ticks <= MAX_TICKS:  # also inf
+        raise c.fail(
+            "duration",
+            f"{duration:g} s at controller.rate_hz = {rate_hz:g} Hz is {ticks:,.0f} control "
+            f"ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
+            f"{MAX_TICKS / rate_hz:g} s at this rate",
+        )
+    return round(duration / (1.0 / rate_hz))
+
+
+def sample_times(duration: float, rate_hz: float) -> list[float]:
+    """The times [s] at which the expressions are checked before a run.
+
+    Every control tick ``k * period`` (computed as the simulator does) if the run has fewer
+    than :data:`MAX_CHECK_SAMPLES` of them, else every ``stride``-th tick, the stride a 1-2-5
+    number (5, 10, 20, 50, ...: round times such as 0.1 s stay on the grid) chosen to keep at
+    most :data:`MAX_CHECK_SAMPLES` times; the last tick and ``duration`` are always included.
+    """
+    period = 1.0 / rate_hz
+    last = round(duration / period)
+    stride = _nice(math.ceil(last / (MAX_CHECK_SAMPLES - 3)))
+    ks = list(range(0, last + 1, stride))
+    if ks[-1] != last:
+        ks.append(last)
+    times = [k * period for k in ks]
+    if times[-1] != duration:
+        times.append(duration)
+    return times
+
+
+def _nice(n: int) -> int:
+    """The smallest of 1, 2, 5, 10, 20, 50, ... that is >= ``n``."""
+    scale = 1
+    while True:
+        for step in (1, 2, 5):
+            if step * scale >= n:
+                return step * scale
+        scale *= 10
+
+
+def check_expressions(
+    trajectories: Iterable[tuple[Trajectory, bool]], duration: float, rate_hz: float
+) -> None:
+    """Evaluate each trajectory over the whole run (see :func:`sample_times`).
+
+    Args:
+        trajectories: Each trajectory with whether its derivatives are read too (the
+            reference).
+        duration: The duration [s].
+        rate_hz: The control rate [Hz].
+
+    Raises:
+        EvaluationError: The first failure, naming the file, the key path, the time and what
+            failed.
+    """
+    todo = [(traj, jets) for traj, jets in trajectories if not traj.is_constant]
+    if not todo:
+        return
+    times = sample_times(duration, rate_hz)
+    for traj, jets in todo:
+        traj.check_times(times, derivatives=jets)
+
+
+def check_nesting(data: Mapping[str, Any], source: str) -> None:
+    """Refuse arrays or tables nested deeper than :data:`MAX_NESTING` (walked without recursion).
+
+    Raises:
+        ScenarioError: Naming the key path of the first too deep value.
+    """
+    stack: list[tuple[object, str, int]] = [(data, "", 0)]
+    while stack:
+        value, path, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise ScenarioError(
+                f"{source}: {printable(path)}: arrays or tables nested more than "
+                f"{MAX_NESTING} deep; a scenario needs at most 3 levels"
+            )
+        if isinstance(value, Mapping):
+            for key, item in value.items():
+                sub = f"{path}.{key}" if path else str(key)
+                stack.append((item, sub, depth + 1))
+        elif isinstance(value, list | tuple):
+            for i, item in enumerate(value):
+                stack.append((item, f"{path}[{i}]", depth + 1))
