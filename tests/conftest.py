@@ -176,5 +176,5 @@ def law_torque(
 
     tau_in = np.array([-gains.Kv @ q_err, tau_e], dtype=float)
     f = np.zeros(len(x_r)) if f_hat is None else np.asarray(f_hat, dtype=float)
-    ref = np.array((x_r, dx_r, ddx_r), dtype=float)
-    return make_law(law).torque(terms, dec, ref, tau_in, gains, f, ("impedance", "field"))
+    task = np.array((x_r, dx_r, ddx_r, f), dtype=float)
+    return make_law(law).torque(terms, dec, task, tau_in, gains, ("impedance", "field"))

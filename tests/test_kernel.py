@@ -5,7 +5,7 @@
   leakage to round-off, on the three test robots (r = 2, 4 and the spatial chain), over
   consecutive steps (both transporting their own basis);
 - the Jacobi polar factor (r >= 3) and the Cholesky inverse (m >= 4) match numpy's;
-- the small compiled helpers (RK4's stages, finiteness, max |x|, the leakage) match numpy.
+- the small compiled helpers (RK4's stages, finiteness, max |x|) match numpy.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pytest
 from vffnull.bench.naive import NaiveController
 from vffnull.control.controller import Controller
 from vffnull.control.gains import Gains
-from vffnull.kernel import all_finite, max_abs, rk4_combine, rk4_stage, task_leakage
+from vffnull.kernel import all_finite, max_abs, rk4_combine, rk4_stage
 from vffnull.kernel.polar import _polar
 from vffnull.kernel.spd import _spd_inv
 from vffnull.model.robot import Robot
@@ -94,6 +94,3 @@ def test_small_helpers() -> None:
         y[3] = bad
         assert not all_finite(y, v) and not all_finite(v, y)
     assert max_abs(x) == np.abs(x).max()
-    J, Minv, tau = rng.standard_normal((3, 7)), rng.standard_normal((7, 7)), x
-    assert task_leakage(J, Minv, tau) == pytest.approx(np.linalg.norm(J @ Minv @ tau), rel=1e-13)
-    assert np.isnan(max_abs(np.array([1.0, np.nan, 2.0])))

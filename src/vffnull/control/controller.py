@@ -17,7 +17,7 @@ read-only, so what a caller does with a result cannot change the next step.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any
 
@@ -38,7 +38,7 @@ from vffnull.dynamics import (
 )
 from vffnull.errors import ScenarioError, StateError
 from vffnull.field import FieldResult, ForceField
-from vffnull.kernel import all_finite, task_leakage
+from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
 from vffnull.model.state import check_vector
 
@@ -67,7 +67,7 @@ class ControllerStep:
     decomposition: Decomposition
     field: FieldResult | None
     leakage: float
-    reports: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    reports: Mapping[str, Any]
 
     @property
     def tau(self) -> np.ndarray:
@@ -125,7 +125,7 @@ class Controller:
         self.dynamics = TermsComputer(robot)
         self._basis: NullSpaceBasis | None = None
         m = robot.task.dim
-        self._ref_shape = (3, m)
+        self._task_shape = (4, m)
         self._zero_m = np.zeros(m)
         self._zero_m.flags.writeable = False
         self._no_obstacles = np.zeros((0, 3))
@@ -175,8 +175,7 @@ class Controller:
             SingularityError: Near a singularity with the ``"raise"`` policy.
         """
         terms = self.dynamics.compute(q, v)
-        ref = self._reference(x_r, dx_r, ddx_r)
-        f = self._zero_m if f_hat is None else self._task_vector(f_hat, "f_hat", "[N]")
+        task = self._task_input(x_r, dx_r, ddx_r, f_hat)
         positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
         if self._basis is None:
             self._basis = NullSpaceBasis(terms.J)
@@ -190,8 +189,7 @@ class Controller:
             else:
                 tau_k = term.torque(ctx)
             tau_in[k] = tau_k
-        torque = self.law.torque(terms, dec, ref, tau_in, self.gains, f, self.term_names)
-        leakage = float(task_leakage(terms.J, terms.Minv, torque.tau_null))
+        torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
         self._basis.move_to(dec.J_N)
         result = reports.get("field")
         return ControllerStep(
@@ -199,7 +197,7 @@ class Controller:
             terms,
             dec,
             result if isinstance(result, FieldResult) else None,
-            leakage,
+            torque.leakage,
             MappingProxyType(reports),
         )
 
@@ -218,20 +216,23 @@ class Controller:
         except StateError as exc:
             raise StateError(f"Controller.step: {exc}") from None
 
-    def _reference(self, x_r: Any, dx_r: Any, ddx_r: Any) -> np.ndarray:
-        """x_r, dx_r and ddx_r as the rows of one (3, m) array, checked."""
+    def _task_input(self, x_r: Any, dx_r: Any, ddx_r: Any, f_hat: Any) -> np.ndarray:
+        """x_r, dx_r, ddx_r and f_hat (zero if None) as the rows of one (4, m) array,
+        checked."""
+        f = self._zero_m if f_hat is None else f_hat
         try:
-            ref = np.array((x_r, dx_r, ddx_r), dtype=float)
+            task = np.array((x_r, dx_r, ddx_r, f), dtype=float)
         except (TypeError, ValueError):
-            ref = None
-        if ref is not None and ref.shape == self._ref_shape:
-            flat = ref.reshape(-1)
+            task = None
+        if task is not None and task.shape == self._task_shape:
+            flat = task.reshape(-1)
             if all_finite(flat, flat):
-                return ref
+                return task
         # the per-argument checks name what is wrong
         rows = (
             self._task_vector(x_r, "x_r", "[m]"),
             self._task_vector(dx_r, "dx_r", "[m/s]"),
             self._task_vector(ddx_r, "ddx_r", "[m/s^2]"),
+            self._task_vector(f, "f_hat", "[N]"),
         )
         return np.array(rows)

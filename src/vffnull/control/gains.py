@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -43,6 +44,15 @@ class Gains:
     Kp: np.ndarray
     K_theta: np.ndarray
     Kv: np.ndarray
+
+    @cached_property
+    def packed(self) -> np.ndarray:
+        """Ks, Kp and K_theta flattened and concatenated, as the compiled law takes them
+        (read-only, computed once)."""
+        out = np.concatenate([np.ravel(k) for k in (self.Ks, self.Kp, self.K_theta)])
+        out = out.astype(float, copy=False)
+        out.setflags(write=False)
+        return out
 
     @classmethod
     def from_values(

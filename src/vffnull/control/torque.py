@@ -38,10 +38,11 @@ class ControlTorque:
         s: np.ndarray,
         F_x: np.ndarray,
         F_theta: np.ndarray,
+        leakage: float,
         term_names: tuple[str, ...],
     ) -> ControlTorque:
         """Pack the parts computed by a law written with numpy (tau = tau_task + tau_null)."""
-        parts = (tau_task + tau_null, tau_task, tau_null, tau_terms, e, s, F_x, F_theta)
+        parts = (tau_task + tau_null, tau_task, tau_null, tau_terms, e, s, F_x, F_theta, [leakage])
         packed = np.concatenate([np.ravel(p) for p in parts]).astype(float, copy=False)
         return cls(freeze(packed), int(tau_task.shape[0]), int(e.shape[0]), term_names)
 
@@ -88,6 +89,11 @@ class ControlTorque:
     def F_theta(self) -> np.ndarray:
         """Null-space generalised force, (r,)."""
         return self._part(7)
+
+    @property
+    def leakage(self) -> float:
+        """|J M^-1 tau_null| [m/s^2]: the task acceleration the null-space torque produces."""
+        return float(self.packed[-1])
 
     def term_torque(self, name: str) -> np.ndarray:
         """The share of the null-space term ``name`` [N m], (n,); zeros if there is none."""

@@ -23,12 +23,13 @@ else holds.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import scipy.linalg as sla
 
 from vffnull.dynamics.nullspace import NullSpaceBasis
-from vffnull.dynamics.packed import decomposition_slices, freeze, part
+from vffnull.dynamics.packed import decomposition_slices, freeze
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.dynamics.terms import Terms
 from vffnull.errors import SingularityError
@@ -55,11 +56,9 @@ class Decomposition:
 
     def _part(self, index: int, rows: str, cols: str = "") -> np.ndarray:
         """Part ``index`` of ``packed``, shaped (rows, cols) with each a letter n, m or r."""
-        m, n = self.J.shape
-        sizes = {"n": n, "m": m, "r": n - m}
-        span = decomposition_slices(n, m)[index]
-        shape = (sizes[rows], sizes[cols]) if cols else None
-        return part(self.packed, span, shape)
+        start, stop, shape = _parts(self.J.shape)[index]
+        view = self.packed[start:stop]
+        return view if shape is None else view.reshape(shape)
 
     @property
     def n(self) -> int:
@@ -122,14 +121,24 @@ class Decomposition:
         return self._part(8, "r")
 
     @property
+    def dx(self) -> np.ndarray:
+        """Task velocity J v [m/s], (m,)."""
+        return self._part(9, "m")
+
+    @property
+    def JMinv(self) -> np.ndarray:
+        """J M^-1, (m, n)."""
+        return self._part(10, "m", "n")
+
+    @property
     def sigma_min(self) -> float:
         """Smallest singular value of J [m/rad]."""
-        return float(self.packed[decomposition_slices(self.n, self.m)[9][0]])
+        return float(self.packed[-2])
 
     @property
     def damping2(self) -> float:
         """lambda^2 applied [m^2/rad^2] (0 away from singularities)."""
-        return float(self.packed[decomposition_slices(self.n, self.m)[9][0] + 1])
+        return float(self.packed[-1])
 
     @property
     def J_e(self) -> np.ndarray:
@@ -203,7 +212,8 @@ def compute_decomposition(
         policy.kernel_parameters,
     )
     dec = Decomposition(freeze(packed), terms.J, terms.dJ)
-    policy.check(dec.sigma_min)
+    if policy.mode == "raise":
+        policy.check(dec.sigma_min)
     if status != STATUS_OK:
         raise SingularityError(
             f"the decomposition failed at smallest singular value {dec.sigma_min:.3g} of the "
@@ -216,3 +226,20 @@ def compute_decomposition(
 
 
 _DEFAULT_POLICY = SingularityPolicy()
+
+#: the shape of each part of a packed decomposition, in letters (n joints, m task, r = n - m)
+_SHAPES = (
+    ("n", "r"), ("n", "r"), ("m", "m"), ("n", "m"), ("r", "r"), ("r", "n"), ("r", "n"),
+    ("n", "n"), ("r",), ("m",), ("m", "n"), ("s",),
+)  # fmt: skip
+
+
+@cache
+def _parts(mn: tuple[int, int]) -> tuple[tuple[int, int, tuple[int, ...] | None], ...]:
+    """(start, stop, shape or None for a vector) of each part, for J of shape (m, n)."""
+    m, n = mn
+    size = {"n": n, "m": m, "r": n - m, "s": 2}
+    return tuple(
+        (start, stop, tuple(size[d] for d in dims) if len(dims) == 2 else None)
+        for (start, stop), dims in zip(decomposition_slices(n, m), _SHAPES, strict=True)
+    )

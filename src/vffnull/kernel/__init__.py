@@ -11,7 +11,7 @@ few microseconds. The kernels:
 - :func:`paper_law`: the paper's control law (:mod:`vffnull.kernel.law`);
 - :func:`select_pairs`, :func:`field_forces`, :func:`fold_clearance`: the force field;
 - :func:`rk4_stage`, :func:`rk4_combine`, :func:`all_finite`, :func:`max_abs`,
-  :func:`tick_norms`, :func:`task_leakage`: the plant's integrator and the per-tick figures.
+  :func:`tick_norms`: the plant's integrator and the per-tick figures.
 
 Their outputs are packed buffers whose offsets :mod:`vffnull.kernel.layout` states once. An
 independent plain numpy statement of the same decomposition and law is
@@ -25,9 +25,12 @@ from vffnull.kernel.field import (
     FIELD_ACTIVE,
     FIELD_BOUND,
     FIELD_EXACT,
+    LAW_CONSTANTS,
     field_forces,
     fold_clearance,
+    force_magnitude,
     select_pairs,
+    unsaturated_magnitude,
 )
 from vffnull.kernel.law import paper_law
 from vffnull.kernel.layout import (
@@ -43,7 +46,6 @@ from vffnull.kernel.vector import (
     max_abs,
     rk4_combine,
     rk4_stage,
-    task_leakage,
     tick_norms,
 )
 
@@ -52,6 +54,7 @@ __all__ = [
     "FIELD_ACTIVE",
     "FIELD_BOUND",
     "FIELD_EXACT",
+    "LAW_CONSTANTS",
     "STATUS_FAILED",
     "STATUS_OK",
     "TORQUE_PARTS",
@@ -61,12 +64,13 @@ __all__ = [
     "decomposition_offsets",
     "field_forces",
     "fold_clearance",
+    "force_magnitude",
     "max_abs",
     "paper_law",
     "rk4_combine",
     "rk4_stage",
     "select_pairs",
-    "task_leakage",
     "tick_norms",
     "torque_offsets",
+    "unsaturated_magnitude",
 ]

@@ -8,7 +8,7 @@
     J_N      = polar(J_N' - J^+ J J_N'),   dJ_N = -J^+ dJ J_N      (transported basis)
     Lambda   = (J M^-1 J^T + lambda^2 s I)^-1,   s = tr(J M^-1 J^T) / tr(J J^T)
     J#       = M^-1 J^T Lambda
-    Xi       = J_N^T M J_N,   J_N# = Xi^-1 J_N^T M,   theta = J_N# v
+    Xi       = J_N^T M J_N,   J_N# = Xi^-1 J_N^T M,   theta = J_N# v,   dx = J v
     dXi      = dJ_N^T M J_N + J_N^T dM J_N + J_N^T M dJ_N,   dM = C + C^T
     d(J_N#)/dt = Xi^-1 (dJ_N^T M + J_N^T dM - dXi J_N#)
     J_e^-1   = [J#, J_N],   dJ_e = [dJ; d(J_N#)/dt]
@@ -65,7 +65,9 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
     dJ_N_sharp = out[o[6] : o[7]].reshape((r, n))
     mu_e = out[o[7] : o[8]].reshape((n, n))
     theta = out[o[8] : o[9]]
-    scalars = out[o[9] : o[10]]
+    dx = out[o[9] : o[10]]
+    JMinv = out[o[10] : o[11]].reshape((m, n))
+    scalars = out[o[11] : o[12]]
 
     # singularity: sigma_min of J and the damping lambda^2 it calls for
     JJt = mmt(J, J)
@@ -90,7 +92,8 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
     dJ_N[:, :] = -mm(J_pinv, mm(dJ, J_N))
 
     # task inertia Lambda and the inertia-weighted inverse J#
-    JMinv = mm(J, Minv)
+    JMinv[:, :] = mm(J, Minv)
+    dx[:] = mv(J, v)
     Lambda_inv = mmt(JMinv, J)
     if lam2 > 0.0:
         tr_l = 0.0

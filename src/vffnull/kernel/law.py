@@ -15,6 +15,8 @@ Each term's share of the null-space torque, J_N#^T J_N^T tau_k, is reported too.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -25,24 +27,22 @@ __all__ = ["paper_law"]
 
 
 @njit(cache=True, error_model="numpy")
-def paper_law(g, J, v, x, dec, ref, f_hat, tau_in, Ks, Kp, K_theta):
+def paper_law(g, J, x, dec, task, tau_in, gains):
     """The torque of the paper's law (the module docstring's formulas).
 
     Args:
         g: Gravity torques [N m], (n,).
         J: Task Jacobian, (m, n).
-        v: Joint velocity, (n,).
         x: Task position [m], (m,).
         dec: The packed decomposition of :func:`vffnull.kernel.decompose`.
-        ref: Reference position [m], velocity [m/s] and acceleration [m/s^2], (3, m).
-        f_hat: Measured external task force [N], (m,).
+        task: Rows x_r [m], dx_r [m/s], ddx_r [m/s^2] and the measured external task force
+            f_hat [N], (4, m).
         tau_in: The null-space terms' joint torques [N m], (k, n).
-        Ks: Sliding gain [1/s], (m, m).
-        Kp: Task damping [kg/s], (m, m).
-        K_theta: Null-space damping, (r, r).
+        gains: Ks [1/s] (m, m), Kp [kg/s] (m, m) and K_theta (r, r), packed in this order.
 
     Returns:
-        The packed torque (see :func:`vffnull.kernel.layout.torque_offsets`).
+        The packed torque (see :func:`vffnull.kernel.layout.torque_offsets`), with the
+        leakage |J M^-1 tau_null| [m/s^2].
     """
     n = g.shape[0]
     m = J.shape[0]
@@ -54,6 +54,11 @@ def paper_law(g, J, v, x, dec, ref, f_hat, tau_in, Ks, Kp, K_theta):
     J_N_sharp = dec[d[5] : d[6]].reshape((r, n))
     mu_e = dec[d[7] : d[8]].reshape((n, n))
     theta = dec[d[8] : d[9]]
+    dx = dec[d[9] : d[10]]
+    JMinv = dec[d[10] : d[11]].reshape((m, n))
+    Ks = gains[: m * m].reshape((m, m))
+    Kp = gains[m * m : 2 * m * m].reshape((m, m))
+    K_theta = gains[2 * m * m : 2 * m * m + r * r].reshape((r, r))
     o = torque_offsets(n, m, k)
     out = np.empty(o[-1])
     tau = out[o[0] : o[1]]
@@ -64,9 +69,9 @@ def paper_law(g, J, v, x, dec, ref, f_hat, tau_in, Ks, Kp, K_theta):
     s = out[o[5] : o[6]]
     F_x = out[o[6] : o[7]]
     F_theta = out[o[7] : o[8]]
+    scalars = out[o[8] : o[9]]
 
-    x_r, dx_r, ddx_r = ref[0], ref[1], ref[2]
-    dx = mv(J, v)
+    x_r, dx_r, ddx_r, f_hat = task[0], task[1], task[2], task[3]
     e[:] = x - x_r
     dx_s = dx_r - mv(Ks, e)
     s[:] = dx - dx_s
@@ -83,4 +88,9 @@ def paper_law(g, J, v, x, dec, ref, f_hat, tau_in, Ks, Kp, K_theta):
     tau_task[:] = g + mtv(J, F_x)
     tau_null[:] = mtv(J_N_sharp, F_theta)
     tau[:] = tau_task + tau_null
+    leak = mv(JMinv, tau_null)
+    total = 0.0
+    for i in range(m):
+        total += leak[i] * leak[i]
+    scalars[0] = math.sqrt(total)
     return out

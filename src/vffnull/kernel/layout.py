@@ -34,6 +34,8 @@ DECOMPOSITION_PARTS = (
     "dJ_N_sharp",  # (r, n)
     "mu_e",  # (n, n)
     "theta",  # (r,)
+    "dx",  # (m,): J v
+    "JMinv",  # (m, n): J M^-1
     "scalars",  # (2,): sigma_min, damping2
 )
 
@@ -47,14 +49,15 @@ TORQUE_PARTS = (
     "s",  # (m,)
     "F_x",  # (m,)
     "F_theta",  # (r,)
+    "scalars",  # (1,): leakage |J M^-1 tau_null|
 )
 
 
 @njit(cache=True)
 def decomposition_offsets(n, m):
-    """Start offsets of :data:`DECOMPOSITION_PARTS` and the total size last, (11,) int64."""
+    """Start offsets of :data:`DECOMPOSITION_PARTS` and the total size last, (13,) int64."""
     r = n - m
-    sizes = (n * r, n * r, m * m, n * m, r * r, r * n, r * n, n * n, r, 2)
+    sizes = (n * r, n * r, m * m, n * m, r * r, r * n, r * n, n * n, r, m, m * n, 2)
     out = np.empty(len(sizes) + 1, dtype=np.int64)
     k = 0
     for i in range(len(sizes)):
@@ -66,9 +69,9 @@ def decomposition_offsets(n, m):
 
 @njit(cache=True)
 def torque_offsets(n, m, k):
-    """Start offsets of :data:`TORQUE_PARTS` and the total size last, (9,) int64."""
+    """Start offsets of :data:`TORQUE_PARTS` and the total size last, (10,) int64."""
     r = n - m
-    sizes = (n, n, n, k * n, m, m, m, r)
+    sizes = (n, n, n, k * n, m, m, m, r, 1)
     out = np.empty(len(sizes) + 1, dtype=np.int64)
     j = 0
     for i in range(len(sizes)):

@@ -1,12 +1,10 @@
-"""Compiled vector helpers: RK4's stages, finiteness, max |x|, a tick's norms, the task leakage."""
+"""Compiled vector helpers: RK4's stages, finiteness, max |x|, a tick's norms."""
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
-__all__ = ["all_finite", "max_abs", "rk4_combine", "rk4_stage", "task_leakage", "tick_norms"]
+__all__ = ["all_finite", "max_abs", "rk4_combine", "rk4_stage", "tick_norms"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -64,19 +62,3 @@ def tick_norms(e, tau, tau_e):
     for i in range(e.shape[0]):
         s += e[i] * e[i]
     return s**0.5, max_abs(tau), max_abs(tau_e)
-
-
-@njit(cache=True, error_model="numpy")
-def task_leakage(J, Minv, tau_null):
-    """|J M^-1 tau_null| [m/s^2]: the task acceleration a null-space torque produces."""
-    m, n = J.shape
-    total = 0.0
-    for i in range(m):
-        t = 0.0
-        for c in range(n):
-            a = 0.0
-            for j in range(n):
-                a += Minv[c, j] * tau_null[j]
-            t += J[i, c] * a
-        total += t * t
-    return math.sqrt(total)

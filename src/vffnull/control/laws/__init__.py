@@ -1,7 +1,7 @@
 """Control laws behind one protocol (:class:`Law`), registered in :data:`LAWS`.
 
 To add a law: write ``control/laws/NAME.py`` with a class that has a ``name`` and a
-``torque(terms, dec, ref, tau_in, gains, f_hat, term_names)`` method, and add it to
+``torque(terms, dec, task, tau_in, gains, term_names)`` method, and add it to
 :data:`LAWS`; scenarios then accept ``controller.law = "NAME"``.
 """
 

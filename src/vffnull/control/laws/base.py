@@ -26,10 +26,9 @@ class Law(Protocol):
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: np.ndarray,
+        task: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
-        f_hat: np.ndarray,
         term_names: tuple[str, ...],
     ) -> ControlTorque:
         """The torque of one step.
@@ -37,11 +36,11 @@ class Law(Protocol):
         Args:
             terms: Per-step terms.
             dec: Their decomposition.
-            ref: The tip reference x_r [m], dx_r [m/s], ddx_r [m/s^2] as rows, (3, m).
+            task: Rows x_r [m], dx_r [m/s], ddx_r [m/s^2] of the tip reference and f_hat
+                [N], the measured external tip force (zero if none), (4, m).
             tau_in: The null-space terms' joint torques [N m], (k, n); the law passes them
                 through the null space (J_N^T).
             gains: The gains (Ks, Kp, K_theta; Kv belongs to the impedance term).
-            f_hat: Measured external tip force, task components [N], (m,).
             term_names: The names of the k terms, for the result.
         """
         ...

@@ -41,14 +41,13 @@ class InverseDynamicsLaw:
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: np.ndarray,
+        task: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
-        f_hat: np.ndarray,
         term_names: tuple[str, ...],
     ) -> ControlTorque:
         """The torque of one step (see :meth:`vffnull.control.laws.base.Law.torque`)."""
-        x_r, dx_r, ddx_r = ref
+        x_r, dx_r, ddx_r, f_hat = task
         v, J, M = terms.v, terms.J, terms.M
         dx = J @ v
         e = terms.x - x_r
@@ -62,13 +61,15 @@ class InverseDynamicsLaw:
         a_null = J_N @ (dtheta_des - dec.dJ_N_sharp @ v)
         tau_task = M @ a_task + terms.nle - J.T @ f_hat
         tau_terms = (M @ J_N @ np.linalg.solve(Xi, projected.T)).T.reshape(tau_in.shape)
+        tau_null = M @ a_null
         return ControlTorque.from_parts(
             tau_task=tau_task,
-            tau_null=M @ a_null,
+            tau_null=tau_null,
             tau_terms=tau_terms,
             e=e,
             s=s,
             F_x=ddx_des,
             F_theta=dtheta_des,
+            leakage=float(np.linalg.norm(dec.JMinv @ tau_null)),
             term_names=term_names,
         )

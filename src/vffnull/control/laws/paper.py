@@ -38,24 +38,11 @@ class PaperLaw:
         self,
         terms: Terms,
         dec: Decomposition,
-        ref: np.ndarray,
+        task: np.ndarray,
         tau_in: np.ndarray,
         gains: Gains,
-        f_hat: np.ndarray,
         term_names: tuple[str, ...],
     ) -> ControlTorque:
         """The torque of one step (see :meth:`vffnull.control.laws.base.Law.torque`)."""
-        packed = paper_law(
-            terms.g,
-            terms.J,
-            terms.v,
-            terms.x,
-            dec.packed,
-            ref,
-            f_hat,
-            tau_in,
-            gains.Ks,
-            gains.Kp,
-            gains.K_theta,
-        )
+        packed = paper_law(terms.g, terms.J, terms.x, dec.packed, task, tau_in, gains.packed)
         return ControlTorque(freeze(packed), dec.n, dec.m, term_names)

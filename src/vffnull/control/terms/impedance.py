@@ -31,6 +31,8 @@ class ImpedanceTerm:
         self.model = model
         self.q_rest = np.array(q_rest, dtype=float)
         self.Kv = np.array(Kv, dtype=float)
+        self.Kv.setflags(write=False)
+        self._minus_Kv = -self.Kv
         if self.q_rest.shape != (model.nq,):
             raise ScenarioError(f"q_rest: expected {model.nq} entries, got {self.q_rest.shape}")
         if self.Kv.shape != (model.nv, model.nv):
@@ -38,4 +40,4 @@ class ImpedanceTerm:
 
     def torque(self, ctx: StepContext) -> np.ndarray:
         """-Kv difference(q_rest, q) [N m], (n,)."""
-        return -self.Kv.dot(pin.difference(self.model, self.q_rest, ctx.q))
+        return self._minus_Kv.dot(pin.difference(self.model, self.q_rest, ctx.q))
