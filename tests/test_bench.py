@@ -238,9 +238,8 @@ def test_bounded_clearance_metric_is_exact(panda: Robot, draw_states) -> None:
         lazy = field.compute(data, centre, q=state.q)
         lazy.fold_clearance(folded)
         resolved += int(lazy.n_resolved > 0)
-        plain.update(
-            0.0, 0.0, np.zeros(7), np.zeros(7), 0.0, field.compute(data, centre).clearance, 1.0
-        )
+        clearance = field.compute(data, centre).clearance
+        plain.update(0.0, np.zeros(3), np.zeros(7), np.zeros(7), 0.0, clearance, 1.0)
     assert np.array_equal(folded, plain.min_clearance_per_link)
     assert resolved > 0  # some steps needed an exact mesh distance for the minimum
 

@@ -94,3 +94,30 @@ def test_small_helpers() -> None:
         y[3] = bad
         assert not all_finite(y, v) and not all_finite(v, y)
     assert max_abs(x) == np.abs(x).max()
+
+
+def test_running_metrics_fold_like_numpy() -> None:
+    """RunningMetrics (one compiled fold a tick) against the plain formulas over 50 ticks."""
+    from vffnull.sim.metrics import RunningMetrics
+
+    rng = np.random.default_rng(13)
+    ticks = [
+        (0.1 * k, rng.standard_normal(3), rng.standard_normal(7), rng.standard_normal(7))
+        for k in range(50)
+    ]
+    acc = RunningMetrics(settle_time=2.0, n_links=0)
+    for k, (t, e, tau, tau_e) in enumerate(ticks):
+        assert acc.fold(t, e, tau, tau_e, 1e-3 * k, 1.0 / (k + 1)) == np.abs(tau).max()
+    out = acc.finish()
+    errors = np.array([np.linalg.norm(e) for _, e, _, _ in ticks])
+    assert out.ticks == 50
+    assert out.sum_sq_error == pytest.approx(float(np.sum(errors**2)), rel=1e-14)
+    assert out.max_error_after_settle == errors[20:].max()
+    assert out.final_error == errors[-1]
+    assert out.max_abs_torque == max(np.abs(tau).max() for _, _, tau, _ in ticks)
+    assert out.max_abs_field_torque == max(np.abs(te).max() for _, _, _, te in ticks)
+    assert out.max_leakage == pytest.approx(0.049) and out.min_sigma == pytest.approx(0.02)
+    assert np.isnan(RunningMetrics(5.0, 0).finish().max_error_after_settle)  # never settled
+    bad = np.array([1.0, np.nan, 0.0])
+    assert np.isnan(acc.fold(6.0, ticks[0][1], bad, bad, 0.0, 1.0))
+    assert acc.finish().max_abs_torque == out.max_abs_torque  # NaN stays out of the maximum

@@ -14,7 +14,7 @@ from vffnull.sim.simulator import SimulationResult
 def _result(wall: float, first: float, timed: float) -> SimulationResult:
     return SimulationResult(
         series={},
-        metrics=RunningMetrics(2.0, 0),
+        metrics=RunningMetrics(2.0, 0).finish(),
         status="ok",
         error=None,
         ticks=1001,
@@ -38,5 +38,5 @@ def test_cache_present_looks_in_numba_cache_dir(
     assert not cache_present()
     folder = tmp_path / "kernel_abc"
     folder.mkdir()
-    (folder / "step.step_kernel-17.py311.1.nbc").write_bytes(b"")
+    (folder / "decompose.decompose-17.py311.1.nbc").write_bytes(b"")
     assert cache_present()

@@ -11,7 +11,7 @@ few microseconds. The kernels:
 - :func:`paper_law`: the paper's control law (:mod:`vffnull.kernel.law`);
 - :func:`select_pairs`, :func:`field_forces`, :func:`fold_clearance`: the force field;
 - :func:`rk4_stage`, :func:`rk4_combine`, :func:`all_finite`, :func:`max_abs`,
-  :func:`tick_norms`: the plant's integrator and the per-tick figures.
+  :func:`fold_tick`: the plant's integrator and the per-tick figures.
 
 Their outputs are packed buffers whose offsets :mod:`vffnull.kernel.layout` states once. An
 independent plain numpy statement of the same decomposition and law is
@@ -43,10 +43,10 @@ from vffnull.kernel.layout import (
 )
 from vffnull.kernel.vector import (
     all_finite,
+    fold_tick,
     max_abs,
     rk4_combine,
     rk4_stage,
-    tick_norms,
 )
 
 __all__ = [
@@ -64,13 +64,13 @@ __all__ = [
     "decomposition_offsets",
     "field_forces",
     "fold_clearance",
+    "fold_tick",
     "force_magnitude",
     "max_abs",
     "paper_law",
     "rk4_combine",
     "rk4_stage",
     "select_pairs",
-    "tick_norms",
     "torque_offsets",
     "unsaturated_magnitude",
 ]

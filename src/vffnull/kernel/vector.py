@@ -1,10 +1,10 @@
-"""Compiled vector helpers: RK4's stages, finiteness, max |x|, a tick's norms."""
+"""Compiled vector helpers: RK4's stages, finiteness, max |x|, a tick's running metrics."""
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["all_finite", "max_abs", "rk4_combine", "rk4_stage", "tick_norms"]
+__all__ = ["all_finite", "fold_tick", "max_abs", "rk4_combine", "rk4_stage"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -56,9 +56,30 @@ def max_abs(x):
 
 
 @njit(cache=True, error_model="numpy")
-def tick_norms(e, tau, tau_e):
-    """(|e|, max |tau_i|, max |tau_e_i|) of one control tick (NaN propagates as in max_abs)."""
+def fold_tick(acc, t, settle_time, e, tau, tau_e, leakage, sigma_min):
+    """Fold one control tick into the running metrics ``acc`` (8,), in place.
+
+    acc = (ticks, sum |e|^2, max |e| after settle_time, last |e|, max |tau_i|, max |tau_e_i|,
+    max leakage, min sigma_min). Returns max |tau_i| of this tick (NaN if tau is not finite,
+    which then also stays out of the maximum).
+    """
     s = 0.0
     for i in range(e.shape[0]):
         s += e[i] * e[i]
-    return s**0.5, max_abs(tau), max_abs(tau_e)
+    error = s**0.5
+    max_tau = max_abs(tau)
+    max_tau_e = max_abs(tau_e)
+    acc[0] += 1.0
+    acc[1] += s
+    if t >= settle_time and error > acc[2]:
+        acc[2] = error
+    acc[3] = error
+    if max_tau > acc[4]:
+        acc[4] = max_tau
+    if max_tau_e > acc[5]:
+        acc[5] = max_tau_e
+    if leakage > acc[6]:
+        acc[6] = leakage
+    if sigma_min < acc[7]:
+        acc[7] = sigma_min
+    return max_tau

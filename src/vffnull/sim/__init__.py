@@ -5,7 +5,7 @@ running metrics.
 """
 
 from vffnull.sim.log import RunLog
-from vffnull.sim.metrics import RunningMetrics
+from vffnull.sim.metrics import RunMetrics, RunningMetrics
 from vffnull.sim.plant import Plant
 from vffnull.sim.simulator import STATUSES, SimulationResult, TickInfo, simulate
 
@@ -13,6 +13,7 @@ __all__ = [
     "STATUSES",
     "Plant",
     "RunLog",
+    "RunMetrics",
     "RunningMetrics",
     "SimulationResult",
     "TickInfo",

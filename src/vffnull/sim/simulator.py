@@ -22,11 +22,11 @@ import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
 from vffnull.errors import DivergenceError, ExpressionError, SingularityError, StateError
-from vffnull.kernel import all_finite, tick_norms
+from vffnull.kernel import all_finite
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.sim.log import RunLog
-from vffnull.sim.metrics import RunningMetrics
+from vffnull.sim.metrics import RunMetrics, RunningMetrics
 from vffnull.sim.plant import Plant
 
 __all__ = ["STATUSES", "SimulationResult", "TickInfo", "simulate"]
@@ -76,7 +76,7 @@ class SimulationResult:
     """
 
     series: dict[str, np.ndarray]
-    metrics: RunningMetrics
+    metrics: RunMetrics
     status: str
     error: str | None
     ticks: int
@@ -169,12 +169,10 @@ def simulate(
             tau = torque.tau
             fr = step.field
             tau_e = fr.tau_e if fr is not None else zero_n
-            err, max_tau, max_tau_e = tick_norms(torque.e, tau, tau_e)
-            if not math.isfinite(max_tau):
+            sigma = step.decomposition.sigma_min
+            if not math.isfinite(metrics.fold(t, torque.e, tau, tau_e, step.leakage, sigma)):
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
                 raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
-            sigma = step.decomposition.sigma_min
-            metrics.update_scalars(t, err, max_tau, max_tau_e, step.leakage, sigma)
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
                 fr.fold_clearance(metrics.min_clearance_per_link)
@@ -197,7 +195,7 @@ def simulate(
                     witness_obstacle=fr.witness_obstacle if fr is not None else no_pairs[..., None],
                     force=fr.force if fr is not None else no_pairs[..., None],
                     leakage=step.leakage,
-                    sigma_min=step.decomposition.sigma_min,
+                    sigma_min=sigma,
                 )
             if on_tick is not None:
                 on_tick(TickInfo(t, k, n_ticks, q, ref.position, positions, step))
@@ -222,7 +220,7 @@ def simulate(
     first = (first_tick_end if first_tick_end is not None else end) - start
     return SimulationResult(
         series=log.series(),
-        metrics=metrics,
+        metrics=metrics.finish(),
         status=status,
         error=error,
         ticks=metrics.ticks,
