@@ -140,6 +140,23 @@ def test_obstacle_names_are_checked(name: str, why: str) -> None:
     assert Obstacle("Kugel 1 (grün)", "sphere", ORIGIN, radius=0.1).name == "Kugel 1 (grün)"
 
 
+def test_a_shape_entry_is_checked() -> None:
+    def make(name: str, sizes: tuple[Any, ...]) -> Shape:
+        return Shape(name, sizes, make_coal=lambda s: coal.Sphere(1.0), make_viewer=lambda s: {})
+
+    radius = SIZE_KEYS["radius"]
+    with pytest.raises(ScenarioError, match="shape name"):
+        make("", (radius,))
+    with pytest.raises(ScenarioError, match="distinct size keys among radius, length, size"):
+        make("twice", (radius, radius))
+    with pytest.raises(ScenarioError, match="distinct size keys"):
+        make("other", (shapes.SizeKey("height", "the height"),))
+    with pytest.raises(ScenarioError, match="distinct size keys"):
+        make("none", ())
+    with pytest.raises(ScenarioError, match="unknown viewer geometry kind 'torus'"):
+        shapes.half_extent_of({"kind": "torus"})
+
+
 # ------------------------------------------------------------------------------ the viewer
 
 

@@ -39,6 +39,8 @@ from typing import Any, cast
 
 import coal
 
+from vffnull.errors import ScenarioError
+
 __all__ = [
     "SHAPES",
     "SHAPE_SIZES",
@@ -98,11 +100,11 @@ class SizeKey:
         """``value`` as a float, or a tuple of floats for an array.
 
         Raises:
-            ValueError: If :meth:`problem` refuses ``value``.
+            ScenarioError: If :meth:`problem` refuses ``value``.
         """
         why = self.problem(value)
         if why is not None:
-            raise ValueError(f"{self.name}: {why}")
+            raise ScenarioError(f"{self.name}: {why}")
         if self.count == 1:
             return float(cast(float, value))
         return tuple(float(x) for x in cast(list[float], value))
@@ -138,6 +140,10 @@ class Shape:
         make_viewer: Builds the viewer geometry (plain data, see the module docstring) from the
             validated sizes.
         description: One line for documentation.
+
+    Raises:
+        ScenarioError: An empty name, or sizes that are not distinct keys of :data:`SIZE_KEYS`
+            (the size fields of the obstacle records).
     """
 
     name: str
@@ -145,6 +151,20 @@ class Shape:
     make_coal: Callable[[Sizes], coal.ShapeBase]
     make_viewer: Callable[[Sizes], dict[str, Any]]
     description: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.name.isidentifier():
+            raise ScenarioError(f"shape name {self.name!r}: expected a word such as 'cone'")
+        names = [k.name for k in self.sizes]
+        if (
+            not names
+            or len(set(names)) != len(names)
+            or any(SIZE_KEYS.get(k.name) != k for k in self.sizes)
+        ):
+            raise ScenarioError(
+                f"shape {self.name!r}: sizes {names!r}: expected distinct size keys among "
+                f"{', '.join(SIZE_KEYS)}"
+            )
 
     @property
     def size_names(self) -> tuple[str, ...]:
@@ -177,11 +197,11 @@ class Shape:
         """The validated sizes of this shape from ``values`` (size key -> value).
 
         Raises:
-            ValueError: The message of :meth:`size_problem`.
+            ScenarioError: The message of :meth:`size_problem`.
         """
         why = self.size_problem(values)
         if why is not None:
-            raise ValueError(why)
+            raise ScenarioError(why)
         return {key.name: key.convert(values[key.name]) for key in self.sizes}
 
     def coal_geometry(self, sizes: Sizes) -> coal.ShapeBase:
@@ -212,7 +232,7 @@ def half_extent_of(geometry: Mapping[str, Any]) -> tuple[float, float, float]:
     """Half the axis-aligned extent [m] of a viewer geometry (see the module docstring).
 
     Raises:
-        ValueError: An unknown kind.
+        ScenarioError: An unknown kind.
     """
     kind = geometry.get("kind")
     if kind == "sphere":
@@ -227,7 +247,7 @@ def half_extent_of(geometry: Mapping[str, Any]) -> tuple[float, float, float]:
     if kind == "capsule":
         r = float(geometry["radius"])
         return (r, r, 0.5 * float(geometry["length"]) + r)
-    raise ValueError(f"unknown viewer geometry kind {kind!r}; known: {', '.join(VIEWER_KINDS)}")
+    raise ScenarioError(f"unknown viewer geometry kind {kind!r}; known: {', '.join(VIEWER_KINDS)}")
 
 
 def _scalar(sizes: Sizes, key: str) -> float:

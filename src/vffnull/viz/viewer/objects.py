@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vffnull.errors import StateError
+from vffnull.errors import ScenarioError, StateError
 from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS, VIEWER_KINDS
 from vffnull.viz.viewer.commands import _col_major
 from vffnull.viz.viewer.data import ObstacleShape
@@ -139,7 +139,7 @@ def _obstacle_object(ids: _Ids, style: ViewerStyle, ob: ObstacleShape) -> dict[s
         raise StateError(f"obstacle {ob.name!r}: unknown shape {ob.shape!r}")
     try:
         sizes = entry.sizes_of({key: getattr(ob, key) for key in SIZE_KEYS})
-    except ValueError as exc:
+    except ScenarioError as exc:
         raise StateError(f"obstacle {ob.name!r}: {exc}") from None
     geometry = entry.viewer_geometry(sizes)
     mat = _material(ids, style.obstacle_color)
