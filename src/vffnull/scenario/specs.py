@@ -217,8 +217,8 @@ class Scenario:
     """A validated scenario.
 
     Attributes:
-        name: A safe directory name (letters, digits, ``.``, ``_``, ``-``; starts with a letter
-            or digit), used for the output folder.
+        name: A safe directory name (1 to 64 letters, digits, ``.``, ``_``, ``-``; starts with
+            a letter or digit), used for the output folder.
         description: Free text.
         duration: The simulated time [s] (> 0).
         robot: The robot, see :class:`RobotSpec`.
