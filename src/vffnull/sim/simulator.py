@@ -37,7 +37,7 @@ STATUSES = ("ok", "diverged", "failed", "interrupted")
 
 @dataclass(frozen=True)
 class TickInfo:
-    """What a tick callback (progress bar, live viewer) receives.
+    """What a tick callback (progress bar, live viewer) receives (its arrays are copies).
 
     Attributes:
         t: Time [s].
@@ -198,7 +198,11 @@ def simulate(
                     sigma_min=sigma,
                 )
             if on_tick is not None:
-                on_tick(TickInfo(t, k, n_ticks, q, ref.position, positions, step))
+                # copies: what the callback does with them cannot reach the loop's state
+                info = TickInfo(
+                    t, k, n_ticks, q.copy(), ref.position.copy(), positions.copy(), step
+                )
+                on_tick(info)
             if k == n_ticks:
                 break
             for j in range(substeps):
