@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
 
+from vffnull.control.laws import LAWS
 from vffnull.field.params import MESH_MODES
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker, found
@@ -52,7 +53,6 @@ __all__ = [
 
 _TASK_LETTERS = "xyz"
 _SINGULARITY_MODES = ("damp", "raise")
-_LAWS = ("paper", "inverse_dynamics")
 _DT_TOLERANCE = 1e-9
 
 #: A table in its validated form.
@@ -160,7 +160,7 @@ def controller(c: Checker, value: object, m: int) -> tuple[ControllerSpec, Raw]:
     kp = c.gain(d["Kp"], "controller.Kp", strict=True, length=m, what=what)
     k_theta = c.gain(d["K_theta"], "controller.K_theta", strict=True)
     kv = c.gain(d["Kv"], "controller.Kv", strict=False)
-    law = c.string(d.get("law", "paper"), "controller.law", choices=_LAWS)
+    law = c.string(d.get("law", "paper"), "controller.law", choices=tuple(LAWS))
     spec = ControllerSpec(
         rate_hz=rate,
         Ks=resolve_gain(ks, m, "controller.Ks", c.source),
