@@ -2,7 +2,9 @@
 
 - The force law: zero at and beyond eta0, continuous at eta_min with the default f_max,
   saturated at an explicit f_max, the printed eq. (28) with ``exact_gradient=False``, and
-  |f| = -dU/deta by central differences.
+  |f| = -dU/deta by central differences; stated once (the compiled
+  :func:`vffnull.kernel.force_magnitude`, which FieldParams, the law module and the step's
+  pair selection all evaluate).
 - The joint torque: tau_e = -dU/dq by central differences along random directions
   (U(q) = sum of the potentials of all link-obstacle pairs) on the planar arm and the Panda
   with a sphere (coal's distance to a sphere is exact; its cylinder-cylinder GJK normal is only
@@ -31,9 +33,9 @@ import pytest
 
 from vffnull.dynamics.terms import TermsComputer
 from vffnull.errors import ScenarioError
-from vffnull.field import FieldParams, FieldResult, ForceField
+from vffnull.field import FieldParams, FieldResult, ForceField, law
 from vffnull.field.force_field import _HULL_MARGIN
-from vffnull.kernel import select_pairs
+from vffnull.kernel import LAW_CONSTANTS, force_magnitude, select_pairs
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
@@ -203,6 +205,32 @@ def test_compiled_force_law_is_the_reference_law(params: FieldParams, planar: Ro
     # mode 1 reads only the pairs within eta0 (all of them, enabled or not: their force may be 0)
     k = select_pairs(eta, ptr, np.ones(G, bool), consts, 1, best, best_k, state, active, mags)
     assert np.array_equal(active[:k], np.flatnonzero(eta <= params.eta0))
+
+
+@pytest.mark.parametrize("f_max", [None, 40.0])
+@pytest.mark.parametrize("exact", [True, False])
+def test_the_law_is_stated_once(exact: bool, f_max: float | None) -> None:
+    """FieldParams and the law module evaluate the compiled law, with the constants in the
+    order the kernel reads them (read-only)."""
+    p = FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=f_max, exact_gradient=exact)
+    consts = p.constants
+    assert not consts.flags.writeable and p.constants is consts
+    assert dict(zip(LAW_CONSTANTS, consts.tolist(), strict=True)) == {
+        "gamma": 0.05,
+        "eta0": 0.5,
+        "eta_min": 0.02,
+        "f_sat": p.saturation,
+        "exact": float(exact),
+        "enabled": 1.0,
+    }
+    gain = 0.05 * (1 / 0.02 - 1 / 0.5)
+    default = gain / 0.02**2 if exact else gain
+    assert p.saturation == pytest.approx(f_max if f_max is not None else default, rel=1e-14)
+    for eta in (-0.1, 0.0, 0.01, 0.02, 0.1, 0.3, 0.5, 0.7, np.inf):
+        assert p.force_magnitude(eta) == force_magnitude(eta, consts)
+        assert p.force_magnitude(eta) == law.force_magnitude(eta, consts)
+    for eta in (0.03, 0.1, 0.5, 0.7, np.inf):
+        assert p.potential(eta) == law.potential(eta, 0.05, 0.5)
 
 
 def test_printed_law_with_exact_gradient_false() -> None:

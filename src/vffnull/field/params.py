@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
 
 from vffnull.errors import ScenarioError
+from vffnull.field import law
 
 __all__ = ["MESH_MODES", "FieldParams"]
 
@@ -14,7 +18,7 @@ MESH_MODES = ("exact", "convex_hull")
 
 @dataclass(frozen=True)
 class FieldParams:
-    """Parameters of the force field.
+    """Parameters of the force field (the law is :mod:`vffnull.field.law`).
 
     Attributes:
         gamma: Intensity gamma [N m^2] (exact gradient) or [N m] (printed law).
@@ -50,25 +54,30 @@ class FieldParams:
             valid = ", ".join(repr(m) for m in MESH_MODES)
             raise ScenarioError(f"field.meshes must be one of {valid}, got {self.meshes!r}")
 
-    def _unsaturated(self, eta: float) -> float:
-        gain = self.gamma * (1.0 / eta - 1.0 / self.eta0)
-        return gain / eta**2 if self.exact_gradient else gain
+    @cached_property
+    def constants(self) -> np.ndarray:
+        """The law's constants as the compiled law takes them, (6,) read-only.
+
+        ``(gamma, eta0, eta_min, f_sat, exact, enabled)`` (:func:`vffnull.field.law.law_constants`);
+        computed on first read and kept (a :func:`functools.cached_property`: the parameters
+        are frozen, so the constants never change).
+        """
+        return law.law_constants(
+            self.gamma, self.eta0, self.eta_min, self.f_max, self.exact_gradient, self.enabled
+        )
 
     @property
     def saturation(self) -> float:
-        """The force magnitude below eta_min [N]."""
-        return self.f_max if self.f_max is not None else self._unsaturated(self.eta_min)
+        """The force magnitude at and below eta_min [N] (f_max, or the law's force there)."""
+        return float(self.constants[3])
 
     def force_magnitude(self, eta: float) -> float:
-        """|f| [N] at distance eta [m] (eq. 28 corrected, saturated below eta_min)."""
-        if not self.enabled or eta > self.eta0:
-            return 0.0
-        if eta <= self.eta_min:
-            return self.saturation
-        return self._unsaturated(eta)
+        """|f| [N] at distance eta [m] (eq. 28 corrected, saturated below eta_min).
+
+        The compiled law the field's step uses (:func:`vffnull.kernel.force_magnitude`).
+        """
+        return law.force_magnitude(eta, self.constants)
 
     def potential(self, eta: float) -> float:
         """U [J] at distance eta [m] for eta > eta_min (eq. 27)."""
-        if eta > self.eta0:
-            return 0.0
-        return 0.5 * self.gamma * (1.0 / eta - 1.0 / self.eta0) ** 2
+        return law.potential(eta, self.gamma, self.eta0)

@@ -1,4 +1,9 @@
-"""Compiled parts of the force field: choosing the pairs with a force, their forces and torque.
+"""Compiled parts of the force field: its force law, the pairs with a force, their torque.
+
+:func:`force_magnitude` is the one statement of the field's force law (eq. 28 corrected and
+saturated; :mod:`vffnull.field.law` documents it and wraps it for Python): the step's pair
+selection (:func:`select_pairs`) calls it, and so does
+:meth:`vffnull.field.FieldParams.force_magnitude`.
 
 A *group* is one (link i, obstacle o) pair, g = i O + o; its entries are the distances of the
 link's collision objects to the obstacle (consecutive coal pairs).
@@ -12,15 +17,59 @@ __all__ = [
     "FIELD_ACTIVE",
     "FIELD_BOUND",
     "FIELD_EXACT",
+    "LAW_CONSTANTS",
     "field_forces",
     "fold_clearance",
+    "force_magnitude",
     "select_pairs",
+    "unsaturated_magnitude",
 ]
+
+#: the field's constants as the compiled law takes them: a float64 array in this order;
+#: f_sat is the saturated force [N], exact 1.0 for the exact gradient and 0.0 for the printed
+#: law, enabled 1.0 or 0.0
+LAW_CONSTANTS = ("gamma", "eta0", "eta_min", "f_sat", "exact", "enabled")
 
 #: group states (see :class:`vffnull.field.FieldResult`)
 FIELD_ACTIVE = 0
 FIELD_EXACT = 1
 FIELD_BOUND = 2
+
+
+@njit(cache=True, error_model="numpy")
+def unsaturated_magnitude(eta, consts):
+    """The law's force magnitude [N] at distance eta [m] before saturation and cut-off.
+
+    gamma (1/eta - 1/eta0) / eta^2 with the exact gradient (eq. 28 corrected, = -dU/deta), or
+    the paper's printed gamma (1/eta - 1/eta0) with ``exact`` 0.
+
+    Args:
+        eta: Distance [m], > 0.
+        consts: The field's constants, (6,) in the order of :data:`LAW_CONSTANTS`.
+    """
+    gain = consts[0] * (1.0 / eta - 1.0 / consts[1])
+    if consts[4] != 0.0:
+        return gain / (eta * eta)
+    return gain
+
+
+@njit(cache=True, error_model="numpy")
+def force_magnitude(eta, consts):
+    """The field's force magnitude |f| [N] at distance eta [m]: the law, stated once.
+
+    0 beyond eta0 (and at it: the unsaturated law vanishes there) or with the field disabled,
+    f_sat at and below eta_min (also in penetration, eta <= 0), else
+    :func:`unsaturated_magnitude`.
+
+    Args:
+        eta: Distance [m] (negative in penetration).
+        consts: The field's constants, (6,) in the order of :data:`LAW_CONSTANTS`.
+    """
+    if consts[5] == 0.0 or eta > consts[1]:
+        return 0.0
+    if eta <= consts[2]:
+        return consts[3]
+    return unsaturated_magnitude(eta, consts)
 
 
 @njit(cache=True, error_model="numpy")
@@ -32,8 +81,7 @@ def select_pairs(ds, ptr, simple, params, mode, best, best_k, state, active, mag
         ptr: Group g's pairs are ``ptr[g] : ptr[g + 1]``, (G + 1,) int.
         simple: Groups whose pairs were all computed (no hull-bounded mesh), (G,) bool; the
             others' ``best``, ``best_k`` and ``state`` are set by the caller beforehand.
-        params: (gamma, eta0, eta_min, f_sat, exact, enabled) as floats; f_sat the saturated
-            force [N], exact 1 for the exact gradient and 0 for the printed law.
+        params: The field's constants, (6,) in the order of :data:`LAW_CONSTANTS`.
         mode: 0: every group is active (no deferral); 1: groups with an exact distance
             <= eta0; 2: none (the field is disabled).
         best: Output: the group's smallest distance [m], (G,).
@@ -45,8 +93,7 @@ def select_pairs(ds, ptr, simple, params, mode, best, best_k, state, active, mag
     Returns:
         k, the number of active groups.
 
-    |f| = gamma (1/eta - 1/eta0) / eta^2 (eq. 28 corrected; without the 1/eta^2 for the
-    printed law), f_sat below eta_min, 0 beyond eta0 or with the field disabled.
+    The magnitudes are :func:`force_magnitude`'s.
     """
     eta0 = params[1]
     k = 0
@@ -64,25 +111,9 @@ def select_pairs(ds, ptr, simple, params, mode, best, best_k, state, active, mag
         if mode == 0 or (mode == 1 and state[g] != FIELD_BOUND and best[g] <= eta0):
             state[g] = FIELD_ACTIVE
             active[k] = g
-            mags[k] = _magnitude(best[g], params)
+            mags[k] = force_magnitude(best[g], params)
             k += 1
     return k
-
-
-@njit(cache=True, error_model="numpy")
-def _magnitude(e, params):
-    """|f| [N] at distance e [m] (see :func:`select_pairs`)."""
-    gamma, eta0, eta_min, f_sat, exact, enabled = (
-        params[0], params[1], params[2], params[3], params[4], params[5]
-    )  # fmt: skip
-    if enabled == 0.0 or e > eta0:
-        return 0.0
-    if e <= eta_min:
-        return f_sat
-    mag = gamma * (1.0 / e - 1.0 / eta0)
-    if exact != 0.0:
-        mag = mag / (e * e)
-    return mag
 
 
 @njit(cache=True, error_model="numpy")
