@@ -121,7 +121,7 @@ def read_pairs(field: ForceField, result: FieldResult) -> tuple[int, ...]:
     Call it right after the step (it looks at the field's distance results): for each pair of
     a link and an obstacle with a force, the nearest of the link's objects queried then.
     """
-    state = result.__dict__.get("_state")
+    state = result.pair_states()
     if state is None:
         raise ValueError("read_pairs needs a result whose arrays were not read yet")
     queried = set(field.last_pairs)

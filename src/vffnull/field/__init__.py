@@ -12,7 +12,17 @@ p_i and the unit normal n_i pointing from the obstacle to the link (grad eta_i).
 with J_i the translational Jacobian of the point p_i on link i. The paper's eq. (28) drops the
 1/eta^2 factor (``exact_gradient=False`` reproduces the printed law), and its (29) carries a
 minus sign that would pull the links into the obstacle. f_max defaults to the force at eta_min,
-so the field is continuous there.
+so the field is continuous there. The force law is stated once, the compiled
+:func:`vffnull.kernel.force_magnitude`, which :mod:`vffnull.field.law` documents and wraps
+(:meth:`FieldParams.force_magnitude` and the step's pair selection both call it).
+
+The modules, each importing only those above it: :mod:`~vffnull.field.law` (the law),
+:mod:`~vffnull.field.params` (:class:`FieldParams`), :mod:`~vffnull.field.geometry` (coal
+settings, convex hulls), :mod:`~vffnull.field.pairs` (pair states and the
+:class:`~vffnull.field.pairs.PairQueries` protocol), :mod:`~vffnull.field.deferred` (the
+queries of deferred pairs), :mod:`~vffnull.field.positions` (the obstacle-positions check),
+:mod:`~vffnull.field.result` (:class:`FieldResult`, :class:`FieldArrays`) and
+:mod:`~vffnull.field.force_field` (:class:`ForceField`).
 
 How the distances are computed (exactly, and only as far as needed):
 
@@ -28,11 +38,17 @@ How the distances are computed (exactly, and only as far as needed):
 - With ``FieldParams(meshes="convex_hull")`` the hulls replace the meshes: every pair is a
   cheap query, none is deferred, and the distance is the hull's (a lower bound of the mesh's,
   equal to it for convex meshes, smooth outside the hull).
-- Deferred distances are still exact wherever they are read: the first access to ``eta``,
-  ``clearance``, the witness points, normals or forces of a :class:`FieldResult` computes them
-  at the configuration of that step (forward kinematics on the field's own data). The
-  simulator's minimum-clearance metric uses :meth:`FieldResult.link_clearance` only for links
-  whose lower bound is below the running minimum, so it stays exact as well.
+- Deferred distances are still exact wherever they are read: :meth:`FieldResult.arrays` (and
+  the properties ``eta``, ``clearance``, ``witness_link``, ``witness_obstacle``, ``normal``,
+  ``force`` that read it) computes them on its first call, at the configuration and obstacle
+  positions of that step, with forward kinematics on data of their own
+  (:class:`~vffnull.field.deferred.DeferredQueries`), so a result gives the same numbers
+  whenever it is read; later calls return the same read-only record. The simulator's
+  minimum-clearance metric uses :meth:`FieldResult.fold_clearance`, which computes a link's
+  deferred distances only when their lower bound is below the running minimum: exact as well.
+- If a deferred mesh distance turns out to be within eta0 after all (a mesh not inside its
+  hull), a warning names the link and the mesh; the result reports the exact distance and a
+  zero force for that pair: the step's torque was computed without it.
 - Deferral needs the configuration: ``compute(..., q=q)`` (the controller passes it). Without
   ``q`` everything is computed at once.
 - coal's GJK starts every query from its default guess, not from the one cached by the previous
@@ -49,6 +65,6 @@ How the distances are computed (exactly, and only as far as needed):
 from vffnull.field.force_field import ForceField
 from vffnull.field.geometry import geometry_data as geometry_data
 from vffnull.field.params import FieldParams
-from vffnull.field.result import FieldResult
+from vffnull.field.result import FieldArrays, FieldResult
 
-__all__ = ["FieldParams", "FieldResult", "ForceField"]
+__all__ = ["FieldArrays", "FieldParams", "FieldResult", "ForceField"]

@@ -1,7 +1,8 @@
 """The force field (:class:`ForceField`): per-step distances, forces and the torque tau_e.
 
-Mesh distances whose convex-hull lower bound is beyond eta0 are deferred to the
-:class:`~vffnull.field.result.FieldResult` (see :mod:`vffnull.field`).
+Mesh distances whose convex-hull lower bound is beyond eta0 are deferred: the
+:class:`~vffnull.field.result.FieldResult` computes them when read, through the field's
+:class:`~vffnull.field.deferred.DeferredQueries` (see :mod:`vffnull.field`).
 """
 
 from __future__ import annotations
@@ -9,16 +10,18 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import coal
 import numpy as np
 import pinocchio as pin
 
+from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
+from vffnull.field.pairs import BOUND, EXACT
 from vffnull.field.params import FieldParams
-from vffnull.field.result import FieldResult
-from vffnull.kernel import FIELD_BOUND, FIELD_EXACT, field_forces, select_pairs
+from vffnull.field.positions import positions_error
+from vffnull.field.result import NO_PAIRS_READ, FieldResult, StepPairs
+from vffnull.kernel import field_forces, select_pairs
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 
@@ -102,9 +105,8 @@ class ForceField:
         self.geometry_data = geometry_data(gm)
         # the result of each pair, read in place after each query (the vector is not resized)
         self._results = [self.geometry_data.distanceResults[k] for k in range(len(self._pairs))]
-        self._lazy_data = self.model.createData()
-        self._lazy_geometry = geometry_data(gm)
-        self._placements: dict[int, list[pin.SE3]] = {}
+        # the obstacles' placements in geometry_data.oMg (the vector is never resized)
+        self._obstacle_placements = [self.geometry_data.oMg[ko] for ko in self._obstacle_objects]
         # one computeDistances call covers the cheap pairs: primitives and hulls; a mesh's own
         # pair is queried alone, when its hull does not prove it beyond eta0
         for plan in self._plan:
@@ -134,11 +136,20 @@ class ForceField:
             np.empty((G, 3)),
             np.empty(G),
         )
-        p = params
-        # the field's parameters as the compiled force law takes them
-        self._consts = np.array(
-            [p.gamma, p.eta0, p.eta_min, p.saturation, float(p.exact_gradient), float(p.enabled)]
+        # the force law's constants as the compiled law takes them (a private writeable copy:
+        # numba's dispatcher takes a slower path for read-only arguments)
+        self._consts = np.array(params.constants)
+        self._obstacle_names = tuple(obs.name for obs in self.obstacles)
+        self._queries = DeferredQueries(
+            self.model,
+            gm,
+            self._plan,
+            self._obstacle_objects,
+            self.link_names,
+            self._obstacle_names,
+            self._consts,
         )
+        self._positions_shape = (len(self.obstacles), 3)
         self._warned: set[tuple[int, int]] = set()
         self.last_pairs: tuple[int, ...] = ()
         """The coal pairs (indices in ``geometry_model.collisionPairs``) of the last compute."""
@@ -147,15 +158,6 @@ class ForceField:
     def n_links(self) -> int:
         """L, the number of controlled links with collision geometry."""
         return len(self.link_names)
-
-    def _place_obstacles(self, gd: pin.GeometryData, positions: np.ndarray) -> None:
-        # the obstacles' placements in gd.oMg, held once (the vector is never resized)
-        placements = self._placements.get(id(gd))
-        if placements is None:
-            placements = [gd.oMg[ko] for ko in self._obstacle_objects]
-            self._placements[id(gd)] = placements
-        for o, placement in enumerate(placements):
-            placement.translation = positions[o]  # rotation stays the identity
 
     def compute(
         self,
@@ -166,29 +168,51 @@ class ForceField:
     ) -> FieldResult:
         """Evaluate the field.
 
+        The torque ``tau_e`` is summed over the pairs the step reads: with ``q``, those within
+        eta0 by their exact distance. A mesh whose convex-hull distance proves it beyond eta0
+        is deferred; if its exact distance, computed when the result is read, turns out to be
+        within eta0 after all (a mesh not inside its hull), a warning says so and the
+        result reports that distance, but this step's torque was computed without the pair.
+
         Args:
             data: Pinocchio data of ``robot.model`` with the joint placements (``oMi``) and
                 joint Jacobians (``J``) of the current configuration already computed
                 (e.g. by ``computeJointJacobians``).
-            obstacle_positions: Obstacle centres [m], (O, 3).
+            obstacle_positions: Obstacle centres [m], (O, 3), one row per obstacle in the
+                order of ``obstacles``.
             t: Time [s], for warnings.
             q: The configuration of ``data``, (nq,). Given, the distances that the force does
                 not need are deferred until read (see :mod:`vffnull.field`); None: every
                 distance is computed now.
+
+        Raises:
+            StateError: ``obstacle_positions`` is not of shape (O, 3) or not finite.
         """
+        try:
+            positions = np.array(obstacle_positions, dtype=float)  # (the result's own copy)
+        except (TypeError, ValueError):
+            raise positions_error(obstacle_positions, self._obstacle_names) from None
+        if positions.shape != self._positions_shape:
+            raise positions_error(obstacle_positions, self._obstacle_names)
+        # (a sum is finite if every entry is, and cheap; an overflow falls to the full check)
+        if not math.isfinite(sum(positions.ravel().tolist())) and not np.all(
+            np.isfinite(positions)
+        ):
+            raise positions_error(obstacle_positions, self._obstacle_names)
         O = len(self._obstacle_objects)
-        G = self.n_links * O
+        L = self.n_links
+        G = L * O
         tau_e = np.zeros(self.model.nv)
         if not O:
             self.last_pairs = ()
-            empty = np.zeros(0)
-            return FieldResult._lazy(self, tau_e, empty, np.zeros(0, np.int8), {}, None, empty)
+            tau_e.setflags(write=False)
+            empty = StepPairs(L, 0, np.zeros(0), np.zeros(0, np.int8), NO_PAIRS_READ, None,
+                              positions, t, None)  # fmt: skip
+            return FieldResult(tau_e, empty)
         gm, gd = self.geometry_model, self.geometry_data
-        positions = np.array(obstacle_positions, dtype=float)
-        if positions.shape != (O, 3):
-            positions = positions.reshape(O, 3)
         pin.updateGeometryPlacements(self.model, data, gm, gd)
-        self._place_obstacles(gd, positions)
+        for placement, position in zip(self._obstacle_placements, positions, strict=True):
+            placement.translation = position  # rotation stays the identity
         pin.computeDistances(gm, gd)
         results = self._results
         ds = np.array([r.min_distance for r in results])
@@ -205,28 +229,34 @@ class ForceField:
         k = select_pairs(
             ds, self._ptr, self._simple, self._consts, mode, best, best_k, state, active, mags
         )
-        pairs: dict[int, tuple[Any, ...]] = {}
+        read = NO_PAIRS_READ
         if k:
-            active = active[:k]
-            normals = np.empty((k, 3))
-            points = points[:k]
-            mags = mags[:k]
+            # the pairs read: groups, magnitudes, witness points (coal's fresh arrays), normals
+            groups: list[int] = active[:k].tolist()
+            magnitudes: list[float] = mags[:k].tolist()
+            p_link: list[np.ndarray] = []
+            p_obs: list[np.ndarray] = []
+            normals = np.empty((k, 3))  # the result's own (negated in place by field_forces)
             nearest = best_k.tolist()
-            for j, (g, mag) in enumerate(zip(active.tolist(), mags.tolist(), strict=True)):
+            for j, g in enumerate(groups):
                 res = results[nearest[g]]
-                normals[j] = res.normal  # (negated in place by field_forces)
+                normals[j] = res.normal
                 p1 = res.getNearestPoint1()
                 points[j] = p1
-                pairs[g] = (p1, res.getNearestPoint2(), normals[j], mag)
+                p_link.append(p1)
+                p_obs.append(res.getNearestPoint2())
             contacts = field_forces(
-                data.J, self._support_t, O, active, best, normals, points, mags, tau_e
-            )
+                data.J, self._support_t, O, active[:k], best, normals, points[:k], mags[:k],
+                tau_e,
+            )  # fmt: skip
             if contacts:
-                for g, (_, _, _, mag) in pairs.items():
-                    if best[g] <= 0.0 and mag != 0.0:
-                        self._warn(t, g // O, g % O, float(best[g]), mag)
+                self._warn_contacts(t, groups, best, magnitudes)
+            read = (groups, magnitudes, p_link, p_obs, normals)
+        tau_e.setflags(write=False)
         qq = None if q is None else np.array(q, dtype=float)
-        return FieldResult._lazy(self, tau_e, best, state, pairs, qq, positions)
+        queries = self._queries if defer else None
+        step = StepPairs(L, O, best, state, read, qq, positions, t, queries)
+        return FieldResult(tau_e, step)
 
     def _bounded_groups(
         self,
@@ -260,56 +290,30 @@ class ForceField:
                 if d < d_g:
                     d_g, k_g = d, exact
             if bound < d_g:
-                best[g], best_k[g], state[g] = bound, -1, FIELD_BOUND
+                best[g], best_k[g], state[g] = bound, -1, BOUND
             else:
-                best[g], best_k[g], state[g] = d_g, k_g, FIELD_EXACT
+                best[g], best_k[g], state[g] = d_g, k_g, EXACT
         return tuple(queried)
 
-    def _warn(self, t: float, i: int, o: int, eta: float, magnitude: float) -> None:
-        if (i, o) in self._warned:
-            return
-        self._warned.add((i, o))
-        _LOG.warning(
-            "t = %.3f s: link %s is in contact with obstacle %s (distance %.3g m); "
-            "the field's force is saturated at %.3g N",
-            t,
-            self.link_names[i],
-            self.obstacles[o].name,
-            eta,
-            magnitude,
-        )
-
-    def _deferred(
-        self, q: np.ndarray, positions: np.ndarray, keys: Sequence[tuple[int, int]]
-    ) -> dict[tuple[int, int], tuple[Any, ...]]:
-        """Exact distances of the pairs ``keys`` at configuration q (the field's own data)."""
-        model, data = self.model, self._lazy_data
-        gm, gd = self.geometry_model, self._lazy_geometry
-        pin.forwardKinematics(model, data, q)
-        pin.updateGeometryPlacements(model, data, gm, gd)
-        self._place_obstacles(gd, positions)
-        out: dict[tuple[int, int], tuple[Any, ...]] = {}
-        O = len(self._obstacle_objects)
-        # (this GeometryData keeps every pair active: only computeDistance is called on it)
-        for i, o in keys:
-            best = None
-            for exact, _ in self._plan[i * O + o]:
-                pin.computeDistance(gm, gd, exact)
-                res = gd.distanceResults[exact]
-                if best is None or res.min_distance < best.min_distance:
-                    best = res
-            assert best is not None
-            d = best.min_distance
-            magnitude = self.params.force_magnitude(d)
-            assert magnitude == 0.0, "a deferred pair must be beyond eta0"
-            out[(i, o)] = (
-                d,
-                best.getNearestPoint1(),
-                best.getNearestPoint2(),
-                tuple(-x for x in best.normal.tolist()),
-                0.0,
+    def _warn_contacts(
+        self, t: float, groups: list[int], best: np.ndarray, magnitudes: list[float]
+    ) -> None:
+        """Report, once per pair, the pairs in contact (eta <= 0) with a force."""
+        O = len(self.obstacles)
+        for g, mag in zip(groups, magnitudes, strict=True):
+            i, o = divmod(g, O)
+            if best[g] > 0.0 or mag == 0.0 or (i, o) in self._warned:
+                continue
+            self._warned.add((i, o))
+            _LOG.warning(
+                "t = %.3f s: link %s is in contact with obstacle %s (distance %.3g m); "
+                "the field's force is saturated at %.3g N",
+                t,
+                self.link_names[i],
+                self.obstacles[o].name,
+                float(best[g]),
+                mag,
             )
-        return out
 
     def point_jacobian(self, data: pin.Data, link: int, point: np.ndarray) -> np.ndarray:
         """Translational Jacobian (3, n) of a world point [m] fixed to link ``link``."""
@@ -319,5 +323,6 @@ class ForceField:
         return np.asarray(J[:3])
 
     def reset_warnings(self) -> None:
-        """Forget which contacts were already reported."""
+        """Forget which contacts (and deferred pairs within eta0) were already reported."""
         self._warned.clear()
+        self._queries.reset_warnings()

@@ -1,42 +1,53 @@
-"""The field at one step (:class:`FieldResult`), its arrays built when first read.
+"""The field at one step (:class:`FieldResult`) and its full arrays (:class:`FieldArrays`).
 
-A result holds ``tau_e`` at once; the distances, witness points, normals and forces are filled
-on first access, computing then the distances that the step deferred (see :mod:`vffnull.field`).
+A step computes the torque tau_e and what the force law needs; the full arrays (every
+distance, witness point, normal and force) are assembled when first asked for, by
+:meth:`FieldResult.arrays`, computing then the distances the step deferred (see
+:mod:`vffnull.field`). That is explicit and cached: the first call computes, later calls return
+the same record. What the step found is kept by a :class:`StepPairs`, the result's own
+(mutable only in its cache); nothing of it is the field's scratch.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
-from vffnull.kernel import FIELD_ACTIVE, FIELD_BOUND, FIELD_EXACT, fold_clearance
+from vffnull.field.pairs import ACTIVE, BOUND, EXACT, PairQueries, PairRecords
+from vffnull.kernel import fold_clearance
 
-if TYPE_CHECKING:
-    from vffnull.field.force_field import ForceField
-
-__all__ = ["FieldResult"]
-
-_RESULT_FIELDS = ("eta", "witness_link", "witness_obstacle", "normal", "force", "clearance")
+__all__ = ["NO_PAIRS_READ", "FieldArrays", "FieldResult", "ReadPairs", "StepPairs"]
 
 
-@dataclass(frozen=True)
-class FieldResult:
-    """The field at one step; L links, O obstacles, n joints.
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
-    Only ``tau_e`` is computed by the step itself; the other arrays are filled on first access
-    (exactly: deferred distances are computed then, see :mod:`vffnull.field`).
+
+#: the pairs a step read, in pair order: (groups, magnitudes [N], link witness points [m],
+#: obstacle witness points [m], normals (k, 3)); the points are (3,) arrays
+ReadPairs = tuple[
+    Sequence[int], Sequence[float], Sequence[np.ndarray], Sequence[np.ndarray], np.ndarray
+]
+#: a step that read no pair
+NO_PAIRS_READ: ReadPairs = ((), (), (), (), _frozen(np.zeros((0, 3))))
+
+
+@dataclass(frozen=True, eq=False)
+class FieldArrays:
+    """Every pair's distance, witness points, normal and force at one step; L links, O
+    obstacles; every array is read-only.
 
     Attributes:
         eta: Distances [m], (L, O) (negative in penetration).
-        witness_link: Witness points on the links [m], (L, O, 3).
-        witness_obstacle: Witness points on the obstacles [m], (L, O, 3).
+        witness_link: Witness points on the links [m], world frame, (L, O, 3).
+        witness_obstacle: Witness points on the obstacles [m], world frame, (L, O, 3).
         normal: Unit normals from the obstacle to the link, (L, O, 3).
-        force: Forces on the links [N], (L, O, 3).
-        tau_e: The field's joint torque [N m], (n,).
+        force: The forces the step applied to the links [N], (L, O, 3).
         clearance: Distance of each link to its nearest obstacle [m], (L,) (inf if O = 0).
     """
 
@@ -45,118 +56,267 @@ class FieldResult:
     witness_obstacle: np.ndarray
     normal: np.ndarray
     force: np.ndarray
-    tau_e: np.ndarray
     clearance: np.ndarray
 
-    #: states of a pair (one link and one obstacle) in a lazily built result
-    ACTIVE: ClassVar[int] = FIELD_ACTIVE  # read at the step (witness points, normal, force)
-    EXACT: ClassVar[int] = FIELD_EXACT  # exact distance known, witness points not read
-    BOUND: ClassVar[int] = FIELD_BOUND  # only a lower bound of the distance known (a hull's)
-    RESOLVED: ClassVar[int] = 3  # computed after the step, when read
 
-    @classmethod
-    def _lazy(
-        cls,
-        field: ForceField,
-        tau_e: np.ndarray,
-        best: np.ndarray,
+class StepPairs:
+    """What one field step found, pair by pair, and the pairs computed since (its cache).
+
+    Built by :meth:`vffnull.field.ForceField.compute` for one :class:`FieldResult`, which
+    asks it everything; pairs are g = i O + o, their states those of
+    :mod:`vffnull.field.pairs`. The arrays given to it become its own (none is the field's
+    scratch) and it hands none out: its methods return new or read-only arrays. Its only
+    mutation is its cache: the pairs computed after the step (by ``queries``) and the
+    assembled :class:`FieldArrays`.
+
+    Args:
+        n_links: L.
+        n_obstacles: O.
+        eta: Each pair's distance [m], (G,): exact, or a lower bound where BOUND.
+        state: Each pair's state, (G,) int8.
+        read: The ACTIVE pairs (:data:`ReadPairs`).
+        q: The step's configuration, (nq,); None if every pair is ACTIVE.
+        positions: The obstacles' centres [m], (O, 3).
+        t: The step's time [s].
+        queries: Computes the other pairs; None if every pair is ACTIVE.
+    """
+
+    __slots__ = (
+        "_arrays",
+        "_batches",
+        "_done",
+        "_eta",
+        "_positions",
+        "_q",
+        "_queries",
+        "_read",
+        "_state",
+        "_t",
+        "n_links",
+        "n_obstacles",
+    )
+
+    def __init__(
+        self,
+        n_links: int,
+        n_obstacles: int,
+        eta: np.ndarray,
         state: np.ndarray,
-        pairs: dict[int, tuple[Any, ...]],
+        read: ReadPairs,
         q: np.ndarray | None,
         positions: np.ndarray,
-    ) -> FieldResult:
-        """A result whose arrays are built on first access (see :meth:`__getattr__`).
+        t: float,
+        queries: PairQueries | None,
+    ) -> None:
+        if (q is None) != (queries is None):
+            raise ValueError("StepPairs: a step with deferred pairs needs both q and queries")
+        self.n_links = n_links
+        self.n_obstacles = n_obstacles
+        self._eta = eta
+        self._state = state
+        self._read = read
+        self._q = q
+        self._positions = positions
+        self._t = t
+        self._queries = queries
+        self._batches: list[PairRecords] = []
+        self._done: set[int] = set()
+        self._arrays: FieldArrays | None = None
 
-        Pair g = i O + o (link i, obstacle o): ``best[g]`` its distance [m] (exact, or a lower
-        bound if ``state[g]`` is BOUND), ``pairs[g]`` = (p_link, p_obstacle, normal, |f|) for
-        the pairs read at the step (state ACTIVE). Without q (no deferral) every pair
-        must be ACTIVE.
+    def states(self) -> np.ndarray:
+        """Each pair's state at the step, (G,) int8 (a copy)."""
+        return self._state.copy()
+
+    @property
+    def n_bounded(self) -> int:
+        """Pairs the step only bounded from below."""
+        return int(np.count_nonzero(self._state == BOUND))
+
+    @property
+    def n_resolved(self) -> int:
+        """Pairs computed after the step so far."""
+        return len(self._done)
+
+    def _resolve(self, groups: Iterable[int]) -> None:
+        """Compute (once) what the step left out for pairs ``groups``."""
+        state, done = self._state, self._done
+        todo = [g for g in groups if state[g] != ACTIVE and g not in done]
+        if not todo:
+            return
+        if self._queries is None or self._q is None:
+            raise ValueError("these pairs were deferred but the step has no queries for them")
+        self._batches.append(self._queries.query(self._q, self._positions, self._t, todo))
+        done.update(todo)
+
+    def arrays(self) -> FieldArrays:
+        """The full arrays, computing every deferred pair (once)."""
+        if self._arrays is not None:
+            return self._arrays
+        L, O = self.n_links, self.n_obstacles
+        self._resolve(range(L * O))
+        eta = self._eta.copy()
+        p_link, p_obs, normal, force = (np.zeros((L * O, 3)) for _ in range(4))
+        groups, magnitudes, read_link, read_obstacle, read_normal = self._read
+        if groups:
+            p_link[groups] = read_link
+            p_obs[groups] = read_obstacle
+            normal[groups] = read_normal
+            force[groups] = np.array(magnitudes)[:, None] * read_normal
+        for batch in self._batches:
+            g = batch.groups
+            # a pair known exactly at the step keeps the step's distance (the same number)
+            bound = self._state[g] == BOUND
+            eta[g[bound]] = batch.eta[bound]
+            p_link[g], p_obs[g] = batch.witness_link, batch.witness_obstacle
+            normal[g] = batch.normal
+            force[g] = batch.magnitude[:, None] * batch.normal
+        eta2 = _frozen(eta).reshape(L, O)  # (views of read-only arrays are read-only)
+        clearance = eta2.min(axis=1) if O else np.full(L, math.inf)
+        self._arrays = FieldArrays(
+            eta=eta2,
+            witness_link=_frozen(p_link).reshape(L, O, 3),
+            witness_obstacle=_frozen(p_obs).reshape(L, O, 3),
+            normal=_frozen(normal).reshape(L, O, 3),
+            force=_frozen(force).reshape(L, O, 3),
+            clearance=_frozen(clearance),
+        )
+        return self._arrays
+
+    def clearance_lower_bound(self) -> np.ndarray:
+        """A lower bound of each link's clearance [m], (L,) (a new array); computes nothing."""
+        L, O = self.n_links, self.n_obstacles
+        if self._arrays is not None:
+            return self._arrays.clearance.copy()
+        if not O:
+            return np.full(L, math.inf)
+        return self._eta.reshape(L, O).min(axis=1)
+
+    def link_clearance(self, link: int) -> float:
+        """The exact clearance [m] of one link, computing only its BOUND pairs."""
+        O = self.n_obstacles
+        if not O:
+            return math.inf
+        if self._arrays is not None:
+            return float(self._arrays.clearance[link])
+        lo, hi = link * O, (link + 1) * O
+        state = self._state
+        # a pair whose exact distance the step knew needs no new query
+        self._resolve(g for g in range(lo, hi) if state[g] == BOUND)
+        eta = self._eta[lo:hi].copy()
+        for batch in self._batches:
+            for g, e in zip(batch.groups.tolist(), batch.eta.tolist(), strict=True):
+                if lo <= g < hi and state[g] == BOUND:
+                    eta[g - lo] = e
+        return float(eta.min())
+
+    def fold_clearance(self, mins: np.ndarray) -> None:
+        """mins = min(mins, clearance), exactly, in place, (L,) [m] (see
+        :meth:`FieldResult.fold_clearance`)."""
+        O = self.n_obstacles
+        if self._arrays is not None:
+            np.minimum(mins, self._arrays.clearance, out=mins)
+            return
+        eta, state = self._eta, self._state
+        if not O or not fold_clearance(eta, state, O, mins):
+            return
+        for i in range(mins.shape[0]):
+            if any(state[g] == BOUND and eta[g] < mins[i] for g in range(i * O, (i + 1) * O)):
+                mins[i] = min(mins[i], self.link_clearance(i))
+
+
+@dataclass(frozen=True, eq=False)
+class FieldResult:
+    """The field at one step; L links, O obstacles, n joints.
+
+    The step itself computes ``tau_e``; the full arrays come from :meth:`arrays` (computed
+    once, on the first call, with the distances the step deferred), and the properties
+    ``eta``, ``witness_link``, ``witness_obstacle``, ``normal``, ``force``, ``clearance`` and
+    ``active`` read them. :meth:`fold_clearance`, :meth:`link_clearance` and
+    :meth:`clearance_lower_bound` answer the clearance questions with as few deferred
+    distances as possible. Later steps of the field do not change what a result returns: the
+    deferred distances are computed at this step's configuration and obstacle positions, on
+    data of their own.
+
+    Attributes:
+        tau_e: The field's joint torque [N m], (n,), read-only. It sums the forces of the
+            pairs the step read (see :meth:`vffnull.field.ForceField.compute`).
+        pairs: What the step found, pair by pair, and the pairs computed since.
+    """
+
+    tau_e: np.ndarray
+    pairs: StepPairs
+
+    #: states of a pair (one link and one obstacle) at the step (see :mod:`vffnull.field.pairs`)
+    ACTIVE: ClassVar[int] = ACTIVE  # read at the step (witness points, normal, force)
+    EXACT: ClassVar[int] = EXACT  # exact distance known, witness points not read
+    BOUND: ClassVar[int] = BOUND  # only a lower bound of the distance known (a hull's)
+
+    def arrays(self) -> FieldArrays:
+        """Every pair's distance, witness points, normal and force (computed on first call).
+
+        The distances the step deferred are computed then, exactly, at the step's
+        configuration; the pairs the step read keep its values. Later calls return the same
+        record.
         """
-        self = object.__new__(cls)
-        self.__dict__.update(
-            tau_e=tau_e, _field=field, _best=best, _state=state, _pairs=pairs, _q=q,
-            _positions=positions,
-        )  # fmt: skip
-        return self
+        return self.pairs.arrays()
 
-    def __getattr__(self, name: str) -> Any:
-        # only called for attributes not yet in __dict__: the lazily built arrays
-        if name in _RESULT_FIELDS and "_field" in self.__dict__:
-            self._materialise()
-            return self.__dict__[name]
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @property
+    def eta(self) -> np.ndarray:
+        """Distances [m], (L, O), read-only (``arrays().eta``)."""
+        return self.pairs.arrays().eta
+
+    @property
+    def witness_link(self) -> np.ndarray:
+        """Witness points on the links [m], (L, O, 3), read-only."""
+        return self.pairs.arrays().witness_link
+
+    @property
+    def witness_obstacle(self) -> np.ndarray:
+        """Witness points on the obstacles [m], (L, O, 3), read-only."""
+        return self.pairs.arrays().witness_obstacle
+
+    @property
+    def normal(self) -> np.ndarray:
+        """Unit normals from the obstacle to the link, (L, O, 3), read-only."""
+        return self.pairs.arrays().normal
+
+    @property
+    def force(self) -> np.ndarray:
+        """The forces the step applied to the links [N], (L, O, 3), read-only."""
+        return self.pairs.arrays().force
+
+    @property
+    def clearance(self) -> np.ndarray:
+        """Distance of each link to its nearest obstacle [m], (L,), read-only (inf if O = 0)."""
+        return self.pairs.arrays().clearance
+
+    @property
+    def active(self) -> np.ndarray:
+        """Pairs with a non-zero force, (L, O) bool (a new array)."""
+        return np.any(self.force != 0.0, axis=2)
 
     @property
     def n_bounded(self) -> int:
         """Pairs whose distance the step only bounded from below (deferred mesh distances)."""
-        d = self.__dict__
-        return int(np.count_nonzero(d["_state"] == self.BOUND)) if "_field" in d else 0
+        return self.pairs.n_bounded
 
-    def _resolve(self, groups: Sequence[int]) -> None:
-        """Read or compute what the step left out for pairs ``groups`` (g = i O + o)."""
-        d = self.__dict__
-        state, best = d["_state"], d["_best"]
-        todo = [g for g in groups if state[g] == self.EXACT or state[g] == self.BOUND]
-        if not todo:
-            return
-        O = len(d["_field"].obstacles)
-        keys = [(g // O, g % O) for g in todo]
-        out = d["_field"]._deferred(d["_q"], d["_positions"], keys)
-        for g, key in zip(todo, keys, strict=True):
-            dist, p1, p2, nrm, mag = out[key]
-            d["_pairs"][g] = (p1, p2, nrm, mag)
-            best[g] = dist
-            state[g] = self.RESOLVED
+    @property
+    def n_resolved(self) -> int:
+        """Pairs whose exact distance and witness points were computed after the step so far."""
+        return self.pairs.n_resolved
 
-    def _materialise(self) -> None:
-        d = self.__dict__
-        field: ForceField = d["_field"]
-        L, O = field.n_links, len(field.obstacles)
-        self._resolve(range(L * O))
-        # every pair has its record now: stack them in pair order (g = i O + o)
-        records = [d["_pairs"][g] for g in range(L * O)]
-        eta = np.array(d["_best"], dtype=float).reshape(L, O)
-        if records:
-            p_link = np.array([r[0] for r in records], dtype=float).reshape(L, O, 3)
-            p_obs = np.array([r[1] for r in records], dtype=float).reshape(L, O, 3)
-            normal = np.array([r[2] for r in records], dtype=float).reshape(L, O, 3)
-            mags = np.array([r[3] for r in records], dtype=float).reshape(L, O, 1)
-            force = mags * normal
-        else:
-            p_link, p_obs, normal, force = (np.zeros((L, O, 3)) for _ in range(4))
-        d["eta"] = eta
-        d["witness_link"] = p_link
-        d["witness_obstacle"] = p_obs
-        d["normal"] = normal
-        d["force"] = force
-        d["clearance"] = eta.min(axis=1) if O else np.full(L, np.inf)
-        for key in ("_field", "_best", "_state", "_pairs", "_q", "_positions"):
-            del d[key]
+    def pair_states(self) -> np.ndarray:
+        """Each pair's state at the step (ACTIVE, EXACT or BOUND), (L O,) int8 (a copy)."""
+        return self.pairs.states()
 
     def clearance_lower_bound(self) -> np.ndarray:
-        """A lower bound of ``clearance`` [m], (L,), exact for links with no deferred pair."""
-        d = self.__dict__
-        if "_field" not in d:
-            return np.asarray(d["clearance"])
-        field: ForceField = d["_field"]
-        L, O = field.n_links, len(field.obstacles)
-        if not O:
-            return np.full(L, np.inf)
-        return np.asarray(d["_best"].reshape(L, O).min(axis=1))
+        """A lower bound of ``clearance`` [m], (L,) (a new array), exact for links with no
+        deferred mesh distance; computes nothing."""
+        return self.pairs.clearance_lower_bound()
 
     def link_clearance(self, link: int) -> float:
-        """The exact clearance [m] of one link (computing only its deferred pairs)."""
-        d = self.__dict__
-        if "_field" not in d:
-            return float(d["clearance"][link])
-        O = len(d["_field"].obstacles)
-        if not O:
-            return math.inf
-        groups = range(link * O, (link + 1) * O)
-        state = d["_state"]
-        # a pair whose exact distance is known needs no new query
-        self._resolve([g for g in groups if state[g] == self.BOUND])
-        return float(d["_best"][link * O : (link + 1) * O].min())
+        """The exact clearance [m] of one link (computing only its deferred mesh distances)."""
+        return self.pairs.link_clearance(link)
 
     def fold_clearance(self, mins: np.ndarray) -> None:
         """Lower running minima by this step's clearance, exactly: mins (L,) [m], in place.
@@ -165,19 +325,4 @@ class FieldResult:
         distance only where its lower bound is below the link's minimum (one compiled call
         otherwise).
         """
-        d = self.__dict__
-        if "_field" not in d:
-            np.minimum(mins, d["clearance"], out=mins)
-            return
-        O = len(d["_field"].obstacles)
-        if not O or not fold_clearance(d["_best"], d["_state"], O, mins):
-            return
-        for i in range(mins.shape[0]):
-            groups = range(i * O, (i + 1) * O)
-            if any(d["_state"][g] == self.BOUND and d["_best"][g] < mins[i] for g in groups):
-                mins[i] = min(mins[i], self.link_clearance(i))
-
-    @property
-    def active(self) -> np.ndarray:
-        """Pairs with a non-zero force, (L, O) bool."""
-        return np.any(self.force != 0.0, axis=2)
+        self.pairs.fold_clearance(mins)
