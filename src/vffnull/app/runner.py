@@ -65,13 +65,18 @@ def _joint_values(robot: Robot, values: tuple[float, ...], key: str, source: str
     return robot.configuration(values, key)
 
 
-def build_run(scenario: Scenario, *, extra_terms: Sequence[NullSpaceTerm] = ()) -> Run:
+def build_run(
+    scenario: Scenario, *, extra_terms: Sequence[NullSpaceTerm] = (), robot: Robot | None = None
+) -> Run:
     """Assemble a scenario.
 
     Args:
         scenario: The scenario.
         extra_terms: Null-space terms of your own, added to the controller's impedance and
             field (see :class:`vffnull.control.NullSpaceTerm`).
+        robot: The robot of an earlier ``build_run`` of a scenario with the same robot source,
+            tip, task and locked joints, reused instead of loading it again (a sweep's workers
+            do so); its gravity is set from this scenario. None: load it.
 
     Raises:
         ModelError: The robot cannot be built.
@@ -80,7 +85,8 @@ def build_run(scenario: Scenario, *, extra_terms: Sequence[NullSpaceTerm] = ()) 
     spec, src = scenario.robot, scenario.source
     source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
     try:
-        robot = load_robot(source, spec.tip, spec.task, locked=spec.locked)
+        if robot is None:
+            robot = load_robot(source, spec.tip, spec.task, locked=spec.locked)
     except ModelError as exc:
         # name the scenario key at fault: robot.tip, robot.task, robot.locked or the robot itself
         own = "robot.urdf" if spec.urdf is not None else "robot.example_robot"
