@@ -18,8 +18,9 @@ at the link's witness point, ``ViewerStyle.force_scale`` metres long per newton.
 Nothing is imported from meshcat (slow: it pulls in zmq, tornado, IPython and PIL) before
 it is needed.
 
-Modules: :mod:`.data` (what a replay holds), :mod:`.style` (colours, sizes, force scale),
-:mod:`.commands` (meshcat command dicts and where they go), :mod:`.geometry` (three.js meshes),
+Modules: :mod:`.data` (what a replay holds), :mod:`.overlays` (the field's pairs in it),
+:mod:`.style` (colours, sizes, force scale), :mod:`.commands` (meshcat command dicts and where
+they go), :mod:`.geometry` (three.js meshes),
 :mod:`.objects` (the robot's geometries and the obstacles as three.js objects), :mod:`.poses`
 (transforms, the field's segments and arrows), :mod:`.grid`, :mod:`.scene` (the scene tree and
 one time step's commands), :mod:`.framing` (the camera), :mod:`.animation` (a run as one

@@ -1,9 +1,14 @@
-"""What the 3-D view of a run shows: the robot's motion, the obstacles and the field's pairs."""
+"""What the 3-D view of a run shows: the robot's motion, the obstacles and the field's pairs.
+
+Each record here is built by its own constructor, which checks and normalises its inputs (to
+tuples of floats and read-only float arrays of its own) and exposes them as read-only
+properties. The field's pairs (:class:`OverlayFrame`, :class:`Overlays`) live in
+:mod:`vffnull.viz.viewer.overlays` and are re-exported here.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -11,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vffnull.errors import StateError
 from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS
+from vffnull.viz.viewer.overlays import OverlayFrame, Overlays
 
 if TYPE_CHECKING:
     import pinocchio as pin
@@ -23,7 +29,7 @@ ShapeKind = Literal["sphere", "cylinder", "box", "capsule"]
 
 
 def _float_array(x: ArrayLike, shape: tuple[int | None, ...], what: str) -> NDArray[np.float64]:
-    """``x`` as a finite float array of the given shape (None: any length)."""
+    """``x`` as a finite, read-only float array of its own, of the given shape (None: any)."""
     a = np.array(x, dtype=float)
     if a.ndim != len(shape) or any(
         s is not None and s != n for s, n in zip(shape, a.shape, strict=False)
@@ -36,38 +42,75 @@ def _float_array(x: ArrayLike, shape: tuple[int | None, ...], what: str) -> NDAr
     return a
 
 
-@dataclass(frozen=True, eq=False)
 class ObstacleShape:
     """The shape of an obstacle, without its motion.
 
     Cylinders and capsules have their axis along world z (the paper's disk is a thin cylinder
     in the plane of motion ``z = 0``); boxes are axis-aligned. Obstacles translate only.
 
-    Attributes:
-        name: Unique name (used in the scene tree and legend).
+    Args:
+        name: Unique name (used in the scene tree and legend), non-empty, without ``/``.
         shape: ``"sphere"``, ``"cylinder"``, ``"box"`` or ``"capsule"``.
         radius: Radius of a sphere, cylinder or capsule [m]; None for a box.
         length: Full length along z of a cylinder, or of a capsule's straight part between the
             centres of its two hemispherical caps (coal's convention) [m]; None otherwise.
         size: Full side lengths (x, y, z) of a box [m]; None otherwise.
+
+    Raises:
+        StateError: A bad name, an unknown shape, or sizes the shape does not take.
     """
 
-    name: str
-    shape: ShapeKind
-    radius: float | None
-    length: float | None
-    size: tuple[float, float, float] | None
+    __slots__ = ("_length", "_name", "_radius", "_shape", "_size")
 
-    def __post_init__(self) -> None:
-        if not self.name or "/" in self.name:
-            raise StateError(f"obstacle name must be non-empty without '/': {self.name!r}")
-        if self.shape not in SHAPES:  # the shape registry
-            raise StateError(f"obstacle {self.name!r}: unknown shape {self.shape!r}")
-        why = SHAPES[self.shape].size_problem({k: getattr(self, k) for k in SIZE_KEYS})
+    def __init__(
+        self,
+        name: str,
+        shape: ShapeKind,
+        radius: float | None,
+        length: float | None,
+        size: tuple[float, float, float] | None,
+    ) -> None:
+        if not name or "/" in name:
+            raise StateError(f"obstacle name must be non-empty without '/': {name!r}")
+        if shape not in SHAPES:  # the shape registry
+            raise StateError(f"obstacle {name!r}: unknown shape {shape!r}")
+        given = {"radius": radius, "length": length, "size": size}
+        why = SHAPES[shape].size_problem({k: given[k] for k in SIZE_KEYS})
         if why is not None:
-            raise StateError(f"obstacle {self.name!r}: {why}")
-        if self.size is not None:
-            object.__setattr__(self, "size", tuple(float(s) for s in self.size))
+            raise StateError(f"obstacle {name!r}: {why}")
+        self._name = name
+        self._shape: ShapeKind = shape
+        self._radius = radius
+        self._length = length
+        self._size: tuple[float, float, float] | None = None
+        if size is not None:
+            sx, sy, sz = (float(s) for s in size)
+            self._size = (sx, sy, sz)
+
+    @property
+    def name(self) -> str:
+        """Unique name (used in the scene tree and legend)."""
+        return self._name
+
+    @property
+    def shape(self) -> ShapeKind:
+        """``"sphere"``, ``"cylinder"``, ``"box"`` or ``"capsule"``."""
+        return self._shape
+
+    @property
+    def radius(self) -> float | None:
+        """Radius of a sphere, cylinder or capsule [m]; None for a box."""
+        return self._radius
+
+    @property
+    def length(self) -> float | None:
+        """Full length along z of a cylinder or of a capsule's straight part [m]; or None."""
+        return self._length
+
+    @property
+    def size(self) -> tuple[float, float, float] | None:
+        """Full side lengths (x, y, z) of a box [m]; None otherwise."""
+        return self._size
 
     def half_extent(self) -> NDArray[np.float64]:
         """Half the axis-aligned extent of the shape, shape (3,) [m]."""
@@ -75,160 +118,146 @@ class ObstacleShape:
         sizes = entry.sizes_of({k: getattr(self, k) for k in SIZE_KEYS})
         return np.array(entry.half_extent(sizes))
 
+    def __repr__(self) -> str:
+        sizes = ", ".join(f"{k}={getattr(self, k)!r}" for k in SIZE_KEYS)
+        return f"{type(self).__name__}({self.name!r}, {self.shape!r}, {sizes})"
 
-@dataclass(frozen=True, eq=False)
+
 class ObstacleTrack(ObstacleShape):
     """An obstacle and its motion.
 
-    Attributes:
-        positions: Position of the obstacle's centre at each time, shape (T, 3) [m].
+    Args:
+        name, shape, radius, length, size: As for :class:`ObstacleShape`.
+        positions: Position of the obstacle's centre at each time, shape (T, 3) [m]; finite.
+
+    Raises:
+        StateError: As for :class:`ObstacleShape`, or positions of another shape or not finite.
     """
 
-    positions: NDArray[np.float64]
+    __slots__ = ("_positions",)
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        object.__setattr__(
-            self, "positions", _float_array(self.positions, (None, 3), f"{self.name}.positions")
-        )
-
-
-@dataclass(frozen=True, eq=False)
-class OverlayFrame:
-    """The virtual force field's link-obstacle pairs at one time.
-
-    Attributes:
-        witness_link: Closest point on the link, per pair, shape (P, 3) [m].
-        witness_obstacle: Closest point on the obstacle, per pair, shape (P, 3) [m].
-        force: Force of the field on the link at its witness point, per pair, shape (P, 3) [N].
-        active: Whether the pair is within the field's range eta0 (only active pairs are
-            drawn), shape (P,).
-    """
-
-    witness_link: NDArray[np.float64]
-    witness_obstacle: NDArray[np.float64]
-    force: NDArray[np.float64]
-    active: NDArray[np.bool_]
-
-    def __post_init__(self) -> None:
-        act = np.asarray(self.active, dtype=bool).reshape(-1)
-        p = act.shape[0]
-        for name in ("witness_link", "witness_obstacle", "force"):
-            arr = np.nan_to_num(np.asarray(getattr(self, name), dtype=float).reshape(-1, 3))
-            if arr.shape[0] != p:
-                raise StateError(f"OverlayFrame.{name} must have shape ({p}, 3), got {arr.shape}")
-            object.__setattr__(self, name, arr)
-        object.__setattr__(self, "active", act)
+    def __init__(
+        self,
+        name: str,
+        shape: ShapeKind,
+        radius: float | None,
+        length: float | None,
+        size: tuple[float, float, float] | None,
+        positions: ArrayLike,
+    ) -> None:
+        super().__init__(name, shape, radius, length, size)
+        self._positions = _float_array(positions, (None, 3), f"{name}.positions")
 
     @property
-    def n_pairs(self) -> int:
-        """Number of pairs P."""
-        return int(self.active.shape[0])
+    def positions(self) -> NDArray[np.float64]:
+        """Position of the obstacle's centre at each time, shape (T, 3) [m], read-only."""
+        return self._positions
 
 
-@dataclass(frozen=True, eq=False)
-class Overlays:
-    """The virtual force field's link-obstacle pairs over a run.
-
-    Attributes:
-        witness_link: Closest point on the link, shape (T, P, 3) [m].
-        witness_obstacle: Closest point on the obstacle, shape (T, P, 3) [m].
-        force: Force of the field on the link at its witness point, shape (T, P, 3) [N].
-        active: Whether the pair is within range eta0 at that time, shape (T, P).
-        pair_names: Optional names of the P pairs (e.g. ``"link3-disk"``), for the scene tree.
-    """
-
-    witness_link: NDArray[np.float64]
-    witness_obstacle: NDArray[np.float64]
-    force: NDArray[np.float64]
-    active: NDArray[np.bool_]
-    pair_names: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        act = np.asarray(self.active, dtype=bool)
-        if act.ndim != 2:
-            raise StateError(f"Overlays.active must have shape (T, P), got {act.shape}")
-        t, p = act.shape
-        for name in ("witness_link", "witness_obstacle", "force"):
-            arr = np.asarray(getattr(self, name), dtype=float)
-            if arr.shape != (t, p, 3):
-                raise StateError(f"Overlays.{name} must have shape ({t}, {p}, 3), got {arr.shape}")
-            # Inactive pairs may hold NaN (no witness): they are never drawn.
-            bad = ~np.all(np.isfinite(arr), axis=2) & act
-            if np.any(bad):
-                raise StateError(f"Overlays.{name} has non-finite entries for active pairs")
-            object.__setattr__(self, name, np.nan_to_num(arr))
-        object.__setattr__(self, "active", act)
-        names = tuple(str(n) for n in self.pair_names)
-        if names and len(names) != p:
-            raise StateError(f"Overlays.pair_names must have {p} names, got {len(names)}")
-        object.__setattr__(self, "pair_names", names)
-
-    @property
-    def n_pairs(self) -> int:
-        """Number of pairs P."""
-        return int(self.active.shape[1])
-
-    def frame(self, k: int) -> OverlayFrame:
-        """The pairs at time index ``k``."""
-        return OverlayFrame(
-            self.witness_link[k], self.witness_obstacle[k], self.force[k], self.active[k]
-        )
-
-
-@dataclass(frozen=True, eq=False)
 class ReplayData:
     """Everything the 3-D view of a run needs.
 
-    Attributes:
+    Args:
         model: The robot's kinematic model.
         visual_model: Its VISUAL geometry model (meshes with absolute paths, or coal shapes).
-        t: Sample times, non-decreasing, shape (T,) [s].
+        t: Sample times, non-decreasing, shape (T,) [s], T >= 1.
         q: Configurations at those times, shape (T, nq) [rad or m].
-        obstacles: The obstacles and their positions at the same times.
+        obstacles: The obstacles (unique names) and their positions at the same times.
         reference: World position of the tip's reference at those times, shape (T, 3) [m],
             or None.
         overlays: The field's link-obstacle pairs at those times, or None.
         title: Free text shown in the replay page's title and legend.
+
+    Raises:
+        StateError: No sample, decreasing times, arrays of other shapes or not finite, repeated
+            obstacle names, or obstacles or overlays with another number of samples.
     """
 
-    model: pin.Model
-    visual_model: pin.GeometryModel
-    t: NDArray[np.float64]
-    q: NDArray[np.float64]
-    obstacles: Sequence[ObstacleTrack] = ()
-    reference: NDArray[np.float64] | None = None
-    overlays: Overlays | None = None
-    title: str = ""
+    __slots__ = ("_model", "_obstacles", "_overlays", "_q", "_reference", "_t", "_title", "_visual")
 
-    def __post_init__(self) -> None:
-        t = _float_array(self.t, (None,), "t")
-        n = t.shape[0]
+    def __init__(
+        self,
+        model: pin.Model,
+        visual_model: pin.GeometryModel,
+        t: ArrayLike,
+        q: ArrayLike,
+        obstacles: Sequence[ObstacleTrack] = (),
+        reference: ArrayLike | None = None,
+        overlays: Overlays | None = None,
+        title: str = "",
+    ) -> None:
+        times = _float_array(t, (None,), "t")
+        n = times.shape[0]
         if n == 0:
             raise StateError("a replay needs at least one sample")
-        if np.any(np.diff(t) < 0):
+        if np.any(np.diff(times) < 0):
             raise StateError("t must be non-decreasing")
-        object.__setattr__(self, "t", t)
-        object.__setattr__(self, "q", _float_array(self.q, (n, int(self.model.nq)), "q"))
-        obstacles = tuple(self.obstacles)
-        names = [o.name for o in obstacles]
+        qs = _float_array(q, (n, int(model.nq)), "q")
+        tracks = tuple(obstacles)
+        names = [o.name for o in tracks]
         if len(set(names)) != len(names):
             raise StateError(f"obstacle names must be unique: {names}")
-        for o in obstacles:
+        for o in tracks:
             if o.positions.shape[0] != n:
                 raise StateError(
                     f"obstacle {o.name!r} has {o.positions.shape[0]} positions, not {n}"
                 )
-        object.__setattr__(self, "obstacles", obstacles)
-        if self.reference is not None:
-            object.__setattr__(self, "reference", _float_array(self.reference, (n, 3), "reference"))
-        if self.overlays is not None and self.overlays.active.shape[0] != n:
-            raise StateError(f"overlays have {self.overlays.active.shape[0]} samples, not {n}")
+        ref = None if reference is None else _float_array(reference, (n, 3), "reference")
+        if overlays is not None and overlays.active.shape[0] != n:
+            raise StateError(f"overlays have {overlays.active.shape[0]} samples, not {n}")
+        self._model = model
+        self._visual = visual_model
+        self._t = times
+        self._q = qs
+        self._obstacles = tracks
+        self._reference = ref
+        self._overlays = overlays
+        self._title = title
+
+    @property
+    def model(self) -> pin.Model:
+        """The robot's kinematic model."""
+        return self._model
+
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        """Its VISUAL geometry model."""
+        return self._visual
+
+    @property
+    def t(self) -> NDArray[np.float64]:
+        """Sample times, non-decreasing, shape (T,) [s], read-only."""
+        return self._t
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Configurations at those times, shape (T, nq) [rad or m], read-only."""
+        return self._q
+
+    @property
+    def obstacles(self) -> tuple[ObstacleTrack, ...]:
+        """The obstacles and their positions at the same times."""
+        return self._obstacles
+
+    @property
+    def reference(self) -> NDArray[np.float64] | None:
+        """World position of the tip's reference, shape (T, 3) [m], read-only; or None."""
+        return self._reference
+
+    @property
+    def overlays(self) -> Overlays | None:
+        """The field's link-obstacle pairs at those times, or None."""
+        return self._overlays
+
+    @property
+    def title(self) -> str:
+        """Free text shown in the replay page's title and legend."""
+        return self._title
 
     @property
     def duration(self) -> float:
         """Length of the run [s]."""
-        return float(self.t[-1] - self.t[0])
+        return float(self._t[-1] - self._t[0])
 
 
 def _as_replay_data(data: Any) -> ReplayData:
