@@ -63,6 +63,17 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default="all", choices=["planar_4dof", "panda", "all"])
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--calls", type=int, default=10000, help="timed calls per measurement")
+
+    p = sub.add_parser("sweep", help="many runs of one scenario (grid, random), resumable")
+    p.add_argument("sweep", nargs="?", help="a sweep TOML file")
+    p.add_argument("--out", help="output folder (default: out/<sweep file name>/)")
+    p.add_argument("--workers", type=int, help="processes (default: the number of cores)")
+    ray_help = "run on Ray: a local instance, or the cluster at ADDRESS (vffnull[ray])"
+    p.add_argument("--ray", nargs="?", const="", metavar="ADDRESS", help=ray_help)
+    p.add_argument("--force", action="store_true", help="replace another sweep in --out")
+    p.add_argument("--plots", action="store_true", help="write each run's figures")
+    p.add_argument("--replay", action="store_true", help="write each run's replay.html")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
 
@@ -293,11 +304,23 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return run_bench(args.robot, as_json=args.json, calls=args.calls)
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from vffnull.app.sweep.command import sweep_command
+
+    return sweep_command(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vffnull`` command."""
     logging.basicConfig(level=logging.WARNING, format="vffnull: warning: %(message)s")
     args = _build_parser().parse_args(argv)
-    commands = {"inspect": _cmd_inspect, "run": _cmd_run, "demo": _cmd_demo, "bench": _cmd_bench}
+    commands = {
+        "inspect": _cmd_inspect,
+        "run": _cmd_run,
+        "demo": _cmd_demo,
+        "bench": _cmd_bench,
+        "sweep": _cmd_sweep,
+    }
     try:
         return commands[args.command](args)
     except VffnullError as exc:

@@ -1,0 +1,284 @@
+"""``vffnull sweep SWEEP.toml``: every run of a sweep, on local processes or on Ray.
+
+The order of things: the sweep file is read and expanded (:mod:`.spec`, :mod:`.expand`); the
+output folder is checked (:mod:`.folder`: another sweep's folder is refused unless ``force``);
+every run is checked (:mod:`.checks`), all before any run starts; then the runs not done yet
+go to the executor (:mod:`.pool`, or :mod:`.ray_pool` with ``ray``), each result is written as
+it comes, with a progress bar (:mod:`.progress`), and at the end (or on Ctrl-C) ``sweep.csv``,
+``sweep.json`` (:mod:`.report`) and ``sweep.png`` (:mod:`.plot`) are written from all the rows.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from collections.abc import Generator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from vffnull.app.runner import simulate_run
+from vffnull.app.sweep.checks import check_points
+from vffnull.app.sweep.expand import SweepPoint, expand
+from vffnull.app.sweep.folder import SweepFolder, write_atomic
+from vffnull.app.sweep.plot import sweep_figure
+from vffnull.app.sweep.pool import pool_results
+from vffnull.app.sweep.progress import SweepProgress
+from vffnull.app.sweep.ray_pool import import_ray, ray_results
+from vffnull.app.sweep.report import PENDING, csv_text, json_text, make_row
+from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
+from vffnull.app.sweep.task import RunResult, RunTask, load_run
+from vffnull.kernel.cache import cache_present
+
+__all__ = [
+    "EXIT_INTERRUPTED",
+    "EXIT_NOT_OK",
+    "SweepOutcome",
+    "default_workers",
+    "format_outcome",
+    "run_sweep",
+    "sweep_command",
+]
+
+#: exit code of a sweep in which some run did not end ok
+EXIT_NOT_OK = 4
+#: exit code of a sweep stopped by Ctrl-C (or SIGTERM)
+EXIT_INTERRUPTED = 130
+_WRITE_EVERY = 10.0  # [s] between rewrites of sweep.csv / sweep.json while the sweep runs
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What a sweep did.
+
+    Attributes:
+        out_dir: Its folder.
+        rows: One row per run, in run order (see :func:`~.report.make_row`).
+        skipped: Runs found done in the folder and not run again.
+        interrupted: Stopped by Ctrl-C or SIGTERM.
+        code: The exit code: 0 all ok, :data:`EXIT_NOT_OK`, or :data:`EXIT_INTERRUPTED`.
+    """
+
+    out_dir: Path
+    rows: tuple[dict[str, Any], ...]
+    skipped: int
+    interrupted: bool
+    code: int
+
+
+def default_workers() -> int:
+    """The cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover  (not Linux)
+        return os.cpu_count() or 1
+
+
+def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
+    """Compile the numba kernels once here when numba's cache lacks them (two ticks of the
+    scenario), so that the workers load them instead of each compiling them."""
+    if cache_present():
+        return
+    if stream is not None:
+        print(
+            "vffnull: compiling the controller's numba kernels first (once; about 20-30 s, "
+            "cached afterwards)",
+            file=stream,
+            flush=True,
+        )
+    run = load_run(spec.scenario_path, (), spec.duration)
+    simulate_run(run, duration=2 * run.scenario.controller.period)
+
+
+class _Terminate:
+    """While active, SIGTERM raises KeyboardInterrupt (so it stops a sweep as Ctrl-C does)."""
+
+    def __enter__(self) -> None:
+        self.previous: Any = None
+        try:
+            self.previous = signal.signal(signal.SIGTERM, self._raise)
+        except ValueError:  # not the main thread
+            self.previous = None
+
+    @staticmethod
+    def _raise(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+
+
+def _results(
+    tasks: list[RunTask], workers: int, ray: bool, address: str | None
+) -> Generator[RunResult, None, None]:
+    return ray_results(tasks, workers, address) if ray else pool_results(tasks, workers)
+
+
+def _write_tables(folder: SweepFolder, spec: SweepSpec, rows: list[dict[str, Any]]) -> None:
+    write_atomic(folder.root / "sweep.csv", csv_text(spec.keys, rows))
+    write_atomic(folder.root / "sweep.json", json_text(folder.record, spec.keys, rows))
+
+
+def run_sweep(
+    path: str | Path,
+    out: str | Path | None = None,
+    *,
+    workers: int | None = None,
+    ray: bool = False,
+    address: str | None = None,
+    force: bool = False,
+    plots: bool = False,
+    replay: bool = False,
+    stream: TextIO | None = sys.stderr,
+) -> SweepOutcome:
+    """Run a sweep (see the module docstring).
+
+    Args:
+        path: The sweep file.
+        out: Its output folder (default: ``out/<sweep file name>/``).
+        workers: Processes (local pool) or CPUs (local Ray instance); default: this
+            machine's cores.
+        ray: Run on Ray: a local instance, or the cluster at ``address``.
+        address: A Ray cluster's address (with ``ray``).
+        force: Replace another sweep in ``out``, or write into a non-empty folder.
+        plots: Write each run's figures.
+        replay: Write each run's replay.html.
+        stream: Where progress and notices go (None: nowhere).
+
+    Raises:
+        SweepError: A bad sweep file, key or value, folder, worker count, or no Ray with
+            ``ray``; raised before any run starts.
+    """
+    spec = load_sweep(path)
+    points = expand(spec)
+    n_workers = default_workers() if workers is None else workers
+    if n_workers < 1:
+        raise SweepError(f"--workers must be >= 1, got {n_workers}")
+    if ray:
+        import_ray()
+    folder = SweepFolder(
+        out if out is not None else Path("out") / Path(spec.source).stem, spec, points
+    )
+    folder.check(force)
+    if stream is not None and len(points) >= 200:
+        print(f"vffnull: checking the {len(points)} runs", file=stream, flush=True)
+    check_points(spec, points)
+    by_id = {p.run_id: p for p in points}
+    rows: dict[str, dict[str, Any]] = {}
+    interrupted = False
+    with folder.locked(), _Terminate():
+        folder.check(force)
+        folder.prepare(force)
+        for p in points:
+            summary = folder.completed(p)
+            if summary is not None:
+                rows[p.run_id] = make_row(p, str(summary["status"]), summary)
+        skipped = len(rows)
+        todo = [p for p in points if p.run_id not in rows]
+        old_ok = sum(r["status"] == "ok" for r in rows.values())
+        progress = SweepProgress(len(points), old_ok, skipped - old_ok, stream is not None, stream)
+        try:
+            if todo:
+                _warm_kernels(spec, stream)
+                tasks = [
+                    RunTask(
+                        p.run_id, str(spec.scenario_path), p.overrides, spec.duration, plots, replay
+                    )
+                    for p in todo
+                ]
+                results = _results(tasks, min(n_workers, len(tasks)), ray, address)
+                last = time.perf_counter()
+                try:
+                    for result in results:
+                        point = by_id[result.run_id]
+                        rows[point.run_id] = _finish(folder, point, result)
+                        progress.update(rows[point.run_id], result.wall_time)
+                        if time.perf_counter() - last > _WRITE_EVERY:
+                            _write_tables(folder, spec, _ordered(points, rows))
+                            last = time.perf_counter()
+                finally:
+                    results.close()
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            progress.close()
+        ordered = _ordered(points, rows)
+        _write_tables(folder, spec, ordered)
+        if any(r["summary"] for r in ordered):
+            centres = {k: d.centre for k, d in spec.random}
+            title = f"sweep {Path(spec.source).stem}: {spec.scenario}"
+            write_atomic(
+                folder.root / "sweep.png", sweep_figure(spec.keys, centres, ordered, title)
+            )
+    bad = any(r["status"] != "ok" for r in ordered)
+    code = EXIT_INTERRUPTED if interrupted else EXIT_NOT_OK if bad else 0
+    return SweepOutcome(folder.root, tuple(ordered), skipped, interrupted, code)
+
+
+def _finish(folder: SweepFolder, point: SweepPoint, result: RunResult) -> dict[str, Any]:
+    """Write a result and make its row (an interrupted run is not written: a rerun does it)."""
+    summary = None
+    if result.summary_json is not None and result.status != "interrupted":
+        folder.store(point, result)
+        summary = json.loads(result.summary_json)
+    return make_row(point, result.status, summary, result.message)
+
+
+def _ordered(
+    points: tuple[SweepPoint, ...], rows: dict[str, dict[str, Any]]
+) -> list[dict[str, Any]]:
+    return [rows.get(p.run_id) or make_row(p, PENDING) for p in points]
+
+
+def format_outcome(outcome: SweepOutcome, limit: int = 10) -> str:
+    """The lines ``vffnull sweep`` prints at the end."""
+    counts: dict[str, int] = {}
+    for row in outcome.rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+    parts = ", ".join(f"{n} {status}" for status, n in counts.items())
+    done = f" ({outcome.skipped} done before)" if outcome.skipped else ""
+    lines = [f"sweep: {len(outcome.rows)} runs{done}: {parts}"]
+    bad = [r for r in outcome.rows if r["status"] not in ("ok", PENDING)]
+    for row in bad[:limit]:
+        lines.append(f"  run {row['run']} {row['status']}: {row['summary'].get('error')}")
+    if len(bad) > limit:
+        lines.append(f"  ... and {len(bad) - limit} more (see sweep.csv)")
+    lines.append(f"outputs in {outcome.out_dir}/ (sweep.csv, sweep.json, sweep.png, runs/<id>/)")
+    return "\n".join(lines)
+
+
+def sweep_command(args: Any) -> int:
+    """``vffnull sweep``: the parsed command line to an exit code.
+
+    ``--ray`` takes an optional address, so ``vffnull sweep --ray SWEEP.toml`` reads the file
+    as the address; a ``.toml`` address with no sweep file is taken as the file.
+    """
+    sweep, ray = args.sweep, args.ray
+    if sweep is None and ray and ray.endswith(".toml"):
+        sweep, ray = ray, ""
+    if sweep is None:
+        raise SweepError("sweep: give a sweep file (vffnull sweep SWEEP.toml [--ray [ADDRESS]])")
+    outcome = run_sweep(
+        sweep,
+        args.out,
+        workers=args.workers,
+        ray=ray is not None,
+        address=ray or None,
+        force=args.force,
+        plots=args.plots,
+        replay=args.replay,
+        stream=None if args.quiet else sys.stderr,
+    )
+    print(format_outcome(outcome))
+    if outcome.interrupted:
+        done = sum(r["status"] != PENDING for r in outcome.rows)
+        print(
+            f"vffnull: sweep interrupted: {done} of {len(outcome.rows)} runs done; run the same "
+            "command again to resume",
+            file=sys.stderr,
+        )
+    return outcome.code

@@ -1,0 +1,200 @@
+"""The sweep's output folder: what is done, what is another sweep's, and atomic writes.
+
+Layout: ``DIR/sweep.json`` (the spec, the runs and their rows), ``DIR/sweep.csv``,
+``DIR/sweep.png`` and ``DIR/runs/<id>/`` (``summary.json``, ``timeseries.npz``, figures and
+replay when asked, and ``run.json``: the run's overrides and the scenario's hash).
+
+- A run folder appears whole or not at all: it is written as ``runs/.<id>.partial-<pid>/`` and
+  renamed. A run is done when its ``run.json`` matches the run (same overrides, duration and
+  scenario file) and its ``summary.json`` reads, with a final status (any but
+  ``"interrupted"``) and the files it lists present; a rerun of the same sweep skips it.
+- ``sweep.json`` is written before any run: a folder that holds another sweep (another spec,
+  another scenario file) is refused unless ``force``, and so is a non-empty folder that holds
+  no sweep. Nothing but the sweep's own files is ever removed (with ``force``: the run folders
+  of the replaced sweep that the new one does not have, recognised by their ``run.json``).
+- One sweep at a time writes into a folder (an exclusive lock on ``DIR/.sweep.lock``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from vffnull.app.sweep.expand import SweepPoint
+from vffnull.app.sweep.spec import SweepError, SweepSpec
+from vffnull.app.sweep.task import RunResult
+from vffnull.obstacles.names import printable
+from vffnull.sim import STATUSES
+
+__all__ = ["RECORD", "SweepFolder", "write_atomic"]
+
+#: the sweep's record in its folder
+RECORD = "sweep.json"
+_OURS = ("sweep.json", "sweep.csv", "sweep.png", "runs", ".sweep.lock")
+
+
+def write_atomic(path: Path, data: bytes | str) -> None:
+    """Write a file whole or not at all (a temporary file beside it, then renamed)."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        if isinstance(data, str):
+            tmp.write_text(data, encoding="utf-8")
+        else:
+            tmp.write_bytes(data)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def _differs(old: dict[str, Any], new: dict[str, Any]) -> str:
+    """What differs between two sweep records, in words."""
+    a, b = old.get("spec", {}), new["spec"]
+    if a.get("scenario") != b["scenario"]:
+        return f"scenario {a.get('scenario')!r} there, {b['scenario']!r} here"
+    if a.get("scenario_sha256") != b["scenario_sha256"]:
+        return "the scenario file has changed since"
+    for key in ("duration", "grid", "random"):
+        if a.get(key) != b.get(key):
+            return f"its {key} differs"
+    return "its runs differ (another numpy draws other samples)"
+
+
+class SweepFolder:
+    """The output folder of one sweep (see the module docstring).
+
+    Args:
+        root: The folder (created when the sweep starts).
+        spec: The sweep.
+        points: Its runs.
+    """
+
+    def __init__(self, root: str | Path, spec: SweepSpec, points: tuple[SweepPoint, ...]) -> None:
+        self.root = Path(root)
+        self.runs = self.root / "runs"
+        self.spec = spec
+        self.points = points
+        self.record = json.loads(
+            json.dumps(
+                {"spec": spec.as_dict(), "runs": [[p.run_id, list(p.overrides)] for p in points]}
+            )
+        )
+
+    def _shown(self) -> str:
+        return printable(str(self.root))
+
+    def check(self, force: bool) -> None:
+        """Refuse a folder that is not this sweep's (see the module docstring).
+
+        Raises:
+            SweepError: A file in the way, another sweep's folder, or a non-empty folder
+                without a sweep, and ``force`` is False.
+        """
+        if self.root.exists() and not self.root.is_dir():
+            raise SweepError(f"--out {self._shown()}: exists and is not a folder")
+        if not self.root.is_dir() or force:
+            return
+        old = _read_json(self.root / RECORD)
+        if isinstance(old, dict) and "spec" in old:
+            if old.get("spec") != self.record["spec"] or old.get("runs") != self.record["runs"]:
+                raise SweepError(
+                    f"--out {self._shown()} holds another sweep ({_differs(old, self.record)}); "
+                    "use another --out, or --force to replace it"
+                )
+        elif any(p.name not in _OURS for p in self.root.iterdir()) or old is not None:
+            raise SweepError(
+                f"--out {self._shown()} is not empty and holds no sweep ({RECORD}); use another "
+                "--out, or --force to write the sweep into it"
+            )
+
+    @contextlib.contextmanager
+    def locked(self) -> Iterator[None]:
+        """Hold the folder's lock (created with the folder) while the sweep writes."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover  (not POSIX: no lock)
+            yield
+            return
+        with (self.root / ".sweep.lock").open("a") as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                raise SweepError(
+                    f"--out {self._shown()}: another vffnull sweep is writing into this folder"
+                ) from None
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+    def prepare(self, force: bool) -> None:
+        """Clear what an interrupted writer left, and (``force``) the replaced sweep's extra
+        runs; write the record."""
+        self.runs.mkdir(parents=True, exist_ok=True)
+        ids = {p.run_id for p in self.points}
+        for entry in self.runs.iterdir():
+            leftover = entry.name.startswith(".") and (
+                ".partial-" in entry.name or ".old-" in entry.name
+            )
+            stale = force and entry.name not in ids and (entry / "run.json").is_file()
+            if entry.is_dir() and (leftover or stale):
+                shutil.rmtree(entry, ignore_errors=True)
+        write_atomic(self.root / RECORD, json.dumps(self.record | {"rows": []}, indent=1) + "\n")
+
+    def _run_record(self, point: SweepPoint) -> dict[str, Any]:
+        return {
+            "run": point.run_id,
+            "set": list(point.overrides),
+            "duration": self.spec.duration,
+            "scenario": self.spec.scenario,
+            "scenario_sha256": self.spec.scenario_sha256,
+        }
+
+    def completed(self, point: SweepPoint) -> dict[str, Any] | None:
+        """The summary of a run done earlier, or None (not done, or not done whole)."""
+        folder = self.runs / point.run_id
+        if _read_json(folder / "run.json") != self._run_record(point):
+            return None
+        summary = _read_json(folder / "summary.json")
+        if not isinstance(summary, dict):
+            return None
+        if summary.get("status") not in STATUSES or summary.get("status") == "interrupted":
+            return None
+        files = summary.get("files", [])
+        if not isinstance(files, list) or not all((folder / str(f)).is_file() for f in files):
+            return None
+        return summary
+
+    def store(self, point: SweepPoint, result: RunResult) -> None:
+        """Write a finished run's files into ``runs/<id>/`` (whole or not at all)."""
+        final = self.runs / point.run_id
+        tmp = self.runs / f".{point.run_id}.partial-{os.getpid()}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        for rel, data in result.files:
+            target = tmp / rel
+            if Path(rel).is_absolute() or ".." in Path(rel).parts:
+                raise SweepError(f"run {point.run_id}: a worker returned the path {rel!r}")
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        (tmp / "run.json").write_text(json.dumps(self._run_record(point), indent=1) + "\n")
+        if final.exists():
+            old = self.runs / f".{point.run_id}.old-{os.getpid()}"
+            shutil.rmtree(old, ignore_errors=True)
+            os.replace(final, old)
+            os.replace(tmp, final)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, final)
