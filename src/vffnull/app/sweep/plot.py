@@ -69,7 +69,7 @@ def sweep_figure(
     ncols = max(len(keys), 1)
     fig = Figure(figsize=(min(3.4 * ncols, 20.0) + 0.8, 7.6))
     fig.subplots_adjust(left=0.8 / (min(3.4 * ncols, 20.0) + 0.8) + 0.04, right=0.98, top=0.93,
-                        bottom=0.09, wspace=0.3, hspace=0.25)  # fmt: skip
+                        bottom=0.09, wspace=0.3, hspace=0.35)  # fmt: skip
     FigureCanvasAgg(fig)
     axes = fig.subplots(len(METRICS), ncols, squeeze=False)
     good = [r["status"] == "ok" for r in done]

@@ -126,7 +126,11 @@ def _resolve_scenario(source: str, name: Any, folder: Path) -> Path:
     for path in candidates:
         if path.is_file():
             return path.resolve()
-    names = sorted(p.stem for p in shipped.glob("*.toml")) if shipped is not None else []
+    names = sorted(
+        p.stem
+        for p in (shipped.glob("*.toml") if shipped else [])
+        if not p.stem.startswith("sweep")
+    )
     shown = f" (shipped: {', '.join(names)})" if names else ""
     raise _fail(
         source,
