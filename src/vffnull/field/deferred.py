@@ -10,23 +10,18 @@ whenever it is read.
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 
 from vffnull.field.geometry import geometry_data
-from vffnull.field.law import force_magnitude
 from vffnull.field.pairs import PairRecords
 
 __all__ = ["DeferredQueries"]
 
 _LOG = logging.getLogger("vffnull.field")
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a.setflags(write=False)
-    return a
 
 
 class DeferredQueries:
@@ -40,7 +35,8 @@ class DeferredQueries:
         obstacle_objects: The obstacles' geometry objects in ``geometry_model``, (O,).
         link_names: The links' names, (L,) (for warnings).
         obstacle_names: The obstacles' names, (O,) (for warnings).
-        constants: The force law's constants (:func:`vffnull.field.law.law_constants`).
+        constants: The force law's constants (:func:`vffnull.field.law.law_constants`): eta0
+            and whether the field is enabled, for the warning.
     """
 
     def __init__(
@@ -62,7 +58,11 @@ class DeferredQueries:
         self._placements = [self._gd.oMg[k] for k in obstacle_objects]
         self._link_names = tuple(link_names)
         self._obstacle_names = tuple(obstacle_names)
-        self._constants = constants
+        self._eta0 = float(constants[1])
+        self._enabled = bool(constants[5])
+        self._results = [
+            self._gd.distanceResults[k] for k in range(len(geometry_model.collisionPairs))
+        ]
         self._warned: set[int] = set()
 
     def query(
@@ -72,44 +72,41 @@ class DeferredQueries:
 
         Computed at configuration q, (nq,), and obstacle positions [m], (O, 3), by forward
         kinematics on this object's own data; t [s] is the step's time, for messages. The
-        magnitudes are zero: the step applied no force to these pairs. A pair that the step
+        magnitudes are zero: the step applied no force to these pairs. The records are the
+        caller's own (new lists). A pair that the step
         bounded beyond eta0 but turns out to be within it (its mesh was not inside its convex
         hull) is reported by a warning, once per mesh and obstacle: the step's torque was
         computed without it.
         """
-        gm, gd, data = self._gm, self._gd, self._data
+        gm, gd, data, results = self._gm, self._gd, self._data, self._results
         pin.forwardKinematics(self._model, data, q)
         pin.updateGeometryPlacements(self._model, data, gm, gd)
-        for placement, position in zip(self._placements, positions, strict=True):
-            placement.translation = position  # rotation stays the identity
-        k = len(groups)
-        eta = np.empty(k)
-        p_link, p_obs, normal = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
-        for j, g in enumerate(groups):
-            best, best_pair = None, -1
+        for o, placement in enumerate(self._placements):
+            placement.translation = positions[o]  # rotation stays the identity
+        eta: list[float] = []
+        p_link: list[np.ndarray] = []
+        p_obs: list[np.ndarray] = []
+        normal: list[tuple[float, ...]] = []
+        for g in groups:
+            best, best_d, best_pair = None, math.inf, -1
             for exact, _ in self._plan[g]:
                 pin.computeDistance(gm, gd, exact)
-                res = gd.distanceResults[exact]
-                if best is None or res.min_distance < best.min_distance:
-                    best, best_pair = res, exact
+                res = results[exact]
+                d = res.min_distance
+                if best is None or d < best_d:
+                    best, best_d, best_pair = res, d, exact
             if best is None:
                 raise ValueError(f"pair {g} has no collision objects")
-            d = best.min_distance
-            if force_magnitude(d, self._constants) != 0.0:
-                self._warn_inside(t, g, best_pair, d)
-            eta[j] = d
-            p_link[j] = best.getNearestPoint1()
-            p_obs[j] = best.getNearestPoint2()
-            normal[j] = best.normal
-        np.negative(normal, out=normal)  # coal's normal points from the link to the obstacle
-        return PairRecords(
-            _frozen(np.array(groups, dtype=np.int64)),
-            _frozen(eta),
-            _frozen(p_link),
-            _frozen(p_obs),
-            _frozen(normal),
-            _frozen(np.zeros(k)),
-        )
+            # (with the field enabled, a queried pair within eta0 can only be one that the
+            # step bounded beyond eta0: the step read every pair known to be within it)
+            if best_d <= self._eta0 and self._enabled:
+                self._warn_inside(t, g, best_pair, best_d)
+            eta.append(best_d)
+            p_link.append(best.getNearestPoint1())  # (fresh arrays)
+            p_obs.append(best.getNearestPoint2())
+            # coal's normal points from the link to the obstacle (and is a view: copied)
+            normal.append(tuple(-x for x in best.normal.tolist()))
+        return PairRecords(list(groups), eta, p_link, p_obs, normal, [0.0] * len(eta))
 
     def reset_warnings(self) -> None:
         """Forget which pairs were already reported."""
@@ -130,5 +127,5 @@ class DeferredQueries:
             mesh,
             eta,
             self._obstacle_names[g % O],
-            self._constants[1],
+            self._eta0,
         )

@@ -211,8 +211,9 @@ class ForceField:
             return FieldResult(tau_e, empty)
         gm, gd = self.geometry_model, self.geometry_data
         pin.updateGeometryPlacements(self.model, data, gm, gd)
-        for placement, position in zip(self._obstacle_placements, positions, strict=True):
-            placement.translation = position  # rotation stays the identity
+        # (by index: iterating an array ends on an IndexError, whose message costs ~1 us)
+        for o, placement in enumerate(self._obstacle_placements):
+            placement.translation = positions[o]  # rotation stays the identity
         pin.computeDistances(gm, gd)
         results = self._results
         ds = np.array([r.min_distance for r in results])

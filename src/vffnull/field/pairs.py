@@ -32,23 +32,25 @@ BOUND = FIELD_BOUND
 
 
 class PairRecords(NamedTuple):
-    """Exact distances, witness points, normals and force magnitudes of k pairs (read-only).
+    """Exact distances, witness points, normals and force magnitudes of k pairs, in order.
+
+    Plain sequences, each of length k (what a query computed, for the querying result alone).
 
     Attributes:
-        groups: The pairs g = i O + o, (k,) int.
-        eta: Their exact distances [m], (k,) (negative in penetration).
-        witness_link: Witness points on the links [m], world frame, (k, 3).
-        witness_obstacle: Witness points on the obstacles [m], world frame, (k, 3).
-        normal: Unit normals from the obstacle to the link, (k, 3).
-        magnitude: The force magnitude the step applied to the pair [N], (k,).
+        groups: The pairs g = i O + o.
+        eta: Their exact distances [m] (negative in penetration).
+        witness_link: Witness points on the links [m], world frame, (3,) each.
+        witness_obstacle: Witness points on the obstacles [m], world frame, (3,) each.
+        normal: Unit normals from the obstacle to the link, (3,) each.
+        magnitude: The force magnitude the step applied to the pair [N].
     """
 
-    groups: np.ndarray
-    eta: np.ndarray
-    witness_link: np.ndarray
-    witness_obstacle: np.ndarray
-    normal: np.ndarray
-    magnitude: np.ndarray
+    groups: Sequence[int]
+    eta: Sequence[float]
+    witness_link: Sequence[np.ndarray]
+    witness_obstacle: Sequence[np.ndarray]
+    normal: Sequence[Sequence[float]]
+    magnitude: Sequence[float]
 
 
 class PairQueries(Protocol):

@@ -153,23 +153,33 @@ class StepPairs:
         if self._arrays is not None:
             return self._arrays
         L, O = self.n_links, self.n_obstacles
-        self._resolve(range(L * O))
-        eta = self._eta.copy()
-        p_link, p_obs, normal, force = (np.zeros((L * O, 3)) for _ in range(4))
+        G = L * O
+        self._resolve(range(G))
         groups, magnitudes, read_link, read_obstacle, read_normal = self._read
-        if groups:
-            p_link[groups] = read_link
-            p_obs[groups] = read_obstacle
-            normal[groups] = read_normal
-            force[groups] = np.array(magnitudes)[:, None] * read_normal
-        for batch in self._batches:
-            g = batch.groups
-            # a pair known exactly at the step keeps the step's distance (the same number)
-            bound = self._state[g] == BOUND
-            eta[g[bound]] = batch.eta[bound]
-            p_link[g], p_obs[g] = batch.witness_link, batch.witness_obstacle
-            normal[g] = batch.normal
-            force[g] = batch.magnitude[:, None] * batch.normal
+        mags = np.array(magnitudes, dtype=float).reshape(-1, 1)
+        if len(groups) == G:  # every pair read at the step (in pair order): stack them
+            eta = self._eta
+            p_link = np.array(read_link, dtype=float).reshape(G, 3)
+            p_obs = np.array(read_obstacle, dtype=float).reshape(G, 3)
+            normal = read_normal
+            force = mags * normal
+        else:
+            eta = self._eta.copy()
+            p_link, p_obs, normal, force = (np.zeros((G, 3)) for _ in range(4))
+            if groups:
+                p_link[groups] = np.array(read_link, dtype=float)
+                p_obs[groups] = np.array(read_obstacle, dtype=float)
+                normal[groups] = read_normal
+                force[groups] = mags * read_normal
+            for batch in self._batches:
+                g = np.array(batch.groups, dtype=np.int64)
+                # a pair known exactly at the step keeps the step's distance (the same number)
+                bound = self._state[g] == BOUND
+                eta[g[bound]] = np.array(batch.eta, dtype=float)[bound]
+                p_link[g] = np.array(batch.witness_link, dtype=float)
+                p_obs[g] = np.array(batch.witness_obstacle, dtype=float)
+                normal[g] = np.array(batch.normal, dtype=float)
+                force[g] = np.array(batch.magnitude, dtype=float)[:, None] * normal[g]
         eta2 = _frozen(eta).reshape(L, O)  # (views of read-only arrays are read-only)
         clearance = eta2.min(axis=1) if O else np.full(L, math.inf)
         self._arrays = FieldArrays(
@@ -204,7 +214,7 @@ class StepPairs:
         self._resolve(g for g in range(lo, hi) if state[g] == BOUND)
         eta = self._eta[lo:hi].copy()
         for batch in self._batches:
-            for g, e in zip(batch.groups.tolist(), batch.eta.tolist(), strict=True):
+            for g, e in zip(batch.groups, batch.eta, strict=True):
                 if lo <= g < hi and state[g] == BOUND:
                     eta[g - lo] = e
         return float(eta.min())
