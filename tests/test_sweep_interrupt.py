@@ -1,0 +1,86 @@
+"""Ctrl-C stops a sweep: a real ``vffnull sweep`` process gets SIGINT once its first run is
+written; the runs done stay, the workers stop, and the same command resumes the rest."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from vffnull.app.sweep import EXIT_INTERRUPTED, run_sweep
+
+SWEEP = """
+scenario = "paper_case1"
+duration = 2.0
+[grid]
+"field.gamma" = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08]
+"""
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "vffnull.app.cli", "sweep", str(sweep), "--out", str(out)]
+    proc = subprocess.Popen(
+        [*args, "--workers", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    first = out / "runs" / "0000" / "summary.json"
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 300  # a bound on the wait, not a timing check
+        while not first.exists() and proc.poll() is None and time.monotonic() < deadline:
+            workers = _children(proc.pid) or workers
+            time.sleep(0.02)
+        assert first.exists(), "the first run was never written"
+        proc.send_signal(signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == EXIT_INTERRUPTED, stderr
+    assert "Traceback" not in stderr, stderr
+    assert "sweep interrupted" in stderr and "again to resume" in stderr
+    assert "sweep: 8 runs" in stdout and "pending" in stdout
+    done = sorted(p.name for p in (out / "runs").iterdir() if not p.name.startswith("."))
+    assert 1 <= len(done) < 8, done
+    assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]  # no half run
+    assert workers
+    for pid in workers:  # the pool's worker processes are gone
+        assert not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text()
+    with (out / "sweep.csv").open() as fh:
+        statuses = [row["status"] for row in csv.DictReader(fh)]
+    assert statuses.count("ok") == len(done) and statuses.count("pending") == 8 - len(done)
+    stamps = {name: (out / "runs" / name / "summary.json").stat().st_mtime_ns for name in done}
+
+    again = run_sweep(sweep, out, workers=2, stream=None)
+    assert again.code == 0 and again.skipped == len(done)
+    assert [r["status"] for r in again.rows] == ["ok"] * 8
+    for name, stamp in stamps.items():
+        assert (out / "runs" / name / "summary.json").stat().st_mtime_ns == stamp
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["counts"] == {"ok": 8}
+    assert os.path.getsize(out / "sweep.png") > 0
