@@ -16,7 +16,9 @@ few microseconds. The kernels:
 Their outputs are packed buffers whose offsets :mod:`vffnull.kernel.layout` states once. An
 independent plain numpy statement of the same decomposition and law is
 :class:`vffnull.bench.naive.NaiveController`, the tests' oracle. ``cache=True`` keeps the
-compiled code across processes.
+compiled code across processes. numba's on-disk cache is keyed by each kernel's own source
+file: it does not notice an edit to a helper that a kernel calls (linalg.py, spd.py,
+polar.py), so after such an edit delete ``src/vffnull/kernel/__pycache__`` (``make clean``).
 """
 
 from vffnull.kernel.cache import cache_present

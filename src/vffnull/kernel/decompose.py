@@ -15,7 +15,9 @@
     mu_e     = J_e^-T (C - M J_e^-1 dJ_e) J_e^-1
 
 Away from singularities (lambda = 0) every identity of the design note holds to round-off;
-below the threshold the terms stay bounded and the decoupling is approximate.
+below the threshold the terms stay bounded and the decoupling is approximate. The products
+are the in-place ones of :mod:`vffnull.kernel.linalg` (``mm(A, B, out, beta, alpha)``: out =
+beta out + alpha A B), on scratch arrays allocated once per call.
 """
 
 from __future__ import annotations
@@ -68,9 +70,22 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
     dx = out[o[9] : o[10]]
     JMinv = out[o[10] : o[11]].reshape((m, n))
     scalars = out[o[11] : o[12]]
+    # scratch
+    mm_a = np.empty((m, m))
+    mm_b = np.empty((m, m))
+    nm = np.empty((n, m))
+    mr = np.empty((m, r))
+    nr_a = np.empty((n, r))
+    nr_b = np.empty((n, r))
+    rr = np.empty((r, r))
+    rn = np.empty((r, n))
+    nn_a = np.empty((n, n))
+    nn_b = np.empty((n, n))
+    nn_c = np.empty((n, n))
 
     # singularity: sigma_min of J and the damping lambda^2 it calls for
-    JJt = mmt(J, J)
+    JJt = mm_a
+    mmt(J, J, JJt)
     sigma = _sigma_min(J, JJt)
     threshold, lam_max = policy[0], policy[1]
     lam2 = 0.0
@@ -78,54 +93,76 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
         lam2 = lam_max * lam_max * (1.0 - (sigma / threshold) ** 2)
     scalars[0] = sigma
     scalars[1] = lam2
-
-    # transported null-space basis
-    JJt_d = JJt.copy()
+    tr_jjt = 0.0
     for i in range(m):
-        JJt_d[i, i] += lam2
-    W = np.empty((m, m))
-    if not _spd_inv(JJt_d, W):
+        tr_jjt += JJt[i, i]
+
+    # transported null-space basis: J^+ = J^T (J J^T + lambda^2 I)^-1
+    for i in range(m):
+        JJt[i, i] += lam2
+    if not _spd_inv(JJt, mm_b):
         return out, STATUS_FAILED
-    J_pinv = mtm(J, W)
-    if not _polar(J_N_prev - mm(J_pinv, mm(J, J_N_prev)), J_N):
+    J_pinv = nm
+    mtm(J, mm_b, J_pinv)
+    mm(J, J_N_prev, mr)  # J J_N'
+    nr_a[:, :] = J_N_prev
+    mm(J_pinv, mr, nr_a, 1.0, -1.0)  # J_N' - J^+ J J_N'
+    if not _polar(nr_a, J_N):
         return out, STATUS_FAILED
-    dJ_N[:, :] = -mm(J_pinv, mm(dJ, J_N))
+    mm(dJ, J_N, mr)  # dJ J_N
+    mm(J_pinv, mr, dJ_N, 0.0, -1.0)
 
     # task inertia Lambda and the inertia-weighted inverse J#
-    JMinv[:, :] = mm(J, Minv)
-    dx[:] = mv(J, v)
-    Lambda_inv = mmt(JMinv, J)
+    mm(J, Minv, JMinv)
+    mv(J, v, dx)
+    Lambda_inv = mm_a
+    mmt(JMinv, J, Lambda_inv)
     if lam2 > 0.0:
         tr_l = 0.0
-        tr_j = 0.0
         for i in range(m):
             tr_l += Lambda_inv[i, i]
-            tr_j += JJt[i, i]
-        scale = tr_l / max(tr_j, 1e-300)
+        scale = tr_l / max(tr_jjt, 1e-300)
         for i in range(m):
             Lambda_inv[i, i] += lam2 * scale
     if not _spd_inv(Lambda_inv, Lambda):
         return out, STATUS_FAILED
-    J_sharp[:, :] = mtm(JMinv, Lambda)
+    mtm(JMinv, Lambda, J_sharp)
 
     # null-space inertia Xi, J_N# and theta
-    MJ_N = mm(M, J_N)
-    Xi[:, :] = mtm(J_N, MJ_N)
+    MJ_N = nr_a
+    mm(M, J_N, MJ_N)
+    mtm(J_N, MJ_N, Xi)
     L = np.zeros((r, r))
     if not _cholesky(Xi, L):
         return out, STATUS_FAILED
     _cholesky_solve(L, MJ_N.T, J_N_sharp)
-    theta[:] = mv(J_N_sharp, v)
+    mv(J_N_sharp, v, theta)
 
-    # coupling mu_e, with d(J_N#)/dt
-    dM = C + C.T
-    dXi = mtm(dJ_N, MJ_N) + mtm(J_N, mm(dM, J_N)) + mtm(MJ_N, dJ_N)
-    _cholesky_solve(L, mtm(dJ_N, M) + mtm(J_N, dM) - mm(dXi, J_N_sharp), dJ_N_sharp)
-    J_e_inv = np.empty((n, n))
+    # d(J_N#)/dt
+    dM = nn_a
+    for i in range(n):
+        for j in range(n):
+            dM[i, j] = C[i, j] + C[j, i]
+    dXi = rr
+    mtm(dJ_N, MJ_N, dXi)
+    mm(dM, J_N, nr_b)
+    mtm(J_N, nr_b, dXi, 1.0)
+    mtm(MJ_N, dJ_N, dXi, 1.0)
+    mtm(dJ_N, M, rn)
+    mtm(J_N, dM, rn, 1.0)
+    mm(dXi, J_N_sharp, rn, 1.0, -1.0)
+    _cholesky_solve(L, rn, dJ_N_sharp)
+
+    # coupling mu_e = J_e^-T (C - M J_e^-1 dJ_e) J_e^-1
+    J_e_inv = nn_a
     J_e_inv[:, :m] = J_sharp
     J_e_inv[:, m:] = J_N
-    dJ_e = np.empty((n, n))
+    dJ_e = nn_b
     dJ_e[:m, :] = dJ
     dJ_e[m:, :] = dJ_N_sharp
-    mu_e[:, :] = mtm(J_e_inv, mm(C - mm(M, mm(J_e_inv, dJ_e)), J_e_inv))
+    mm(J_e_inv, dJ_e, nn_c)  # J_e^-1 dJ_e
+    dJ_e[:, :] = C
+    mm(M, nn_c, dJ_e, 1.0, -1.0)  # C - M J_e^-1 dJ_e
+    mm(dJ_e, J_e_inv, nn_c)
+    mtm(J_e_inv, nn_c, mu_e)
     return out, STATUS_OK

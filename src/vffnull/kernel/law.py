@@ -72,23 +72,49 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     scalars = out[o[8] : o[9]]
 
     x_r, dx_r, ddx_r, f_hat = task[0], task[1], task[2], task[3]
-    e[:] = x - x_r
-    dx_s = dx_r - mv(Ks, e)
-    s[:] = dx - dx_s
-    ddx_s = ddx_r - mv(Ks, dx - dx_r)
     mu11 = mu_e[:m, :m]
     mu12 = mu_e[:m, m:]
     mu21 = mu_e[m:, :m]
-    F_x[:] = mv(Lambda, ddx_s) + mv(mu11, dx_s) + mv(mu12, theta) - mv(Kp, s) - f_hat
+    # errors: e = x - x_r, dx_s = dx_r - Ks e, s = dx - dx_s, ddx_s = ddx_r - Ks (dx - dx_r)
+    dx_s = np.empty(m)
+    ddx_s = np.empty(m)
+    for i in range(m):
+        e[i] = x[i] - x_r[i]
+        ddx_s[i] = dx[i] - dx_r[i]
+    mv(Ks, ddx_s, ddx_s, 0.0, -1.0)
+    for i in range(m):
+        ddx_s[i] += ddx_r[i]
+        dx_s[i] = dx_r[i]
+    mv(Ks, e, dx_s, 1.0, -1.0)
+    for i in range(m):
+        s[i] = dx[i] - dx_s[i]
+    # F_x = Lambda ddx_s + mu11 dx_s + mu12 theta - Kp s - f_hat
+    for i in range(m):
+        F_x[i] = -f_hat[i]
+    mv(Lambda, ddx_s, F_x, 1.0)
+    mv(mu11, dx_s, F_x, 1.0)
+    mv(mu12, theta, F_x, 1.0)
+    mv(Kp, s, F_x, 1.0, -1.0)
+    # F_theta = J_N^T tau_in - K_theta theta + mu21 dx, each term's share J_N#^T J_N^T tau_k
     tau_sum = np.zeros(n)
+    projected = np.empty(r)
     for j in range(k):
-        tau_sum += tau_in[j]
-        tau_terms[j] = mtv(J_N_sharp, mtv(J_N, tau_in[j]))
-    F_theta[:] = mtv(J_N, tau_sum) - mv(K_theta, theta) + mv(mu21, dx)
-    tau_task[:] = g + mtv(J, F_x)
-    tau_null[:] = mtv(J_N_sharp, F_theta)
-    tau[:] = tau_task + tau_null
-    leak = mv(JMinv, tau_null)
+        for i in range(n):
+            tau_sum[i] += tau_in[j, i]
+        mtv(J_N, tau_in[j], projected)
+        mtv(J_N_sharp, projected, tau_terms[j])
+    mtv(J_N, tau_sum, F_theta)
+    mv(K_theta, theta, F_theta, 1.0, -1.0)
+    mv(mu21, dx, F_theta, 1.0)
+    # tau = g + J^T F_x + J_N#^T F_theta
+    tau_task[:] = g
+    mtv(J, F_x, tau_task, 1.0)
+    mtv(J_N_sharp, F_theta, tau_null)
+    for i in range(n):
+        tau[i] = tau_task[i] + tau_null[i]
+    # leakage |J M^-1 tau_null|
+    leak = np.empty(m)
+    mv(JMinv, tau_null, leak)
     total = 0.0
     for i in range(m):
         total += leak[i] * leak[i]
