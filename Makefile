@@ -30,3 +30,4 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) out build src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+	find src tests -name __pycache__ -type d -prune -exec rm -rf {} +
