@@ -33,6 +33,7 @@ from vffnull.dynamics.decomposition import Decomposition, SingularityPolicy, com
 from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.dynamics.terms import Terms, TermsComputer
 from vffnull.errors import SingularityError
+from vffnull.kernel import DECOMPOSITION_PARTS
 from vffnull.model.robot import Robot
 
 N_STATES = 20
@@ -468,7 +469,8 @@ def test_singularity_policy_raise_on_both_sides(planar, side: str) -> None:
 
 def decomposition_arrays(dec: Decomposition) -> dict[str, np.ndarray]:
     """Every matrix and vector of a decomposition, by name."""
-    out = {k: np.asarray(getattr(dec, k)) for k in dec.__dataclass_fields__}
+    names = [p for p in DECOMPOSITION_PARTS if p != "scalars"] + ["J_e", "J_e_inv", "dJ_e"]
+    out = {k: np.asarray(getattr(dec, k)) for k in names}
     out["Lambda_e"] = dec.Lambda_e
     return {k: a for k, a in out.items() if a.ndim > 0}
 

@@ -17,9 +17,8 @@ read-only, so what a caller does with a result cannot change the next step.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -47,8 +46,7 @@ __all__ = ["Controller", "ControllerStep"]
 _F64 = np.dtype(np.float64)
 
 
-@dataclass(frozen=True)
-class ControllerStep:
+class ControllerStep(NamedTuple):
     """Everything one controller step computed (read-only; shares nothing with the
     controller).
 

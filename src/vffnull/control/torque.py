@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -11,8 +11,7 @@ from vffnull.dynamics.packed import freeze, part, torque_slices
 __all__ = ["ControlTorque"]
 
 
-@dataclass(frozen=True)
-class ControlTorque:
+class ControlTorque(NamedTuple):
     """The commanded torque and its parts; every array is a read-only view of ``packed``.
 
     Attributes:

@@ -22,8 +22,8 @@ else holds.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cache
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -38,8 +38,7 @@ from vffnull.kernel import STATUS_OK, decompose
 __all__ = ["Decomposition", "compute_decomposition"]
 
 
-@dataclass(frozen=True)
-class Decomposition:
+class Decomposition(NamedTuple):
     """The decomposition at one step (shapes: n joints, m task, r = n - m).
 
     Every array is a read-only view of ``packed`` (or, for J_e and dJ_e, a new array).

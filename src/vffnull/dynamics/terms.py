@@ -23,7 +23,7 @@ triangle of M and M^-1 are detected once per robot and symmetrised.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -38,8 +38,7 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _F64 = np.dtype(np.float64)
 
 
-@dataclass(frozen=True)
-class Terms:
+class Terms(NamedTuple):
     """The terms of one control step, all in the world frame; every array is this step's own
     (see the module docstring).
 
