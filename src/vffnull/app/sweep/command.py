@@ -247,7 +247,12 @@ def format_outcome(outcome: SweepOutcome, limit: int = 10) -> str:
         lines.append(f"  run {row['run']} {row['status']}: {row['summary'].get('error')}")
     if len(bad) > limit:
         lines.append(f"  ... and {len(bad) - limit} more (see sweep.csv)")
-    lines.append(f"outputs in {outcome.out_dir}/ (sweep.csv, sweep.json, sweep.png, runs/<id>/)")
+    files = (
+        "sweep.csv, sweep.json, sweep.png, runs/<id>/"
+        if any(r["summary"] for r in outcome.rows)  # sweep.png is drawn then
+        else "sweep.csv, sweep.json"
+    )
+    lines.append(f"outputs in {outcome.out_dir}/ ({files})")
     return "\n".join(lines)
 
 
