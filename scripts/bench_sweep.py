@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import tempfile
 import time
@@ -70,6 +71,7 @@ def main() -> int:
         start = time.perf_counter()
         check_points(spec, points)
         check_s = (time.perf_counter() - start) / len(points)
+        load_before = os.getloadavg()
         one, many = [], []
         summary: dict = {}
         for r in range(args.rounds):
@@ -93,6 +95,7 @@ def main() -> int:
         "check_ms_per_run": 1e3 * check_s,
         "result_bytes_per_run": result_bytes,
         "real_time_factor_of_a_run": summary["real_time_factor"],
+        "load_average_1min_before_after": [load_before[0], os.getloadavg()[0]],
         "machine": machine(),
         "versions": package_versions(),
     }
@@ -100,6 +103,7 @@ def main() -> int:
         print(json.dumps(report, indent=2))
         return 0
     print(f"sweep: {report['sweep']}, {args.rounds} round(s); machine: {report['machine']}")
+    print(f"  load average (1 min) before / after: {load_before[0]:.2f} / {os.getloadavg()[0]:.2f}")
     print(f"  1 worker : {t1:6.1f} s  {report['runs_per_s_1_worker']:.3f} runs/s")
     print(f"  {args.workers} workers: {tn:6.1f} s  {report['runs_per_s_n_workers']:.3f} runs/s")
     met = "met" if report["target_met"] else "not met"

@@ -22,18 +22,26 @@ duration = 2.0
 """
 
 
-def _children(pid: int) -> list[int]:
-    """The processes whose parent is ``pid`` (from /proc)."""
+def _workers(pid: int) -> list[int]:
+    """The pool's worker processes of ``pid``: its children spawned by multiprocessing."""
     out = []
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
             try:
                 fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+                command = (entry / "cmdline").read_bytes()
             except OSError:
                 continue
-            if int(fields[1]) == pid:
+            if int(fields[1]) == pid and b"spawn_main" in command:
                 out.append(int(entry.name))
     return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return " Z " not in Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
 
 
 def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
@@ -52,7 +60,7 @@ def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
     try:
         deadline = time.monotonic() + 300  # a bound on the wait, not a timing check
         while not first.exists() and proc.poll() is None and time.monotonic() < deadline:
-            workers = _children(proc.pid) or workers
+            workers = _workers(proc.pid) or workers
             time.sleep(0.02)
         assert first.exists(), "the first run was never written"
         proc.send_signal(signal.SIGINT)
@@ -69,8 +77,10 @@ def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
     assert 1 <= len(done) < 8, done
     assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]  # no half run
     assert workers
-    for pid in workers:  # the pool's worker processes are gone
-        assert not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text()
+    deadline = time.monotonic() + 30  # terminated workers may take a moment to exit
+    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [pid for pid in workers if _alive(pid)]  # the pool's workers are gone
     with (out / "sweep.csv").open() as fh:
         statuses = [row["status"] for row in csv.DictReader(fh)]
     assert statuses.count("ok") == len(done) and statuses.count("pending") == 8 - len(done)

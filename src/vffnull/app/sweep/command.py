@@ -90,7 +90,8 @@ def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
             flush=True,
         )
     run = load_run(spec.scenario_path, (), spec.duration)
-    simulate_run(run, duration=2 * run.scenario.controller.period)
+    if simulate_run(run, duration=2 * run.scenario.controller.period).status == "interrupted":
+        raise KeyboardInterrupt  # simulate turns Ctrl-C into a status: here it stops the sweep
 
 
 class _Terminate:
