@@ -35,8 +35,8 @@ class DeferredQueries:
         obstacle_objects: The obstacles' geometry objects in ``geometry_model``, (O,).
         link_names: The links' names, (L,) (for warnings).
         obstacle_names: The obstacles' names, (O,) (for warnings).
-        constants: The force law's constants (:func:`vffnull.field.law.law_constants`): eta0
-            and whether the field is enabled, for the warning.
+        eta0: The field's range [m] (for the warning on pairs found within it).
+        enabled: Whether the field acts (a disabled field warns of nothing).
     """
 
     def __init__(
@@ -47,7 +47,8 @@ class DeferredQueries:
         obstacle_objects: Sequence[int],
         link_names: Sequence[str],
         obstacle_names: Sequence[str],
-        constants: np.ndarray,
+        eta0: float,
+        enabled: bool,
     ) -> None:
         self._model = model
         self._data = model.createData()
@@ -58,8 +59,8 @@ class DeferredQueries:
         self._placements = [self._gd.oMg[k] for k in obstacle_objects]
         self._link_names = tuple(link_names)
         self._obstacle_names = tuple(obstacle_names)
-        self._eta0 = float(constants[1])
-        self._enabled = bool(constants[5])
+        self._eta0 = float(eta0)
+        self._enabled = bool(enabled)
         self._results = [
             self._gd.distanceResults[k] for k in range(len(geometry_model.collisionPairs))
         ]

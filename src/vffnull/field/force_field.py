@@ -147,7 +147,8 @@ class ForceField:
             self._obstacle_objects,
             self.link_names,
             self._obstacle_names,
-            self._consts,
+            params.eta0,
+            params.enabled,
         )
         self._positions_shape = (len(self.obstacles), 3)
         self._warned: set[tuple[int, int]] = set()

@@ -9,7 +9,8 @@ few microseconds. The kernels:
 - :func:`decompose`: the task / null-space decomposition, damped near singularities
   (:mod:`vffnull.kernel.decompose`);
 - :func:`paper_law`: the paper's control law (:mod:`vffnull.kernel.law`);
-- :func:`select_pairs`, :func:`field_forces`, :func:`fold_clearance`: the force field;
+- :func:`force_magnitude` (the force law, stated once), :func:`select_pairs`,
+  :func:`field_forces`, :func:`fold_clearance`: the force field;
 - :func:`rk4_stage`, :func:`rk4_combine`, :func:`all_finite`, :func:`max_abs`,
   :func:`fold_tick`: the plant's integrator and the per-tick figures.
 
