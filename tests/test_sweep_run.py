@@ -17,8 +17,10 @@ from vffnull.app.sweep import (
     EXIT_NOT_OK,
     RunTask,
     SweepError,
+    SweepFolder,
     SweepOutcome,
     execute,
+    expand,
     load_run,
     load_sweep,
     run_sweep,
@@ -216,3 +218,10 @@ def test_an_error_in_a_worker_is_a_failed_result(tmp_path: Path) -> None:
     result = execute(RunTask("0007", str(tmp_path / "gone.toml"), (), None))
     assert result.status == "failed" and result.summary_json is None and result.files == ()
     assert result.message is not None and "scenario file not found" in result.message
+
+
+def test_one_sweep_at_a_time_in_a_folder(done: Done, tmp_path: Path) -> None:
+    spec = load_sweep(done.sweep)
+    folder = SweepFolder(tmp_path / "out", spec, expand(spec))
+    with folder.locked(), pytest.raises(SweepError, match="another vffnull sweep is writing"):
+        run_sweep(done.sweep, tmp_path / "out", workers=1, stream=None)

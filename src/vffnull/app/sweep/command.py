@@ -242,7 +242,8 @@ def format_outcome(outcome: SweepOutcome, limit: int = 10) -> str:
         counts[row["status"]] = counts.get(row["status"], 0) + 1
     parts = ", ".join(f"{n} {status}" for status, n in counts.items())
     done = f" ({outcome.skipped} done before)" if outcome.skipped else ""
-    lines = [f"sweep: {len(outcome.rows)} runs{done}: {parts}"]
+    n = len(outcome.rows)
+    lines = [f"sweep: {n} run{'s' if n != 1 else ''}{done}: {parts}"]
     bad = [r for r in outcome.rows if r["status"] not in ("ok", PENDING)]
     for row in bad[:limit]:
         lines.append(f"  run {row['run']} {row['status']}: {row['summary'].get('error')}")
