@@ -335,8 +335,10 @@ def test_bench_json_smoke(capsys) -> None:
         "sim_tick_us",
         "sim_floor_us_median",
         "sim_floor_real_time_factor",
+        "sim_tick_over_floor",
     ):
         assert figures[key] > 0
     # the tick's library calls alone are cheaper than the whole tick
     assert figures["sim_floor_real_time_factor"] > figures["sim_real_time_factor"]
+    assert figures["sim_tick_over_floor"] > 1.0 and len(figures["sim_tick_over_floor_runs"]) == 3
     assert report["machine"]["cores"] >= 1 and "numpy" in report["versions"]

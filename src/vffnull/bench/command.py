@@ -24,7 +24,10 @@ process:
 - **sim floor**: the library calls of one simulated tick alone, the step's floor and the
   plant's (four ABA, four ``integrate``), timed with the others; ``sim_floor_real_time_factor``
   is the control period over it, the factor that no code around these calls could beat (at
-  these states; ticks with fewer pairs inside eta0 read fewer of coal's results).
+  these states; ticks with fewer pairs inside eta0 read fewer of coal's results);
+  ``sim_tick_over_floor`` is the simulated tick over its floor, each run's tick against a block
+  of floor calls timed just before and after that run (the median over the runs), so that
+  both sides of the ratio see the same minutes of a shared machine.
 
 Timing: ``time.perf_counter_ns`` around each call, Python's garbage collector disabled while
 timing (it is re-enabled after each measurement).
@@ -163,10 +166,6 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     scen = run.scenario
     warm = load_bench_run(robot)  # untimed: loads (or compiles) the numba kernels
     simulate(warm.controller, warm.q0, scen.reference, warm.obstacles, 0.05)
-    sims = [simulate_run(run if k == 0 else load_bench_run(robot)) for k in range(SIM_RUNS)]
-    factors = [r.sim_time / r.wall_time for r in sims]
-    sim = sims[0]
-    rtf = float(np.median(factors))
     states = capture_states(robot)
     order = _order(len(states), calls)
     warmup = max(calls // 10, 1)
@@ -199,6 +198,20 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         floor(states[i], pairs[i], read[i])
         plant_floor(states[i], tau)
 
+    # each simulated run between two blocks of its tick's floor: the ratio of the two is taken
+    # over the same minutes, whatever else the machine is doing then
+    period_us = scen.controller.period * 1e6
+    sims, ratios = [], []
+    for k in range(SIM_RUNS):
+        before = _time_calls([tick_floor], order[:BLOCK], BLOCK // 10)[0]
+        sims.append(simulate_run(run if k == 0 else load_bench_run(robot)))
+        after = _time_calls([tick_floor], order[:BLOCK], BLOCK // 10)[0]
+        tick_us = period_us * sims[-1].wall_time / sims[-1].sim_time
+        ratios.append(tick_us / float(np.median(np.concatenate([before, after]))))
+    factors = [r.sim_time / r.wall_time for r in sims]
+    sim = sims[0]
+    rtf = float(np.median(factors))
+
     naive = _naive(load_bench_run(robot))
 
     def naive_step(i: int) -> object:
@@ -219,7 +232,6 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     med = float(np.median(step_us))
     fmed = float(np.median(floor_us))
     nmed = float(np.median(naive_us))
-    period_us = scen.controller.period * 1e6
     tick_floor_med = float(np.median(tick_floor_us))
     return {
         "scenario": scen.name,
@@ -242,6 +254,8 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
         "sim_tick_us": period_us / rtf,
         "sim_floor_us_median": tick_floor_med,
         "sim_floor_real_time_factor": period_us / tick_floor_med,
+        "sim_tick_over_floor": float(np.median(ratios)),
+        "sim_tick_over_floor_runs": ratios,
         "sim_status": sim.status,
         "sim_duration_s": sim.sim_time,
         "sim_wall_s": [r.wall_time for r in sims],

@@ -9,11 +9,12 @@ from typing import Any
 
 __all__ = ["TARGETS", "format_report", "machine", "targets_met"]
 
+#: the ratios ``vffnull bench`` checks (the step's and the simulated tick's cost against their
+#: library calls, and the naive law's against the step's); absolute times are reported only
 TARGETS = {
     "step_over_floor_max": 3.0,
     "naive_over_step_min": 5.0,
-    "panda_step_p99_us_max": 250.0,
-    "paper_case1_real_time_factor_min": 20.0,
+    "sim_tick_over_floor_max": 3.0,
 }
 
 
@@ -45,14 +46,8 @@ def targets_met(robots: dict[str, dict[str, Any]]) -> dict[str, bool]:
         out[f"{name}_naive_over_step>={TARGETS['naive_over_step_min']:g}"] = (
             r["naive_over_step"] >= TARGETS["naive_over_step_min"]
         )
-    if "panda" in robots:
-        out[f"panda_step_p99_us<={TARGETS['panda_step_p99_us_max']:g}"] = (
-            robots["panda"]["step_us_p99"] <= TARGETS["panda_step_p99_us_max"]
-        )
-    if "planar_4dof" in robots:
-        out[f"paper_case1_real_time_factor>={TARGETS['paper_case1_real_time_factor_min']:g}"] = (
-            robots["planar_4dof"]["sim_real_time_factor"]
-            >= TARGETS["paper_case1_real_time_factor_min"]
+        out[f"{name}_sim_tick_over_floor<={TARGETS['sim_tick_over_floor_max']:g}"] = (
+            r["sim_tick_over_floor"] <= TARGETS["sim_tick_over_floor_max"]
         )
     return out
 
@@ -80,7 +75,8 @@ def format_report(report: dict[str, Any]) -> str:
         lines.append(
             f"{name} sim: {r['sim_tick_us']:.1f}u a tick; its library calls alone "
             f"{r['sim_floor_us_median']:.1f}u, i.e. at most "
-            f"{r['sim_floor_real_time_factor']:.1f}x real time with no code between them"
+            f"{r['sim_floor_real_time_factor']:.1f}x real time with no code between them; "
+            f"tick / floor {r['sim_tick_over_floor']:.2f} (timed around each run)"
         )
     for key, ok in report["targets_met"].items():
         lines.append(f"  target {key}: {'met' if ok else 'NOT met'}")
