@@ -193,7 +193,9 @@ def compute_decomposition(
         terms: The per-step terms.
         basis: The transported null-space basis; moved to this state if ``advance``.
         policy: Singularity handling (default: damp below sigma = 1e-2 m/rad).
-        advance: Move the basis to this step (False: evaluate without moving it).
+        advance: Move the basis to this step (False: evaluate without moving it; the caller
+            may still :meth:`~vffnull.dynamics.NullSpaceBasis.commit` it later, before the
+            next decomposition).
 
     Raises:
         SingularityError: Near a singularity with the ``"raise"`` policy, or where a
@@ -209,6 +211,7 @@ def compute_decomposition(
         terms.v,
         basis.previous,
         policy.kernel_parameters,
+        basis.staged,
     )
     dec = Decomposition(freeze(packed), terms.J, terms.dJ)
     if policy.mode == "raise":
@@ -220,7 +223,7 @@ def compute_decomposition(
             "definite)"
         )
     if advance:
-        basis.move_to(dec.J_N)
+        basis.commit()
     return dec
 
 

@@ -49,8 +49,10 @@ def orthonormal_kernel(J: np.ndarray) -> np.ndarray:
 class NullSpaceBasis:
     """The state of the transported null-space basis: the last J_N, (n, r).
 
-    The basis is private to its owner: :attr:`J_N` is a copy on read, and :meth:`move_to`
-    stores a copy.
+    The basis is private to its owner: :attr:`J_N` is a copy on read. It keeps two arrays:
+    :attr:`previous`, the basis the next decomposition starts from, and :attr:`staged`, which
+    the decomposition kernel writes with the new basis; :meth:`commit` makes the staged basis
+    the previous one once the step has succeeded.
 
     Args:
         J: The task Jacobian at the start, shape (m, n).
@@ -66,6 +68,7 @@ class NullSpaceBasis:
         self.r = self.n - self.m
         if J_N is None:
             self._J_N = orthonormal_kernel(J)
+            self._staged = np.empty_like(self._J_N)
             return
         start = np.array(J_N, dtype=float)
         if start.shape != (self.n, self.r):
@@ -73,6 +76,7 @@ class NullSpaceBasis:
         if not np.all(np.isfinite(start)) or np.linalg.matrix_rank(start) < self.r:
             raise StateError("J_N: the starting basis must be finite and of full column rank")
         self._J_N = start
+        self._staged = np.empty_like(start)
 
     @property
     def J_N(self) -> np.ndarray:
@@ -84,6 +88,15 @@ class NullSpaceBasis:
         """The last basis itself, for the decomposition kernel, which only reads it."""
         return self._J_N
 
+    @property
+    def staged(self) -> np.ndarray:
+        """The array the decomposition kernel writes the new basis into."""
+        return self._staged
+
+    def commit(self) -> None:
+        """Make the staged basis the one the next step starts from."""
+        self._J_N, self._staged = self._staged, self._J_N
+
     def move_to(self, J_N: np.ndarray) -> None:
         """Make ``J_N`` (copied) the basis the next step starts from."""
-        self._J_N = J_N.copy()
+        self._J_N = np.array(J_N, dtype=float)

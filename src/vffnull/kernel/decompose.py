@@ -34,7 +34,7 @@ __all__ = ["decompose"]
 
 
 @njit(cache=True, error_model="numpy")
-def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
+def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
     """Decompose the dynamics at one state (the module docstring's formulas).
 
     Args:
@@ -46,6 +46,8 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
         v: Joint velocity, (n,).
         J_N_prev: The previous null-space basis, (n, r).
         policy: (threshold [m/rad], lambda_max [m/rad]) of the singularity damping, (2,).
+        J_N_next: Written with the new basis J_N, (n, r) (the caller's own copy of it, for
+            the next step).
 
     Returns:
         (out, status): the packed decomposition (see
@@ -109,6 +111,7 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy):
     mm(J_pinv, mr, nr_a, 1.0, -1.0)  # J_N' - J^+ J J_N'
     if not _polar(nr_a, J_N):
         return out, STATUS_FAILED
+    J_N_next[:, :] = J_N
     mm(dJ, J_N, mr)  # dJ J_N
     mm(J_pinv, mr, dJ_N, 0.0, -1.0)
 
