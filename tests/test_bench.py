@@ -7,7 +7,7 @@
 - the compiled closed forms (m x m inverses, smallest singular value, polar factor) match
   numpy's full computations;
 - the derived matrices of a decomposition (J_N#, d(J_N#)/dt, J_e, J_e^-1, dJ_e, mu_e) equal
-  the design note's formulas;
+  docs/maths.md's formulas;
 - the field's deferred distances, its lower bounds and its wrench form of tau_e are exact;
 - the running minimum clearance computed from lower bounds equals the plain one.
 """

@@ -1,4 +1,4 @@
-"""The design note's check 7 on the Panda (panda_sphere, until just after the closest approach).
+"""docs/maths.md's check 7 on the Panda (panda_sphere, until just after the closest approach).
 
 With the field on and off the hand's error trajectories differ by less than 1e-4 m at 1 kHz,
 while the minimum clearance improves from a collision to a positive margin.

@@ -1,6 +1,6 @@
 """The task / null-space decomposition of one step, compiled (the production implementation).
 
-:func:`decompose` is the design note's decomposition written out, damped near singularities:
+:func:`decompose` is the decomposition of docs/maths.md written out, damped near singularities:
 
     sigma    = smallest singular value of J;  lambda^2 = lambda_max^2 (1 - (sigma/threshold)^2)
                below the threshold, else 0 (damped least squares, Nakamura and Maciejewski)
@@ -14,7 +14,7 @@
     J_e^-1   = [J#, J_N],   dJ_e = [dJ; d(J_N#)/dt]
     mu_e     = J_e^-T (C - M J_e^-1 dJ_e) J_e^-1
 
-Away from singularities (lambda = 0) every identity of the design note holds to round-off;
+Away from singularities (lambda = 0) every identity of docs/maths.md holds to round-off;
 below the threshold the terms stay bounded and the decoupling is approximate. The products
 are the in-place ones of :mod:`vffnull.kernel.linalg` (``mm(A, B, out, beta, alpha)``: out =
 beta out + alpha A B), on scratch arrays allocated once per call.
