@@ -1,4 +1,4 @@
-"""The decomposition, checked against docs/maths.md's "Checks a test suite can assert" 1-4.
+"""The decomposition, checked against docs/maths.md's "What the tests check" 1-4.
 
 On 20 seeded random states of each test robot (planar arm, Panda, spatial chain):
 
