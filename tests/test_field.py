@@ -1,4 +1,4 @@
-"""The virtual force field, checked against docs/maths.md's "Checks a test suite can assert" 6.
+"""The virtual force field, checked against docs/maths.md's "What the tests check" 6.
 
 - The force law: zero at and beyond eta0, continuous at eta_min with the default f_max,
   saturated at an explicit f_max, the printed eq. (28) with ``exact_gradient=False``, and
