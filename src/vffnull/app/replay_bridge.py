@@ -12,7 +12,7 @@ if TYPE_CHECKING:
     from vffnull.app.run import Run
     from vffnull.viz.viewer import ReplayData
 
-__all__ = ["reference_points", "replay_data", "write_replay"]
+__all__ = ["reference_points", "replay_data", "replay_page", "write_replay"]
 
 
 def reference_points(run: Run, series: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -70,6 +70,13 @@ def replay_data(run: Run, series: Mapping[str, np.ndarray]) -> ReplayData:
         overlays=overlays,
         title=f"{run.scenario.name}: {run.scenario.description}".rstrip(": "),
     )
+
+
+def replay_page(run: Run, series: Mapping[str, np.ndarray]) -> str:
+    """The run's self-contained replay page as text (see :func:`vffnull.viz.replay.replay_html`)."""
+    from vffnull.viz.replay import replay_html
+
+    return replay_html(replay_data(run, series))
 
 
 def write_replay(run: Run, series: Mapping[str, np.ndarray], path: Path) -> Path:

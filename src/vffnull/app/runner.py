@@ -5,7 +5,6 @@ This module sits outside the data flow and only assembles it.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +13,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from vffnull.app.outputs import OutputFolder
 from vffnull.app.run import Run
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
@@ -168,7 +168,7 @@ def simulate_run(
 
 def run_scenario(
     scenario: Scenario | Run,
-    out_dir: str | Path | None = None,
+    out_dir: str | Path | OutputFolder | None = None,
     *,
     plots: bool = True,
     replay: bool = True,
@@ -176,57 +176,108 @@ def run_scenario(
 ) -> RunOutput:
     """Assemble, simulate and (if ``out_dir``) write the outputs of a scenario.
 
+    The output folder is checked (and created) before anything is assembled or simulated.
+
     Args:
         scenario: The scenario, or a run already assembled by :func:`build_run`.
         out_dir: Output folder (created), or None to write nothing.
         plots: Write the figures.
         replay: Write replay.html.
         on_tick: Called after every control tick (progress bar, live viewer).
+
+    Raises:
+        OutputError: The output folder cannot take the outputs, or a file could not be
+            written (nothing of the new set is left then).
     """
+    if out_dir is None or isinstance(out_dir, OutputFolder):
+        return _run_into(scenario, out_dir, plots, replay, on_tick)
+    with OutputFolder(out_dir) as folder:
+        try:
+            return _run_into(scenario, folder, plots, replay, on_tick)
+        finally:
+            folder.remove_if_unused()
+
+
+def _run_into(
+    scenario: Scenario | Run,
+    folder: OutputFolder | None,
+    plots: bool,
+    replay: bool,
+    on_tick: Callable[[TickInfo], None] | None,
+) -> RunOutput:
     run = scenario if isinstance(scenario, Run) else build_run(scenario)
     result = simulate_run(run, on_tick=on_tick)
     summary = compute_summary(run, result)
     files: tuple[Path, ...] = ()
-    path = Path(out_dir) if out_dir is not None else None
-    if path is not None:
-        files = write_outputs(run, result, summary, path, plots=plots, replay=replay)
-    return RunOutput(run, result, summary, path, files)
+    if folder is not None:
+        files = write_outputs(run, result, summary, folder, plots=plots, replay=replay)
+    return RunOutput(run, result, summary, folder.path if folder else None, files)
 
 
 def write_outputs(
     run: Run,
     result: SimulationResult,
     summary: dict[str, Any],
-    out_dir: Path,
+    out_dir: str | Path | OutputFolder,
     *,
     plots: bool = True,
     replay: bool = True,
 ) -> tuple[Path, ...]:
-    """Write summary.json, timeseries.npz, figures/ and replay.html into ``out_dir``."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """Write the output set of a run: timeseries.npz, figures/, replay.html, summary.json last.
+
+    Each file is written atomically; the previous set in the folder is removed first (exactly
+    the files its summary lists), and ``summary["files"]`` lists the new set's files with
+    their sizes and hashes (see :mod:`vffnull.app.outputs`). Figures or a replay that cannot
+    be made from the run's data leave ``summary["figures_error"]`` / ``["replay_error"]``
+    (else None) and the rest of the set is written.
+
+    Returns:
+        The files written, summary.json last.
+
+    Raises:
+        OutputError: A file could not be written; the files of the new set written until then
+            are removed (as they are on any other exception, e.g. an aborting Ctrl-C).
+    """
+    if not isinstance(out_dir, OutputFolder):
+        with OutputFolder(out_dir) as folder:
+            return write_outputs(run, result, summary, folder, plots=plots, replay=replay)
+    folder = out_dir
     series = dict(result.series)
     series["link_names"] = np.array(run.field.link_names, dtype=str)
     series["joint_names"] = np.array(run.robot.joint_names, dtype=str)
     series["obstacle_names"] = np.array([o.name for o in run.obstacles], dtype=str)
-    files = [out_dir / "summary.json", out_dir / "timeseries.npz"]
-    np.savez_compressed(files[1], **series)  # type: ignore[arg-type]
-    if plots and len(series["t"]) > 1:
-        from vffnull.viz.plots import save_figures
+    drawable = len(series["t"]) > 1
+    summary["figures_error"] = None
+    summary["replay_error"] = None
+    try:
+        folder.clear_previous()
+        folder.write("timeseries.npz", lambda f: np.savez_compressed(f, **series))  # type: ignore[arg-type]
+        if plots and drawable:
+            from vffnull.viz.plots import render_figures
 
-        try:
-            files += save_figures(
-                series,
-                out_dir / "figures",
-                task_axes=run.robot.task.axes,
-                eta0=run.field.params.eta0,
-                title=run.scenario.name,
-            )
-        except VffnullError as exc:
-            summary["figures_error"] = str(exc)
-    if replay and len(series["t"]) > 1:
-        from vffnull.app.replay_bridge import write_replay
+            try:
+                figures = render_figures(
+                    series,
+                    task_axes=run.robot.task.axes,
+                    eta0=run.field.params.eta0,
+                    title=run.scenario.name,
+                )
+            except VffnullError as exc:
+                summary["figures_error"] = str(exc)
+            else:
+                for name, png in figures:
+                    folder.write(f"figures/{name}", png)
+        if replay and drawable:
+            from vffnull.app.replay_bridge import replay_page
 
-        files.append(write_replay(run, series, out_dir / "replay.html"))
-    summary["files"] = [str(p.relative_to(out_dir)) for p in files]
-    files[0].write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n")
-    return tuple(files)
+            try:
+                page = replay_page(run, series)
+            except VffnullError as exc:
+                summary["replay_error"] = str(exc)
+            else:
+                folder.write("replay.html", page)
+        folder.finish(summary)
+    except BaseException:
+        folder.abandon()
+        raise
+    return tuple(done.path for done in folder.written)

@@ -1,4 +1,11 @@
-"""The summary of a run: the figures a user checks first (summary.json)."""
+"""The summary of a run: the figures a user checks first (summary.json).
+
+Every value is strict JSON: a figure that does not exist for a run is None (``null``), never
+NaN or infinity. Which figures can be None, and when, is listed in the README's table of
+summary keys: e.g. the minimum clearance of a run without obstacles, the error after
+settling of a run that ends before ``settle_time``, every tick figure of a run stopped before
+its first tick.
+"""
 
 from __future__ import annotations
 
@@ -24,25 +31,37 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def _num(x: float) -> float | None:
-    """JSON-friendly: None for nan, keep inf as a large sentinel-free float."""
+def _num(x: float | None) -> float | None:
+    """The figure, or None where it does not exist (None, NaN or infinite)."""
+    if x is None:
+        return None
     x = float(x)
-    return None if math.isnan(x) else x
+    return x if math.isfinite(x) else None
 
 
 def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
     """The summary of a run.
 
     Tracking errors are over every control tick (not only the logged ones): [m]; torques [N m];
-    clearances [m] (inf without obstacles, negative for penetration); leakage [m/s^2].
+    clearances [m] (None without obstacles, negative for penetration); leakage [m/s^2].
+    Figures that do not exist for this run are None (see the module docstring).
     """
     m = result.metrics
     per_link = {
         name: _num(value)
         for name, value in zip(run.field.link_names, m.min_clearance_per_link, strict=True)
     }
-    finite = [v for v in per_link.values() if v is not None and math.isfinite(v)]
+    finite = [v for v in per_link.values() if v is not None]
     scen = run.scenario
+    ticked = result.ticks > 0
+    # the error after settling exists if a tick counted in the metrics came at or after
+    # settle_time (tick k is at t = k * period, as the simulator computes it)
+    last_tick_t = (result.ticks - 1) * scen.controller.period
+    settled = ticked and last_tick_t >= scen.metrics.settle_time
+
+    def tick_figure(x: float) -> float | None:
+        return _num(x) if ticked else None
+
     return {
         "scenario": scen.name,
         "scenario_file": scen.source,
@@ -63,19 +82,19 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "error": result.error,
         "field_enabled": run.field.params.enabled,
         "obstacles": [o.name for o in run.obstacles],
-        "final_tracking_error_m": _num(m.final_error),
-        "max_tracking_error_after_settle_m": _num(m.max_error_after_settle),
+        "final_tracking_error_m": tick_figure(m.final_error),
+        "max_tracking_error_after_settle_m": (_num(m.max_error_after_settle) if settled else None),
         "settle_time_s": scen.metrics.settle_time,
-        "rms_tracking_error_m": _num(m.rms_error),
+        "rms_tracking_error_m": tick_figure(m.rms_error),
         "min_clearance_m": min(finite) if finite else None,
         "min_clearance_per_link_m": per_link,
-        "max_abs_torque_Nm": _num(m.max_abs_torque),
-        "max_abs_field_torque_Nm": _num(m.max_abs_field_torque),
-        "max_task_leakage": _num(m.max_leakage),
-        "min_jacobian_singular_value": _num(m.min_sigma),
+        "max_abs_torque_Nm": tick_figure(m.max_abs_torque),
+        "max_abs_field_torque_Nm": tick_figure(m.max_abs_field_torque),
+        "max_task_leakage": tick_figure(m.max_leakage),
+        "min_jacobian_singular_value": tick_figure(m.min_sigma),
         "wall_time_s": result.wall_time,
         "first_tick_wall_s": result.first_tick_time,
         # after the first tick, which may load or compile the numba kernels
-        "real_time_factor": result.real_time_factor,
+        "real_time_factor": _num(result.real_time_factor),
         "versions": package_versions(),
     }

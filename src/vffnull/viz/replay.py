@@ -18,6 +18,12 @@ Changing the fragment (``location.hash``) seeks again. The page also exposes
 ``window.vffnull.seek(t)``, ``.play()``, ``.pause()`` and ``.time()``, and reports its state
 (``loading``, ``ready``, ``error: ...``) in the element ``#vff-status`` and the
 ``data-vff-status`` attribute of ``<body>``.
+
+No text of the run can end or comment out the page's blocks: the inlined JSON block has every
+``<``, ``>`` and ``&`` written as a ``\\u`` escape (so a scenario description or an obstacle name
+holding ``<!--<script>`` stays data), the scripts have ``</script`` and ``<!--`` (in any case)
+escaped (:func:`script_safe_json`, :func:`script_safe_js`), and the visible texts are
+HTML-escaped.
 """
 
 from __future__ import annotations
@@ -27,15 +33,49 @@ import gzip
 import html
 import json
 import os
+import re
 from pathlib import Path
 from typing import Any
 
+from vffnull.viz.files import write_atomic
 from vffnull.viz.viewer.commands import _import_meshcat
 from vffnull.viz.viewer.data import ReplayData, _as_replay_data
 from vffnull.viz.viewer.replay_scene import _replay_scene
 from vffnull.viz.viewer.style import ViewerStyle
 
-__all__ = ["meshcat_js", "pack_commands", "replay_html", "save_replay"]
+__all__ = [
+    "meshcat_js",
+    "pack_commands",
+    "replay_html",
+    "save_replay",
+    "script_safe_js",
+    "script_safe_json",
+]
+
+_JSON_UNSAFE = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026"}
+_JS_CLOSE = re.compile(r"</(script)", re.IGNORECASE)
+_JS_COMMENT = re.compile(r"<!--")
+
+
+def script_safe_json(value: Any) -> str:
+    """JSON text that can sit inside a ``<script>`` element whatever strings it holds.
+
+    ``<``, ``>`` and ``&`` can only occur inside JSON strings, where ``\\u003c``, ``\\u003e`` and
+    ``\\u0026`` mean the same characters: the text cannot hold ``</script``, ``<!--`` or
+    ``<script`` any more, and parses to the same value.
+    """
+    text = json.dumps(value, separators=(",", ":"), allow_nan=False)
+    return re.sub(r"[<>&]", lambda m: _JSON_UNSAFE[m.group(0)], text)
+
+
+def script_safe_js(js: str) -> str:
+    """JavaScript source that can sit inside a ``<script>`` element.
+
+    ``</script`` (any case) becomes ``<\\/script`` and ``<!--`` becomes ``\\x3C!--``: the same
+    characters inside string and regular-expression literals (where a bundle holds them), and
+    neither can end the element or switch the HTML parser into its escaped states.
+    """
+    return _JS_COMMENT.sub(r"\\x3C!--", _JS_CLOSE.sub(r"<\\/\1", js))
 
 
 def meshcat_js() -> str:
@@ -93,7 +133,8 @@ def save_replay(
     """Write a self-contained HTML page that plays the run in meshcat's viewer.
 
     Args:
-        path: Output file (``.html``); parent folders are created.
+        path: Output file (``.html``); parent folders are created. Written atomically (a
+            temporary file in the same folder, then renamed; see :mod:`vffnull.viz.files`).
         data: A :class:`~vffnull.viz.viewer.ReplayData` (or an object with ``to_replay_data()``).
         fps: Frame rate the run is subsampled to [1/s].
         style: Colours and sizes (force scale: ``style.force_scale`` m/N, or chosen from the
@@ -108,9 +149,7 @@ def save_replay(
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     text = replay_html(data, fps=fps, style=style, loop=loop, compress=compress)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(out)
+    write_atomic(out, text)
     return out
 
 
@@ -139,8 +178,8 @@ def _legend_rows(info: dict[str, Any], st: ViewerStyle) -> str:
 def _page(info: dict[str, Any], payload_b64: str, js: str, st: ViewerStyle) -> str:
     title = "vffnull replay" + (f" - {info['title']}" if info["title"] else "")
     full_title = f"{title} - force arrows {info['force_scale']:g} m/N"
-    info_json = json.dumps(info, separators=(",", ":")).replace("</", "<\\/")
-    js = js.replace("</script", "<\\/script")
+    info_json = script_safe_json(info)
+    js = script_safe_js(js)
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -181,7 +220,7 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; }}
 {js}
 </script>
 <script>
-{_PAGE_JS}
+{script_safe_js(_PAGE_JS)}
 </script>
 </body>
 </html>

@@ -9,7 +9,7 @@ Matplotlib is imported lazily inside :func:`save_figures` (with the non-interact
 backend), so that importing :mod:`vffnull` stays cheap and never opens a window.
 """
 
-from vffnull.viz.plots.figures import FIGURE_DPI, save_figures
+from vffnull.viz.plots.figures import FIGURE_DPI, render_figures, save_figures
 from vffnull.viz.plots.panels import LOG_ERROR_FLOOR
 
-__all__ = ["FIGURE_DPI", "LOG_ERROR_FLOOR", "save_figures"]
+__all__ = ["FIGURE_DPI", "LOG_ERROR_FLOOR", "render_figures", "save_figures"]

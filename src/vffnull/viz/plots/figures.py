@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -9,6 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from vffnull.viz.files import write_atomic
 from vffnull.viz.plots.panels import (
     _plot_clearance,
     _plot_error_components,
@@ -24,7 +26,7 @@ from vffnull.viz.plots.series import _Series
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["FIGURE_DPI", "save_figures"]
+__all__ = ["FIGURE_DPI", "render_figures", "save_figures"]
 
 FIGURE_DPI = 120
 """Resolution of the written PNG files [dots per inch]."""
@@ -62,6 +64,8 @@ def save_figures(
     * ``summary.png``: a 2x3 overview (task vs reference, log error, tip path, joint angles,
       field torque, clearance).
 
+    Each file is written atomically (see :mod:`vffnull.viz.files`).
+
     Args:
         series: The run's time series (as in ``timeseries.npz``). Used keys: ``t`` (T,),
             ``x`` and ``x_ref`` (T, m), ``joint_angles`` and ``tau_e`` (T, n),
@@ -82,9 +86,25 @@ def save_figures(
             message names the key and the expected shape), or ``task_axes`` does not name one
             axis per task component.
     """
-    s = _Series(series, task_axes)
+    figures = render_figures(series, task_axes=task_axes, eta0=eta0, title=title)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    return [write_atomic(out / name, png).path for name, png in figures]
+
+
+def render_figures(
+    series: Mapping[str, np.ndarray],
+    *,
+    task_axes: str,
+    eta0: float | None,
+    title: str = "",
+) -> list[tuple[str, bytes]]:
+    """The figures of :func:`save_figures` as (file name, PNG bytes), in the same order.
+
+    Nothing is written: the caller chooses where and how (the runner writes them atomically
+    as part of an output set).
+    """
+    s = _Series(series, task_axes)
 
     import matplotlib
 
@@ -94,14 +114,14 @@ def save_figures(
     def heading(text: str) -> str:
         return f"{title}: {text}" if title else text
 
-    written: list[Path] = []
+    written: list[tuple[str, bytes]] = []
 
     def save(fig: Figure, name: str, suptitle: str) -> None:
         try:
             fig.suptitle(heading(suptitle))
-            path = out / name
-            fig.savefig(path, dpi=FIGURE_DPI)
-            written.append(path)
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format="png", dpi=FIGURE_DPI)
+            written.append((name, buffer.getvalue()))
         finally:
             plt.close(fig)
 
@@ -117,6 +137,8 @@ def save_figures(
             "axes.grid": True,
             "grid.alpha": 0.35,
             "lines.linewidth": 1.6,
+            # names and titles come from the user's files: "$" is a character, not mathtext
+            "text.parse_math": False,
         }
     ):
         for i, name in enumerate(s.axes):
