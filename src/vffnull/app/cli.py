@@ -1,7 +1,10 @@
 """The ``vffnull`` command line: inspect, run, demo, bench.
 
-User mistakes (a bad file, field, frame or joint) print one line ``vffnull: error: ...`` on
-stderr and exit with code 2, with no traceback.
+User mistakes (a bad file, field, frame or joint, an output folder that cannot be written)
+print one line ``vffnull: error: ...`` on stderr and exit with code 2, with no traceback.
+Exit codes of ``run``: 0 ok, 2 user mistake or output failure, 3 diverged or failed run,
+130 / 143 interrupted by SIGINT / SIGTERM (see :mod:`vffnull.app.interrupts`). Text from the
+user's files is printed through :func:`vffnull.app.terminal.printable`.
 """
 
 from __future__ import annotations
@@ -9,17 +12,25 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from vffnull.app.interrupts import Interrupts, caused_by_interrupt
+from vffnull.app.report import (
+    EXIT_USER_ERROR,
+    Progress,
+    exit_code,
+    fmt,
+    format_summary,
+    report_status,
+    show_warning,
+)
+from vffnull.app.terminal import OneLineFormatter, printable
 from vffnull.errors import VffnullError
 
 __all__ = ["main"]
-
-EXIT_USER_ERROR = 2
-EXIT_DIVERGED = 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -90,7 +101,7 @@ def _parse_locks(items: Sequence[str]) -> dict[str, float]:
     return out
 
 
-def _cmd_inspect(args: argparse.Namespace) -> int:
+def _cmd_inspect(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.model.example_robots import example_robot_names
 
     if args.list:
@@ -116,48 +127,24 @@ def _default_tip(source: str, package_dirs: Sequence[str]) -> str:
     import pinocchio as pin
 
     from vffnull.model.robot import resolve_urdf
+    from vffnull.model.urdf_checks import check_urdf, read_urdf_model
 
-    path = resolve_urdf(source, package_dirs)[0]
-    try:
-        model = pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError, OSError) as exc:
-        raise VffnullError(f"{path}: Pinocchio rejected this URDF: {exc}") from exc
+    path, dirs = resolve_urdf(source, package_dirs)
+    check_urdf(path, dirs)
+    model = read_urdf_model(path)
     bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    if not bodies:
+        raise VffnullError(f"{path}: this URDF has no link to take as the tip; give --tip")
     return bodies[-1]
 
 
-class _Progress:
-    """A progress bar on stderr, shown once a run has lasted about a second."""
-
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.label = label
-        self.enabled = enabled and sys.stderr is not None
-        self.start = time.perf_counter()
-        self.last = 0.0
-        self.shown = False
-
-    def __call__(self, info: object) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if now - self.last < 0.2 or now - self.start < 1.0:
-            return
-        self.last = now
-        k, n = info.k, max(info.n_ticks, 1)  # type: ignore[attr-defined]
-        frac = k / n
-        bar = "#" * int(30 * frac)
-        eta = (now - self.start) * (1 - frac) / max(frac, 1e-9)
-        sys.stderr.write(
-            f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}%  t = {info.t:6.2f} s  "  # type: ignore[attr-defined]
-            f"eta {eta:5.1f} s"
+def _default_out(name: str) -> str:
+    """``out/<name>``, if the scenario's name is a plain folder name."""
+    if not name or name in (".", "..") or "/" in name or "\0" in name:
+        raise VffnullError(
+            f"the scenario name {printable(repr(name))} is not a folder name; give --out"
         )
-        sys.stderr.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+    return str(Path("out") / name)
 
 
 def _run_one(
@@ -169,37 +156,47 @@ def _run_one(
     replay: bool,
     live: bool,
     quiet: bool,
+    interrupts: Interrupts,
 ) -> tuple[int, dict]:
-    from vffnull.app.runner import build_run, run_scenario
+    from vffnull.app.outputs import OutputFolder
+    from vffnull.app.runner import build_run, simulate_run, write_outputs
+    from vffnull.app.summary import compute_summary
     from vffnull.scenario import load_scenario
 
     scenario = load_scenario(path, overrides)
     if duration is not None:
         scenario = scenario.with_duration(duration)
-    out_dir = Path(out) if out else Path("out") / scenario.name
-    _compile_notice()
-    run = build_run(scenario)
-    progress = _Progress(scenario.name, not quiet)
-    callbacks: list[Callable[[Any], None]] = [progress]
-    viewer = None
-    try:
-        if live:
-            from vffnull.app.live_bridge import LiveBridge
+    out_dir = out if out is not None else _default_out(scenario.name)
+    with OutputFolder(out_dir) as folder:  # checked before anything is simulated
+        try:
+            _compile_notice()
+            run = build_run(scenario)
+            progress = Progress(scenario.name, not quiet)
+            callbacks: list[Callable[[Any], None]] = [interrupts.check, progress]
+            viewer = None
+            try:
+                if live:
+                    from vffnull.app.live_bridge import LiveBridge
 
-            viewer = LiveBridge(run)
-            callbacks.append(viewer.on_tick)
+                    viewer = LiveBridge(run)
+                    callbacks.append(viewer.on_tick)
 
-        def on_tick(info: Any) -> None:
-            for cb in callbacks:
-                cb(info)
+                def on_tick(info: Any) -> None:
+                    for cb in callbacks:
+                        cb(info)
 
-        output = run_scenario(run, out_dir, plots=plots, replay=replay, on_tick=on_tick)
-    finally:
-        progress.close()
-        if viewer is not None:
-            viewer.close()
-    s = output.summary
-    return (0 if s["status"] == "ok" else EXIT_DIVERGED), s | {"out_dir": str(out_dir)}
+                with interrupts.at_ticks():
+                    result = simulate_run(run, on_tick=on_tick)
+            finally:
+                progress.close()
+                if viewer is not None:
+                    viewer.close()
+            with interrupts.deferred():
+                s = compute_summary(run, result)
+                write_outputs(run, result, s, folder, plots=plots, replay=replay)
+        finally:
+            folder.remove_if_unused()
+    return exit_code(s, interrupts), s | {"out_dir": str(out_dir)}
 
 
 def _compile_notice() -> None:
@@ -214,7 +211,7 @@ def _compile_notice() -> None:
         )
 
 
-def _cmd_run(args: argparse.Namespace) -> int:
+def _cmd_run(args: argparse.Namespace, interrupts: Interrupts) -> int:
     code, s = _run_one(
         args.scenario,
         args.out,
@@ -224,35 +221,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         not args.no_replay,
         args.live,
         args.quiet,
+        interrupts,
     )
-    print(_format_summary(s))
-    if s["status"] != "ok":
-        print(f"vffnull: run diverged: {s['error']}", file=sys.stderr)
+    print(format_summary(s))
+    report_status(s, interrupts)
     return code
-
-
-def _fmt(x: object, spec: str = ".3g") -> str:
-    return "-" if x is None else format(x, spec)
-
-
-def _format_summary(s: dict) -> str:
-    first = s.get("first_tick_wall_s") or 0.0
-    compile_note = f" incl. {first:.1f} s of kernel loading" if first >= 1.0 else ""
-    lines = [
-        f"scenario {s['scenario']}: {s['status']}  ({s['robot']}, task {s['task']}, "
-        f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall{compile_note}, "
-        f"x{_fmt(s['real_time_factor'])} real time)",
-        f"  final tip error          {_fmt(s['final_tracking_error_m'])} m",
-        f"  max tip error after {s['settle_time_s']:g} s "
-        f"{_fmt(s['max_tracking_error_after_settle_m'])} m",
-        f"  rms tip error            {_fmt(s['rms_tracking_error_m'])} m",
-        f"  min clearance            {_fmt(s['min_clearance_m'])} m",
-        f"  max |tau|, |tau_e|       {_fmt(s['max_abs_torque_Nm'])} N m, "
-        f"{_fmt(s['max_abs_field_torque_Nm'])} N m",
-        f"  max task leakage         {_fmt(s['max_task_leakage'])} m/s^2",
-        f"  outputs in               {s['out_dir']}",
-    ]
-    return "\n".join(lines)
 
 
 def _shipped_scenarios() -> Path:
@@ -264,7 +237,7 @@ def _shipped_scenarios() -> Path:
     raise VffnullError("the shipped scenarios/ folder was not found; pass --scenarios DIR")
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
+def _cmd_demo(args: argparse.Namespace, interrupts: Interrupts) -> int:
     folder = Path(args.scenarios) if args.scenarios else _shipped_scenarios()
     names = ["paper_case1", "paper_case2", "panda_sphere"]
     rows = []
@@ -272,10 +245,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     for name in names:
         path = folder / f"{name}.toml"
         code, s = _run_one(
-            str(path), str(Path(args.out) / name), (), args.duration, True, True, False, False
+            str(path),
+            str(Path(args.out) / name),
+            (),
+            args.duration,
+            True,
+            True,
+            False,
+            False,
+            interrupts,
         )
+        report_status(s, interrupts)
         worst = max(worst, code)
         rows.append(s)
+        if interrupts.received:
+            break
     header = (
         f"{'scenario':<14} {'status':<9} {'final err [m]':>13} {'max err>settle':>14} "
         f"{'min clear [m]':>13} {'max|tau_e|':>10} {'leakage':>9} {'x real time':>11}"
@@ -283,28 +267,29 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(header)
     print("-" * len(header))
     for s in rows:
+        name = printable(s["scenario"])
         print(
-            f"{s['scenario']:<14} {s['status']:<9} {_fmt(s['final_tracking_error_m']):>13} "
-            f"{_fmt(s['max_tracking_error_after_settle_m']):>14} "
-            f"{_fmt(s['min_clearance_m'], '.4f'):>13} {_fmt(s['max_abs_field_torque_Nm']):>10} "
-            f"{_fmt(s['max_task_leakage'], '.1e'):>9} {_fmt(s['real_time_factor'], '.1f'):>11}"
+            f"{name:<14} {s['status']:<9} {fmt(s['final_tracking_error_m']):>13} "
+            f"{fmt(s['max_tracking_error_after_settle_m']):>14} "
+            f"{fmt(s['min_clearance_m'], '.4f'):>13} {fmt(s['max_abs_field_torque_Nm']):>10} "
+            f"{fmt(s['max_task_leakage'], '.1e'):>9} {fmt(s['real_time_factor'], '.1f'):>11}"
         )
     print()
     for s in rows:
         print(
-            f"{s['scenario']}: {s['out_dir']}/ (summary.json, timeseries.npz, figures/, "
-            "replay.html)"
+            f"{printable(s['scenario'])}: {printable(s['out_dir'])}/ (summary.json, "
+            "timeseries.npz, figures/, replay.html)"
         )
     return worst
 
 
-def _cmd_bench(args: argparse.Namespace) -> int:
+def _cmd_bench(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.bench.command import run_bench
 
     return run_bench(args.robot, as_json=args.json, calls=args.calls)
 
 
-def _cmd_sweep(args: argparse.Namespace) -> int:
+def _cmd_sweep(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.app.sweep.command import sweep_command
 
     return sweep_command(args)
@@ -312,26 +297,40 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vffnull`` command."""
-    logging.basicConfig(level=logging.WARNING, format="vffnull: warning: %(message)s")
-    args = _build_parser().parse_args(argv)
-    commands = {
-        "inspect": _cmd_inspect,
-        "run": _cmd_run,
-        "demo": _cmd_demo,
-        "bench": _cmd_bench,
-        "sweep": _cmd_sweep,
-    }
+    interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
+    shown = warnings.showwarning
+    command = None
     try:
-        return commands[args.command](args)
+        handler = logging.StreamHandler()
+        handler.setFormatter(OneLineFormatter())
+        logging.basicConfig(level=logging.WARNING, handlers=[handler])
+        warnings.showwarning = show_warning
+        args = _build_parser().parse_args(argv)
+        command = args.command
+        commands = {
+            "inspect": _cmd_inspect,
+            "run": _cmd_run,
+            "demo": _cmd_demo,
+            "bench": _cmd_bench,
+            "sweep": _cmd_sweep,
+        }
+        return commands[command](args, interrupts)
     except VffnullError as exc:
-        print(f"vffnull: error: {exc}", file=sys.stderr)
+        print(f"vffnull: error: {printable(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
-    except KeyboardInterrupt:
-        print("vffnull: interrupted", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not caused_by_interrupt(exc):
+            raise
+        what = f" ({interrupts.signal_name})" if interrupts.signal_name else ""
+        lost = " before its outputs were written" if command in ("run", "demo") else ""
+        print(f"\nvffnull: interrupted{what}{lost}", file=sys.stderr)
+        return interrupts.exit_code() or 130
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()
         return 0
+    finally:
+        warnings.showwarning = shown
+        interrupts.restore()
 
 
 if __name__ == "__main__":

@@ -1,0 +1,123 @@
+"""SIGINT (Ctrl-C) and SIGTERM during ``vffnull run``: stop the simulation, keep its data.
+
+:class:`Interrupts` turns both signals into :class:`KeyboardInterrupt` and remembers which
+came first, for the exit code (128 + the signal's number: 130 for SIGINT, 143 for SIGTERM).
+Where the exception is raised depends on the phase of the command:
+
+* while loading and assembling, at once (nothing has been computed yet);
+* during the simulation (:meth:`Interrupts.at_ticks`), at the end of the current control tick,
+  from the tick callback :meth:`Interrupts.check`: the simulator catches it there and returns
+  what it computed, with status ``"interrupted"``. (Raised at an arbitrary point, it could land
+  inside a compiled kernel's call back into Python and surface as a ``SystemError``.) A second
+  signal raises at once;
+* while the outputs are written (:meth:`Interrupts.deferred`), a first signal of the command
+  does not stop the writing: the set is finished, then the command exits. Any further signal
+  aborts the writing at once; the writer then removes the files of the unfinished set (see
+  :class:`vffnull.app.outputs.OutputFolder`), and later signals are ignored until it is done,
+  so that the clean-up itself is never cut short.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+from types import FrameType
+from typing import Any
+
+__all__ = ["Interrupts", "caused_by_interrupt"]
+
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was raised while handling, a :class:`KeyboardInterrupt` (e.g. a
+    ``SystemError`` of a compiled function whose Python callback was interrupted)."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return True
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return False
+
+
+class Interrupts:
+    """The command's handlers of SIGINT and SIGTERM (see the module docstring).
+
+    Attributes:
+        received: The signals received so far, in order.
+    """
+
+    def __init__(self) -> None:
+        self.received: list[int] = []
+        self._previous: dict[int, Any] = {}
+        self._phase = "load"
+        self._pending = False
+        self._aborting = False
+
+    def install(self) -> Interrupts:
+        """Install the handlers (in the main thread only; elsewhere this does nothing)."""
+        if threading.current_thread() is threading.main_thread():
+            for sig in _SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def restore(self) -> None:
+        """Put the previous handlers back."""
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        self._previous = {}
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        self.received.append(signum)
+        first = len(self.received) == 1
+        if self._aborting:
+            return
+        if self._phase == "ticks" and first:
+            self._pending = True  # raised by check() at the end of this tick
+            return
+        if self._phase == "write":
+            if first:
+                sys.stderr.write(
+                    f"\nvffnull: {signal.Signals(signum).name} received: finishing the output "
+                    "files (send it again to abort them)\n"
+                )
+                return
+            self._aborting = True
+        raise KeyboardInterrupt
+
+    def check(self, info: object = None) -> None:
+        """Tick callback: raise the KeyboardInterrupt of a signal received during the tick."""
+        if self._pending:
+            self._pending = False
+            raise KeyboardInterrupt
+
+    @contextlib.contextmanager
+    def _in(self, phase: str) -> Iterator[None]:
+        before, self._phase = self._phase, phase
+        try:
+            yield
+        finally:
+            self._phase = before
+            self._pending = False
+
+    def at_ticks(self) -> contextlib.AbstractContextManager[None]:
+        """While simulating: a first signal stops the run at the end of its current tick."""
+        return self._in("ticks")
+
+    def deferred(self) -> contextlib.AbstractContextManager[None]:
+        """While the outputs are written: a first signal waits for the end of the block."""
+        return self._in("write")
+
+    @property
+    def signal_name(self) -> str | None:
+        """The name of the first signal received (``"SIGINT"``, ``"SIGTERM"``), or None."""
+        return signal.Signals(self.received[0]).name if self.received else None
+
+    def exit_code(self) -> int | None:
+        """128 + the first signal's number (130 SIGINT, 143 SIGTERM), or None if none came."""
+        return 128 + self.received[0] if self.received else None

@@ -1,0 +1,139 @@
+"""What ``vffnull run`` tells the terminal: the progress bar, the summary, the run's status,
+and its exit code.
+
+Every text that comes from the user's files (names, paths, error messages) goes through
+:func:`vffnull.app.terminal.printable`.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+from vffnull.app.interrupts import Interrupts
+from vffnull.app.terminal import printable
+
+__all__ = [
+    "EXIT_CODES",
+    "EXIT_DIVERGED",
+    "EXIT_OK",
+    "EXIT_USER_ERROR",
+    "Progress",
+    "exit_code",
+    "fmt",
+    "format_summary",
+    "report_status",
+    "show_warning",
+]
+
+EXIT_OK = 0
+EXIT_USER_ERROR = 2
+EXIT_DIVERGED = 3
+EXIT_CODES = {"ok": EXIT_OK, "diverged": EXIT_DIVERGED, "failed": EXIT_DIVERGED}
+"""Exit code of each run status; ``"interrupted"`` exits with 128 + the signal's number."""
+
+
+class Progress:
+    """A progress bar on stderr, shown once a run has lasted about a second."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label = printable(label)
+        self.enabled = enabled and sys.stderr is not None
+        self.start = time.perf_counter()
+        self.last = 0.0
+        self.shown = False
+
+    def __call__(self, info: object) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if now - self.last < 0.2 or now - self.start < 1.0:
+            return
+        self.last = now
+        k, n = info.k, max(info.n_ticks, 1)  # type: ignore[attr-defined]
+        frac = k / n
+        bar = "#" * int(30 * frac)
+        eta = (now - self.start) * (1 - frac) / max(frac, 1e-9)
+        sys.stderr.write(
+            f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}%  t = {info.t:6.2f} s  "  # type: ignore[attr-defined]
+            f"eta {eta:5.1f} s"
+        )
+        sys.stderr.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def exit_code(s: dict, interrupts: Interrupts) -> int:
+    """The status's code; a signal received meanwhile wins, then a failed output."""
+    code = interrupts.exit_code()
+    if code is not None:
+        return code
+    if s["status"] == "interrupted":
+        return 130
+    code = EXIT_CODES.get(s["status"], EXIT_DIVERGED)
+    if code == EXIT_OK and (s.get("figures_error") or s.get("replay_error")):
+        return EXIT_USER_ERROR
+    return code
+
+
+def report_status(s: dict, interrupts: Interrupts) -> None:
+    """One line on stderr for a run that did not end well, or whose outputs are incomplete."""
+    status, error = s["status"], printable(s.get("error") or "")
+    if status == "diverged":
+        print(f"vffnull: run diverged: {error}", file=sys.stderr)
+    elif status == "failed":
+        print(f"vffnull: run failed: {error}", file=sys.stderr)
+    elif status == "interrupted":
+        what = interrupts.signal_name or "interrupt"
+        print(
+            f"vffnull: interrupted ({what}) at t = {s['simulated_s']:.3f} s; the data "
+            f"computed until then is in {printable(s['out_dir'])}",
+            file=sys.stderr,
+        )
+    elif interrupts.signal_name is not None:
+        print(
+            f"vffnull: interrupted ({interrupts.signal_name}) after the run; its outputs "
+            f"are complete in {printable(s['out_dir'])}",
+            file=sys.stderr,
+        )
+    for key, name in (("figures_error", "figures"), ("replay_error", "replay.html")):
+        if s.get(key):
+            print(
+                f"vffnull: error: {name}: {printable(s[key])} (the other outputs are written)",
+                file=sys.stderr,
+            )
+
+
+def fmt(x: object, spec: str = ".3g") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def format_summary(s: dict) -> str:
+    first = s.get("first_tick_wall_s") or 0.0
+    compile_note = f" incl. {first:.1f} s of kernel loading" if first >= 1.0 else ""
+    name, robot, task = printable(s["scenario"]), printable(s["robot"]), printable(s["task"])
+    lines = [
+        f"scenario {name}: {s['status']}  ({robot}, task {task}, "
+        f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall{compile_note}, "
+        f"x{fmt(s['real_time_factor'])} real time)",
+        f"  final tip error          {fmt(s['final_tracking_error_m'])} m",
+        f"  max tip error after {s['settle_time_s']:g} s "
+        f"{fmt(s['max_tracking_error_after_settle_m'])} m",
+        f"  rms tip error            {fmt(s['rms_tracking_error_m'])} m",
+        f"  min clearance            {fmt(s['min_clearance_m'])} m",
+        f"  max |tau|, |tau_e|       {fmt(s['max_abs_torque_Nm'])} N m, "
+        f"{fmt(s['max_abs_field_torque_Nm'])} N m",
+        f"  max task leakage         {fmt(s['max_task_leakage'])} m/s^2",
+        f"  outputs in               {printable(s['out_dir'])}",
+    ]
+    return "\n".join(lines)
+
+
+def show_warning(message: Warning | str, category: type[Warning], *args: Any, **kw: Any) -> None:
+    """Python warnings as one printable line each (``vffnull: warning: ...``)."""
+    print(f"vffnull: warning: {printable(message)}", file=sys.stderr)
