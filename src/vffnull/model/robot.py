@@ -211,18 +211,12 @@ def load_robot(
             unsupported joint, floating base, a chain that is not redundant for the task, or a
             singular mass matrix.
     """
-    from vffnull.model.urdf_checks import check_urdf
+    from vffnull.model.urdf_checks import check_urdf, read_urdf
 
     the_task = task if isinstance(task, Task) else Task.parse(task)
     path, dirs = resolve_urdf(source, package_dirs)
     check_urdf(path, dirs)
-    str_dirs = [str(d) for d in dirs]
-    try:
-        full = pin.buildModelFromUrdf(str(path))
-        collision = pin.buildGeomFromUrdf(full, str(path), pin.COLLISION, package_dirs=str_dirs)
-        visual = pin.buildGeomFromUrdf(full, str(path), pin.VISUAL, package_dirs=str_dirs)
-    except (RuntimeError, ValueError, OSError) as exc:
-        raise ModelError(f"{path}: Pinocchio rejected this URDF: {exc}") from exc
+    full, collision, visual = read_urdf(path, dirs)
     return _reduce(full, collision, visual, path, tip, the_task, dict(locked or {}), dirs)
 
 
