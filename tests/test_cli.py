@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -203,3 +204,37 @@ def test_set_overrides_reach_the_run(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["field_enabled"] is False
     assert summary["max_abs_field_torque_Nm"] == 0.0
+
+
+def _not_json(value: str) -> None:
+    raise AssertionError(f"summary.json holds {value}: not strict JSON")
+
+
+def _readme_summary_keys() -> dict[str, str]:
+    """The README's table of summary keys: key -> its "null when" column."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("The keys of `summary.json`", 1)[1].split("\n\n", 2)[1]
+    keys = {}
+    for row in section.splitlines()[2:]:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        for key in re.findall(r"`([a-zA-Z_]+)`", cells[0]):
+            keys[key] = cells[3]
+    return keys
+
+
+def test_readme_lists_every_summary_key_and_when_it_is_null(tmp_path: Path) -> None:
+    documented = _readme_summary_keys()
+    for extra in ([], ["--set", "obstacles=[]"]):
+        out = tmp_path / f"run{len(extra)}"
+        proc = _vffnull(
+            "run", str(SCENARIOS / "paper_case1.toml"), "--out", str(out), "--duration", "0.5",
+            "--no-replay", "--no-plots", "--quiet", *extra,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stderr
+        summary = json.loads((out / "summary.json").read_text(), parse_constant=_not_json)
+        assert set(summary) == set(documented), set(summary) ^ set(documented)
+        for key, value in summary.items():
+            if documented[key].startswith("never"):
+                assert value is not None, key
+        assert summary["max_tracking_error_after_settle_m"] is None  # 0.5 s < settle_time
+    assert summary["min_clearance_m"] is None  # no obstacle in the last run
