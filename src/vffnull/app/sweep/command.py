@@ -78,11 +78,10 @@ def default_workers() -> int:
 
 
 def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
-    """Compile the numba kernels once here when numba's cache lacks them (two ticks of the
-    scenario), so that the workers load them instead of each compiling them."""
-    if cache_present():
-        return
-    if stream is not None:
+    """Load the numba kernels here, compiling them once if numba's cache lacks them or holds
+    them for an older source (two ticks of the scenario), so that the workers load them
+    instead of each compiling them."""
+    if stream is not None and not cache_present():
         print(
             "vffnull: compiling the controller's numba kernels first (once; about 20-30 s, "
             "cached afterwards)",

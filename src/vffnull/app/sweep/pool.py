@@ -77,7 +77,7 @@ def pool_results(tasks: Sequence[RunTask], workers: int) -> Generator[RunResult,
                     yield result
             finished = not broken
         finally:
-            if finished:
-                pool.shutdown(wait=True)
+            if finished:  # the workers exit while the parent writes the tables and the figure
+                pool.shutdown(wait=False)
             else:
                 _stop(pool, before)
