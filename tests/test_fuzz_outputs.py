@@ -304,3 +304,31 @@ def test_listed_files_reads_a_summary() -> None:
     assert listed_files({"files": []}) is None
     assert listed_files([1, 2]) is None
     assert listed_files({"status": "ok", "files": [3]}) is None
+
+
+def test_a_file_that_cannot_be_written_is_named_and_the_set_removed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The disk fills up while replay.html is written: one error line naming it, exit 2, and
+    no partial set (in process: the failure is injected into the atomic writer)."""
+    import errno
+
+    import vffnull.app.outputs as outputs
+    from vffnull.app.cli import main
+
+    real = outputs.write_atomic
+
+    def full_disk(path: Path, content: object) -> object:
+        if Path(path).name == "replay.html":
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(path, content)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(outputs, "write_atomic", full_disk)
+    out = tmp_path / "o"
+    code = main(["run", str(write_case1(tmp_path)), "--out", str(out), "--duration", "0.3",
+                 "--quiet", "--no-plots"])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert len(err) == 1 and err[0].startswith("vffnull: error:"), err
+    assert "replay.html" in err[0] and "no space left" in err[0]
+    assert check_outputs(out) is None
