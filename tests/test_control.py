@@ -31,7 +31,7 @@ import pytest
 from conftest import State
 
 from vffnull.control.controller import Controller, ControllerStep
-from vffnull.control.law_paper import Gains
+from vffnull.control.gains import Gains
 from vffnull.field import FieldParams, FieldResult, ForceField
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle

@@ -30,7 +30,7 @@ import pinocchio as pin
 import pytest
 
 from vffnull.control.controller import Controller
-from vffnull.control.law_paper import Gains
+from vffnull.control.gains import Gains
 from vffnull.field import FieldParams, ForceField
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
