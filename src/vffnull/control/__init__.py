@@ -5,11 +5,14 @@ Terms, Decomposition -> null-space terms (impedance, field, yours) -> law -> tor
 
 from vffnull.control.context import StepContext
 from vffnull.control.controller import Controller, ControllerStep
-from vffnull.control.gains import Gains
+from vffnull.control.gains import Gains, Omega, Rate
 from vffnull.control.laws import LAWS, InverseDynamicsLaw, Law, PaperLaw, make_law
+from vffnull.control.limits import JointLimits, Saturation, TorqueLimit, urdf_efforts
+from vffnull.control.stability import StabilityEstimate, check_gains, estimate_stability
 from vffnull.control.terms import (
     FieldTerm,
     ImpedanceTerm,
+    JointLimitTerm,
     NullSpaceTerm,
     ReportingTerm,
     TermOutput,
@@ -25,11 +28,21 @@ __all__ = [
     "Gains",
     "ImpedanceTerm",
     "InverseDynamicsLaw",
+    "JointLimitTerm",
+    "JointLimits",
     "Law",
     "NullSpaceTerm",
+    "Omega",
     "PaperLaw",
+    "Rate",
     "ReportingTerm",
+    "Saturation",
+    "StabilityEstimate",
     "StepContext",
     "TermOutput",
+    "TorqueLimit",
+    "check_gains",
+    "estimate_stability",
     "make_law",
+    "urdf_efforts",
 ]

@@ -7,6 +7,7 @@ One step, as data::
       -> Decomposition     J_N, Lambda, J#, Xi, J_N#, mu_e      (vffnull.kernel.decompose)
       -> null-space terms  each a joint torque tau_k            (vffnull.control.terms)
       -> law               tau = g + J^T F_x + J_N#^T F_theta   (vffnull.control.laws)
+      -> torque limit      optional per-joint saturation        (vffnull.control.limits)
       -> ControllerStep    immutable, read-only arrays
 
 The controller's own state (the transported null-space basis, the Pinocchio data) is private:
@@ -25,6 +26,7 @@ import numpy as np
 from vffnull.control.context import StepContext
 from vffnull.control.gains import Gains
 from vffnull.control.laws import Law, make_law
+from vffnull.control.limits import Saturation, TorqueLimit
 from vffnull.control.terms import FieldTerm, ImpedanceTerm, NullSpaceTerm, ReportingTerm
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import (
@@ -58,6 +60,8 @@ class ControllerStep(NamedTuple):
         leakage: |J M^-1 tau_null| [m/s^2]: the task acceleration the null-space torque
             produces (zero up to round-off when the decoupling is right).
         reports: Results of the terms that report one (:class:`ReportingTerm`), by name.
+        saturation: With a torque limit, the saturated torque when the law's exceeded it at
+            this step (``torque`` keeps the law's unsaturated torque); None otherwise.
     """
 
     torque: ControlTorque
@@ -66,11 +70,14 @@ class ControllerStep(NamedTuple):
     field: FieldResult | None
     leakage: float
     reports: Mapping[str, Any]
+    saturation: Saturation | None = None
 
     @property
     def tau(self) -> np.ndarray:
-        """The commanded joint torque [N m], (n,)."""
-        return self.torque.tau
+        """The commanded joint torque [N m], (n,): the law's, saturated if it exceeded a
+        torque limit."""
+        sat = self.saturation
+        return self.torque.tau if sat is None else sat.tau
 
 
 class Controller:
@@ -87,6 +94,7 @@ class Controller:
         terms: The null-space terms; None: the impedance toward ``q_rest`` with ``gains.Kv``,
             then the field if there is one.
         extra_terms: Terms appended to those (e.g. your own).
+        torque_limit: Saturates the law's torque per joint (None: no limit).
 
     Raises:
         ScenarioError: An unknown law, or two terms with one name.
@@ -103,6 +111,7 @@ class Controller:
         *,
         terms: Sequence[NullSpaceTerm] | None = None,
         extra_terms: Sequence[NullSpaceTerm] = (),
+        torque_limit: TorqueLimit | None = None,
     ) -> None:
         self.robot = robot
         self.gains = gains
@@ -111,7 +120,7 @@ class Controller:
         self.policy = policy or SingularityPolicy()
         self.law = make_law(law)
         if terms is None:
-            terms = [ImpedanceTerm(robot.model, self.q_rest, gains.Kv)]
+            terms = [ImpedanceTerm(robot.model, self.q_rest, gains.Kv, gains.Kv_omega)]
             if field is not None:
                 terms.append(FieldTerm(field))
         self.null_space_terms: tuple[NullSpaceTerm, ...] = (*terms, *extra_terms)
@@ -119,6 +128,7 @@ class Controller:
         if len(set(names)) != len(names):
             raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
         self.term_names = names
+        self.torque_limit = torque_limit
         self._reporting = tuple(isinstance(t, ReportingTerm) for t in self.null_space_terms)
         self.dynamics = TermsComputer(robot)
         self._basis: NullSpaceBasis | None = None
@@ -188,7 +198,9 @@ class Controller:
                 tau_k = term.torque(ctx)
             tau_in[k] = tau_k
         torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
-        self._basis.move_to(dec.J_N)
+        limit = self.torque_limit
+        saturation = None if limit is None else limit.apply(torque, dec)
+        self._basis.commit()
         result = reports.get("field")
         return ControllerStep(
             torque,
@@ -197,6 +209,7 @@ class Controller:
             result if isinstance(result, FieldResult) else None,
             torque.leakage,
             MappingProxyType(reports),
+            saturation,
         )
 
     def _task_vector(self, value: Any, what: str, unit: str) -> np.ndarray:

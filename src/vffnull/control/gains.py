@@ -1,16 +1,68 @@
-"""The gains of the control law (diagonal matrices built from scalars or per-entry values)."""
+"""The gains of the control law: constant diagonal matrices, or inertia-scaled rates.
+
+A gain is given as a scalar or one value per entry (a constant diagonal matrix), or, for Kp,
+K_theta and Kv, as an inertia-scaled gain recomputed at every step from the step's inertias:
+
+- ``Kp = Rate(R)``: Kp(q) = R Lambda(q) [kg/s]. The task loop Lambda ds/dt + Kp s = ... then
+  reads ds/dt = -R s: s decays at R [1/s] whatever the task inertia.
+- ``K_theta = Rate(R)``: K_theta(q) = R Xi(q). The null-space loop Xi dtheta/dt + K_theta theta
+  = J_N^T tau_in then reads dtheta/dt = -R theta + Xi^-1 J_N^T tau_in.
+- ``Kv = Omega(W)``: Kv(q) = W^2 M(q) [N m/rad]. Its null-space share is J_N^T W^2 M q_err =
+  W^2 Xi z with z = J_N# q_err the null-space coordinates of the configuration error
+  (J_N^T M J# = 0), so with ``K_theta = Rate(R)`` the null-space motion is, to first order
+  (theta = dz/dt, mu22 and dXi/dt left out), the oscillator z'' + R z' + W^2 z = Xi^-1 J_N^T
+  tau_other (the other terms' torques): natural frequency W [rad/s] and damping ratio
+  R / (2 W) (critically damped at R = 2 W) on any robot. The task part of M q_err is cancelled
+  by the projection, so it cannot move the tip.
+
+The compiled law reads Ks, Kp, K_theta and the two rates from :attr:`Gains.packed` (a rate of
+0 means "use the matrix"); Kv belongs to the impedance term.
+"""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
+from vffnull.dynamics import Decomposition
 from vffnull.errors import ScenarioError
 
-__all__ = ["Gains"]
+__all__ = ["Gains", "Omega", "Rate"]
+
+
+@dataclass(frozen=True)
+class Rate:
+    """An inertia-scaled gain K(q) = rate * inertia(q) (Lambda for Kp, Xi for K_theta).
+
+    Attributes:
+        rate: The decay rate [1/s], > 0.
+    """
+
+    rate: float
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.rate, int | float) and math.isfinite(self.rate) and self.rate > 0):
+            raise ScenarioError(f"a gain's rate must be a finite number > 0, got {self.rate!r}")
+
+
+@dataclass(frozen=True)
+class Omega:
+    """An inertia-scaled joint stiffness Kv(q) = omega^2 M(q).
+
+    Attributes:
+        omega: The natural frequency [rad/s] of the null-space motion, > 0.
+    """
+
+    omega: float
+
+    def __post_init__(self) -> None:
+        ok = isinstance(self.omega, int | float) and math.isfinite(self.omega)
+        if not ok or self.omega <= 0:
+            raise ScenarioError(f"a gain's omega must be a finite number > 0, got {self.omega!r}")
 
 
 def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) -> np.ndarray:
@@ -24,9 +76,12 @@ def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) ->
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or (strict and np.any(arr == 0)):
         bound = "> 0" if strict else ">= 0"
         raise ScenarioError(f"controller.{name}: every gain must be {bound}, got {arr.tolist()}")
-    out = np.diag(arr)
-    out.flags.writeable = False
-    return out
+    return _frozen(np.diag(arr))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 @dataclass(frozen=True)
@@ -35,24 +90,55 @@ class Gains:
 
     Attributes:
         Ks: Sliding-variable gain [1/s], (m, m).
-        Kp: Task damping on s [N s/m = kg/s], (m, m).
-        K_theta: Null-space damping, (r, r).
-        Kv: Joint stiffness towards q_rest [N m/rad], (n, n).
+        Kp: Task damping on s [N s/m = kg/s], (m, m); zeros when ``Kp_rate`` is set (the law
+            then uses ``Kp_rate * Lambda(q)``, see :meth:`Kp_at`).
+        K_theta: Null-space damping, (r, r); zeros when ``K_theta_rate`` is set
+            (``K_theta_rate * Xi(q)``, see :meth:`K_theta_at`).
+        Kv: Joint stiffness towards q_rest [N m/rad], (n, n); zeros when ``Kv_omega`` is set
+            (``Kv_omega^2 * M(q)``, see :meth:`Kv_at`).
+        Kp_rate: R of ``Kp = R Lambda(q)`` [1/s], or 0 for the constant ``Kp``.
+        K_theta_rate: R of ``K_theta = R Xi(q)`` [1/s], or 0 for the constant ``K_theta``.
+        Kv_omega: W of ``Kv = W^2 M(q)`` [rad/s], or 0 for the constant ``Kv``.
     """
 
     Ks: np.ndarray
     Kp: np.ndarray
     K_theta: np.ndarray
     Kv: np.ndarray
+    Kp_rate: float = 0.0
+    K_theta_rate: float = 0.0
+    Kv_omega: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("Kp_rate", "K_theta_rate", "Kv_omega"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ScenarioError(f"Gains.{name} must be a finite number >= 0, got {value!r}")
 
     @cached_property
     def packed(self) -> np.ndarray:
-        """Ks, Kp and K_theta flattened and concatenated, as the compiled law takes them
-        (read-only, computed once)."""
-        out = np.concatenate([np.ravel(k) for k in (self.Ks, self.Kp, self.K_theta)])
-        out = out.astype(float, copy=False)
-        out.setflags(write=False)
-        return out
+        """Ks, Kp and K_theta flattened, then Kp_rate and K_theta_rate, concatenated as the
+        compiled law takes them (read-only, computed once)."""
+        parts = [np.ravel(k) for k in (self.Ks, self.Kp, self.K_theta)]
+        parts.append(np.array([self.Kp_rate, self.K_theta_rate]))
+        return _frozen(np.concatenate(parts).astype(float, copy=False))
+
+    @property
+    def state_dependent(self) -> bool:
+        """Whether some gain is inertia-scaled (recomputed at every step)."""
+        return bool(self.Kp_rate or self.K_theta_rate or self.Kv_omega)
+
+    def Kp_at(self, dec: Decomposition) -> np.ndarray:
+        """Kp at the step of ``dec``: ``Kp_rate * Lambda`` or the constant ``Kp``, (m, m)."""
+        return self.Kp_rate * dec.Lambda if self.Kp_rate else self.Kp
+
+    def K_theta_at(self, dec: Decomposition) -> np.ndarray:
+        """K_theta at the step of ``dec``: ``K_theta_rate * Xi`` or the constant, (r, r)."""
+        return self.K_theta_rate * dec.Xi if self.K_theta_rate else self.K_theta
+
+    def Kv_at(self, M: np.ndarray) -> np.ndarray:
+        """Kv at mass matrix ``M``: ``Kv_omega^2 * M`` or the constant ``Kv``, (n, n)."""
+        return self.Kv_omega**2 * M if self.Kv_omega else self.Kv
 
     @classmethod
     def from_values(
@@ -61,19 +147,38 @@ class Gains:
         n: int,
         *,
         Ks: float | Sequence[float],
-        Kp: float | Sequence[float],
-        K_theta: float | Sequence[float],
-        Kv: float | Sequence[float],
+        Kp: float | Sequence[float] | Rate,
+        K_theta: float | Sequence[float] | Rate,
+        Kv: float | Sequence[float] | Omega,
     ) -> Gains:
-        """Build the gains from scalars or diagonals.
+        """Build the gains from scalars, diagonals or inertia-scaled gains.
+
+        Args:
+            m: Task dimension.
+            n: Joints.
+            Ks: [1/s], m entries or a scalar.
+            Kp: [kg/s], m entries, a scalar, or :class:`Rate`.
+            K_theta: r = n - m entries, a scalar, or :class:`Rate`.
+            Kv: [N m/rad], n entries, a scalar, or :class:`Omega`.
 
         Raises:
             ScenarioError: A wrong length, or a gain that is negative (or zero for Ks, Kp,
                 K_theta).
         """
+        r = n - m
+        kp_rate = Kp.rate if isinstance(Kp, Rate) else 0.0
+        kt_rate = K_theta.rate if isinstance(K_theta, Rate) else 0.0
+        kv_omega = Kv.omega if isinstance(Kv, Omega) else 0.0
         return cls(
             Ks=_diag(Ks, m, "Ks", True),
-            Kp=_diag(Kp, m, "Kp", True),
-            K_theta=_diag(K_theta, n - m, "K_theta", True),
-            Kv=_diag(Kv, n, "Kv", False),
+            Kp=_frozen(np.zeros((m, m))) if isinstance(Kp, Rate) else _diag(Kp, m, "Kp", True),
+            K_theta=(
+                _frozen(np.zeros((r, r)))
+                if isinstance(K_theta, Rate)
+                else _diag(K_theta, r, "K_theta", True)
+            ),
+            Kv=_frozen(np.zeros((n, n))) if isinstance(Kv, Omega) else _diag(Kv, n, "Kv", False),
+            Kp_rate=float(kp_rate),
+            K_theta_rate=float(kt_rate),
+            Kv_omega=float(kv_omega),
         )

@@ -11,6 +11,10 @@ Generalised forces (theta_d = 0), with tau_in the sum of the null-space terms' j
     tau     = g + J^T F_x + J_N#^T F_theta
 
 Each term's share of the null-space torque, J_N#^T J_N^T tau_k, is reported too.
+
+Inertia-scaled gains: a rate R_p > 0 packed after K_theta replaces Kp by R_p Lambda, a rate
+R_theta > 0 replaces K_theta by R_theta Xi (both from the decomposition of this step), so that
+s and theta decay at about R 1/s whatever the robot's inertia; a rate of 0 uses the matrix.
 """
 
 from __future__ import annotations
@@ -38,7 +42,9 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
         task: Rows x_r [m], dx_r [m/s], ddx_r [m/s^2] and the measured external task force
             f_hat [N], (4, m).
         tau_in: The null-space terms' joint torques [N m], (k, n).
-        gains: Ks [1/s] (m, m), Kp [kg/s] (m, m) and K_theta (r, r), packed in this order.
+        gains: Ks [1/s] (m, m), Kp [kg/s] (m, m), K_theta (r, r), then the rates R_p and
+            R_theta [1/s] (0: use Kp, K_theta; > 0: R_p Lambda, R_theta Xi), packed in this
+            order, (2 m^2 + r^2 + 2,).
 
     Returns:
         The packed torque (see :func:`vffnull.kernel.layout.torque_offsets`), with the
@@ -51,6 +57,7 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     d = decomposition_offsets(n, m)
     J_N = dec[d[0] : d[1]].reshape((n, r))
     Lambda = dec[d[2] : d[3]].reshape((m, m))
+    Xi = dec[d[4] : d[5]].reshape((r, r))
     J_N_sharp = dec[d[5] : d[6]].reshape((r, n))
     mu_e = dec[d[7] : d[8]].reshape((n, n))
     theta = dec[d[8] : d[9]]
@@ -59,6 +66,8 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     Ks = gains[: m * m].reshape((m, m))
     Kp = gains[m * m : 2 * m * m].reshape((m, m))
     K_theta = gains[2 * m * m : 2 * m * m + r * r].reshape((r, r))
+    kp_rate = gains[2 * m * m + r * r]
+    k_theta_rate = gains[2 * m * m + r * r + 1]
     o = torque_offsets(n, m, k)
     out = np.empty(o[-1])
     tau = out[o[0] : o[1]]
@@ -88,14 +97,18 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     mv(Ks, e, dx_s, 1.0, -1.0)
     for i in range(m):
         s[i] = dx[i] - dx_s[i]
-    # F_x = Lambda ddx_s + mu11 dx_s + mu12 theta - Kp s - f_hat
+    # F_x = Lambda ddx_s + mu11 dx_s + mu12 theta - Kp s - f_hat  (Kp = R_p Lambda if R_p > 0)
     for i in range(m):
         F_x[i] = -f_hat[i]
     mv(Lambda, ddx_s, F_x, 1.0)
     mv(mu11, dx_s, F_x, 1.0)
     mv(mu12, theta, F_x, 1.0)
-    mv(Kp, s, F_x, 1.0, -1.0)
-    # F_theta = J_N^T tau_in - K_theta theta + mu21 dx, each term's share J_N#^T J_N^T tau_k
+    if kp_rate > 0.0:
+        mv(Lambda, s, F_x, 1.0, -kp_rate)
+    else:
+        mv(Kp, s, F_x, 1.0, -1.0)
+    # F_theta = J_N^T tau_in - K_theta theta + mu21 dx (K_theta = R_theta Xi if R_theta > 0),
+    # each term's share J_N#^T J_N^T tau_k
     tau_sum = np.zeros(n)
     projected = np.empty(r)
     for j in range(k):
@@ -104,7 +117,10 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
         mtv(J_N, tau_in[j], projected)
         mtv(J_N_sharp, projected, tau_terms[j])
     mtv(J_N, tau_sum, F_theta)
-    mv(K_theta, theta, F_theta, 1.0, -1.0)
+    if k_theta_rate > 0.0:
+        mv(Xi, theta, F_theta, 1.0, -k_theta_rate)
+    else:
+        mv(K_theta, theta, F_theta, 1.0, -1.0)
     mv(mu21, dx, F_theta, 1.0)
     # tau = g + J^T F_x + J_N#^T F_theta
     tau_task[:] = g

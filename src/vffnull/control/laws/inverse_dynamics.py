@@ -18,7 +18,9 @@ natural Coriolis terms of the null-space motion are cancelled instead of kept), 
 the null-space impedance. The null-space terms still cannot accelerate the tip: J a does not
 depend on dtheta_des. Written with numpy (a variant, not the speed-critical default);
 ``tau_task`` = M a_task + nle - J^T f_hat, ``tau_null`` = M a_null, ``F_x`` holds ddx_des
-[m/s^2] and ``F_theta`` dtheta_des.
+[m/s^2] and ``F_theta`` dtheta_des. Inertia-scaled gains (:class:`~vffnull.control.Rate`) are
+honoured as in the paper's law: Kp = R Lambda(q), K_theta = R Xi(q) at every step (then
+Lambda^-1 Kp s = R s and Xi^-1 K_theta theta = R theta).
 """
 
 from __future__ import annotations
@@ -53,10 +55,10 @@ class InverseDynamicsLaw:
         e = terms.x - x_r
         s = dx - (dx_r - gains.Ks @ e)
         ddx_s = ddx_r - gains.Ks @ (dx - dx_r)
-        ddx_des = ddx_s - np.linalg.solve(dec.Lambda, gains.Kp @ s)
+        ddx_des = ddx_s - np.linalg.solve(dec.Lambda, gains.Kp_at(dec) @ s)
         J_N, Xi = dec.J_N, dec.Xi
         projected = tau_in @ J_N  # (k, r): J_N^T tau_k for each term
-        dtheta_des = np.linalg.solve(Xi, projected.sum(axis=0) - gains.K_theta @ dec.theta)
+        dtheta_des = np.linalg.solve(Xi, projected.sum(axis=0) - gains.K_theta_at(dec) @ dec.theta)
         a_task = dec.J_sharp @ (ddx_des - terms.dJ @ v)
         a_null = J_N @ (dtheta_des - dec.dJ_N_sharp @ v)
         tau_task = M @ a_task + terms.nle - J.T @ f_hat

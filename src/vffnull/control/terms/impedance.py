@@ -1,4 +1,5 @@
-"""The null-space impedance toward a rest configuration: tau = -Kv difference(q_rest, q)."""
+"""The null-space impedance toward a rest configuration: tau = -Kv difference(q_rest, q),
+with a constant Kv or the inertia-scaled Kv = omega^2 M(q) (see :mod:`vffnull.control.gains`)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ class ImpedanceTerm:
     Args:
         model: The robot's Pinocchio model.
         q_rest: Rest configuration, (nq,).
-        Kv: Joint stiffness [N m/rad], (n, n).
+        Kv: Joint stiffness [N m/rad], (n, n) (unused when ``omega`` > 0).
+        omega: W of Kv = W^2 M(q) [rad/s], M the step's mass matrix; 0: the constant Kv.
 
     Raises:
         ScenarioError: Kv or q_rest of the wrong shape.
@@ -27,8 +29,11 @@ class ImpedanceTerm:
 
     name = "impedance"
 
-    def __init__(self, model: pin.Model, q_rest: np.ndarray, Kv: np.ndarray) -> None:
+    def __init__(
+        self, model: pin.Model, q_rest: np.ndarray, Kv: np.ndarray, omega: float = 0.0
+    ) -> None:
         self.model = model
+        self.omega = float(omega)
         self.q_rest = np.array(q_rest, dtype=float)
         self.Kv = np.array(Kv, dtype=float)
         self.Kv.setflags(write=False)
@@ -39,5 +44,8 @@ class ImpedanceTerm:
             raise ScenarioError(f"Kv: expected shape {(model.nv, model.nv)}, got {self.Kv.shape}")
 
     def torque(self, ctx: StepContext) -> np.ndarray:
-        """-Kv difference(q_rest, q) [N m], (n,)."""
-        return self._minus_Kv.dot(pin.difference(self.model, self.q_rest, ctx.q))
+        """-Kv difference(q_rest, q) [N m], (n,) (Kv = omega^2 M(q) when omega > 0)."""
+        q_err = pin.difference(self.model, self.q_rest, ctx.q)
+        if self.omega:
+            return -(self.omega**2) * ctx.terms.M.dot(q_err)
+        return self._minus_Kv.dot(q_err)
