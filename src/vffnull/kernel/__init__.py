@@ -12,7 +12,7 @@ few microseconds. The kernels:
 - :func:`force_magnitude` (the force law, stated once), :func:`select_pairs`,
   :func:`field_forces`, :func:`fold_clearance`: the force field;
 - :func:`rk4_stage`, :func:`rk4_combine`, :func:`all_finite`, :func:`max_abs`,
-  :func:`fold_tick`: the plant's integrator and the per-tick figures.
+  :func:`fold_tick`, :func:`fold_limits`: the plant's integrator and the per-tick figures.
 
 Their outputs are packed buffers whose offsets :mod:`vffnull.kernel.layout` states once. An
 independent plain numpy statement of the same decomposition and law is
@@ -44,6 +44,7 @@ from vffnull.kernel.layout import (
     decomposition_offsets,
     torque_offsets,
 )
+from vffnull.kernel.limits import fold_limits
 from vffnull.kernel.vector import (
     all_finite,
     fold_tick,
@@ -67,6 +68,7 @@ __all__ = [
     "decomposition_offsets",
     "field_forces",
     "fold_clearance",
+    "fold_limits",
     "fold_tick",
     "force_magnitude",
     "max_abs",

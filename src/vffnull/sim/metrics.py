@@ -1,8 +1,10 @@
 """Metrics over every control tick (not only the logged ones): the summary's figures.
 
 :class:`RunningMetrics` accumulates them during a run, one compiled call a tick
-(:func:`vffnull.kernel.fold_tick`); :meth:`RunningMetrics.finish` makes the run's immutable
-:class:`RunMetrics`.
+(:func:`vffnull.kernel.fold_tick`), and the joint- and torque-limit figures in another
+(:func:`vffnull.kernel.fold_limits`); :meth:`RunningMetrics.finish` makes the run's immutable
+:class:`RunMetrics`. Like the others, the limit figures are sampled at the control ticks (the
+plant's substeps between them are not seen).
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vffnull.kernel import fold_tick
+from vffnull.control.limits import JointLimits, Saturation
+from vffnull.kernel import fold_limits, fold_tick
 
 __all__ = ["RunMetrics", "RunningMetrics"]
 
@@ -32,6 +35,15 @@ class RunMetrics:
         min_sigma: Smallest singular value of J seen [m/rad] (inf without ticks).
         min_clearance_per_link: Per link, the smallest distance to an obstacle, (L,)
             (inf without obstacles; read-only).
+        min_joint_limit_margin: Smallest distance of a joint to its nearer position limit
+            [rad or m] over the ticks and the limited joints, negative beyond it (inf without
+            limited joints or ticks).
+        joint_limit_violation_s: Time with some joint beyond a limit [s] (ticks x period).
+        max_torque_ratio: max over the ticks and the joints with an effort limit of
+            |tau_i| / effort_i, tau the applied torque (NaN without such joints).
+        torque_saturated_s: Time with a saturated torque [s].
+        max_saturated_leakage: max |J M^-1 (tau - tau_task)| [m/s^2] over the saturated
+            ticks (NaN if none).
     """
 
     settle_time: float
@@ -44,6 +56,11 @@ class RunMetrics:
     max_leakage: float
     min_sigma: float
     min_clearance_per_link: np.ndarray
+    min_joint_limit_margin: float = np.inf
+    joint_limit_violation_s: float = 0.0
+    max_torque_ratio: float = np.nan
+    torque_saturated_s: float = 0.0
+    max_saturated_leakage: float = np.nan
 
     @property
     def rms_error(self) -> float:
@@ -70,17 +87,42 @@ class RunningMetrics:
     Args:
         settle_time: Start [s] of the "after settling" window.
         n_links: L, the links whose clearance is tracked.
+        joint_limits: The limited joints (None: none).
+        efforts: Effort limit per joint [N m or N], (n,), inf where there is none (None:
+            none).
+        period: The control period [s] (the time a tick counts for).
 
     Attributes:
         min_clearance_per_link: Running minimum clearance per link [m], (L,); the simulator
             lowers it in place with :meth:`vffnull.field.FieldResult.fold_clearance`.
     """
 
-    def __init__(self, settle_time: float, n_links: int) -> None:
+    def __init__(
+        self,
+        settle_time: float,
+        n_links: int,
+        *,
+        joint_limits: JointLimits | None = None,
+        efforts: np.ndarray | None = None,
+        period: float = 0.0,
+    ) -> None:
         self.settle_time = float(settle_time)
         self.min_clearance_per_link = np.full(n_links, np.inf)
         # max_error_after_settle starts at -1: "no tick after settling yet"
         self._acc = np.array([0.0, 0.0, -1.0, np.nan, 0.0, 0.0, 0.0, np.inf])
+        # min margin, ticks beyond a limit, max torque ratio, saturated ticks, their leakage
+        self._limits_acc = np.array([np.inf, 0.0, 0.0, 0.0, -1.0])
+        self.period = float(period)
+        lim = joint_limits
+        self._idx_q = lim.idx_q if lim is not None else np.zeros(0, dtype=np.int64)
+        self._lower = lim.lower if lim is not None else np.zeros(0)
+        self._upper = lim.upper if lim is not None else np.zeros(0)
+        if efforts is None:
+            self._inv_effort: np.ndarray | None = None
+        else:
+            effort = np.asarray(efforts, dtype=float)
+            self._inv_effort = np.where(np.isfinite(effort) & (effort > 0), 1.0 / effort, 0.0)
+        self._has_effort = self._inv_effort is not None and bool(np.any(self._inv_effort))
 
     def fold(
         self,
@@ -94,6 +136,19 @@ class RunningMetrics:
         """Fold one tick in: task error e [m] (m,), torques [N m] (n,), leakage [m/s^2],
         sigma_min [m/rad]. Returns max |tau_i| (NaN if tau is not finite)."""
         return float(fold_tick(self._acc, t, self.settle_time, e, tau, tau_e, leakage, sigma_min))
+
+    def fold_limits(self, q: np.ndarray, tau: np.ndarray, saturation: Saturation | None) -> None:
+        """Fold one tick's joint-limit and torque figures in: configuration q (nq,), the
+        applied torque tau [N m] (n,), the step's saturation (None: not saturated)."""
+        inv_effort = self._inv_effort
+        if inv_effort is None:
+            inv_effort = self._inv_effort = np.zeros(tau.shape[0])
+        saturated = saturation is not None
+        leak = saturation.leakage if saturation is not None else 0.0
+        fold_limits(
+            self._limits_acc, q, tau, self._idx_q, self._lower, self._upper, inv_effort,
+            saturated, leak,
+        )  # fmt: skip
 
     def update(
         self,
@@ -123,9 +178,15 @@ class RunningMetrics:
             values["max_error_after_settle"] = float("nan")
         clearance = self.min_clearance_per_link.copy()
         clearance.setflags(write=False)
+        margin, beyond, ratio, saturated, leak = self._limits_acc.tolist()
         return RunMetrics(
             settle_time=self.settle_time,
             ticks=int(values.pop("ticks")),
             min_clearance_per_link=clearance,
             **values,
+            min_joint_limit_margin=margin if self._idx_q.size else np.inf,
+            joint_limit_violation_s=beyond * self.period,
+            max_torque_ratio=ratio if self._has_effort else np.nan,
+            torque_saturated_s=saturated * self.period,
+            max_saturated_leakage=leak if saturated else np.nan,
         )

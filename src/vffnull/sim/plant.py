@@ -9,9 +9,22 @@ One step of length h from (q, v) with the torque held constant:
     v'  = v + h (a_1 + 2 a_2 + 2 a_3 + a_4) / 6
 
 The stages are taken in the tangent space at q (``pin.integrate``), so continuous joints stay
-on the unit circle. Each stage's increments and the final weighted sums are one compiled call
-each (:func:`vffnull.kernel.rk4_stage`, :func:`vffnull.kernel.rk4_combine`: numpy's operations
-in numpy's order).
+on the unit circle.
+
+Joint dynamics (``sim.joint_dynamics = "urdf"``): the URDF's ``<dynamics damping friction>``
+(Pinocchio's ``model.damping`` D and ``model.friction`` F, per joint) act on the plant,
+
+    M dv/dt + C v + g = tau + J_tip^T f - D v - F tanh(v / v_s),
+
+a viscous damping and a Coulomb friction smoothed over v_s [rad/s or m/s]
+(:data:`FRICTION_VELOCITY` by default), so that the right-hand side stays smooth for RK4. The
+controller does not model them (its law assumes M dv/dt + C v + g = tau). Both make the plant
+stiffer: RK4 stays stable while h lambda_max(M^-1 (D + F / v_s)) < 2.78;
+:func:`joint_dynamics_stiffness` gives that figure.
+
+Each stage's increments and the final weighted sums are one compiled call each
+(:func:`vffnull.kernel.rk4_stage`, :func:`vffnull.kernel.rk4_combine`: numpy's operations in
+numpy's order).
 """
 
 from __future__ import annotations
@@ -21,12 +34,40 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
+from vffnull.errors import ScenarioError
 from vffnull.kernel import rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
 
-__all__ = ["Plant"]
+__all__ = ["FRICTION_VELOCITY", "JOINT_DYNAMICS", "Plant", "joint_dynamics_stiffness"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+#: the values of ``sim.joint_dynamics``
+JOINT_DYNAMICS = ("none", "urdf")
+#: the velocity v_s [rad/s or m/s] over which the Coulomb friction is smoothed (tanh(v / v_s))
+FRICTION_VELOCITY = 0.05
+
+
+def _urdf_joint_dynamics(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """(D, F): the URDF's damping and friction per joint, (n,) each, negative entries 0."""
+    damping = np.maximum(np.array(robot.model.damping, dtype=float), 0.0)
+    friction = np.maximum(np.array(robot.model.friction, dtype=float), 0.0)
+    return damping, friction
+
+
+def joint_dynamics_stiffness(
+    robot: Robot, q: np.ndarray, friction_velocity: float = FRICTION_VELOCITY
+) -> float:
+    """lambda_max(M^-1 (D + F / v_s)) [1/s] at q: the fastest rate of the URDF's joint
+    dynamics (a plant step h must keep h times it below about 2.78 for RK4)."""
+    damping, friction = _urdf_joint_dynamics(robot)
+    diag = damping + friction / friction_velocity
+    if not np.any(diag):
+        return 0.0
+    M = pin.crba(robot.model, robot.model.createData(), q)
+    M = np.triu(M) + np.triu(M, 1).T
+    s = np.sqrt(diag)
+    return float(np.linalg.eigvalsh(s[:, None] * np.linalg.inv(M) * s[None, :])[-1])
 
 
 class Plant:
@@ -35,13 +76,37 @@ class Plant:
     Args:
         robot: The robot model.
         force: External tip force [N] in the world frame as a function of time, or None.
+        joint_dynamics: ``"none"`` (M dv/dt + C v + g = tau) or ``"urdf"`` (the URDF's
+            damping and smoothed friction act too; module docstring).
+        friction_velocity: v_s of the smoothed friction [rad/s or m/s], > 0.
+
+    Raises:
+        ScenarioError: An unknown ``joint_dynamics`` or a ``friction_velocity`` not > 0.
     """
 
-    def __init__(self, robot: Robot, force: Callable[[float], np.ndarray] | None = None) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        force: Callable[[float], np.ndarray] | None = None,
+        *,
+        joint_dynamics: str = "none",
+        friction_velocity: float = FRICTION_VELOCITY,
+    ) -> None:
+        if joint_dynamics not in JOINT_DYNAMICS:
+            valid = ", ".join(map(repr, JOINT_DYNAMICS))
+            raise ScenarioError(f"sim.joint_dynamics = {joint_dynamics!r}; valid: {valid}")
+        if not friction_velocity > 0.0:
+            raise ScenarioError(f"friction_velocity must be > 0, got {friction_velocity!r}")
         self.model = robot.model
         self.data = robot.model.createData()
         self.tip_id = robot.tip_id
         self.force = force
+        self.joint_dynamics = joint_dynamics
+        damping, friction = _urdf_joint_dynamics(robot)
+        #: (D, F, 1 / v_s) when the URDF's joint dynamics act and are not all zero, else None
+        self._dynamics = None
+        if joint_dynamics == "urdf" and (np.any(damping) or np.any(friction)):
+            self._dynamics = (damping, friction, 1.0 / float(friction_velocity))
         # dq and the stage velocities v_2, v_3, v_4 of step(), reused (the results are new arrays)
         self._scratch = tuple(np.empty(robot.nv) for _ in range(4))
 
@@ -52,6 +117,9 @@ class Plant:
             if np.any(f):
                 J = pin.computeFrameJacobian(self.model, self.data, q, self.tip_id, _LWA)
                 tau = tau + J[:3].T @ f
+        if self._dynamics is not None:
+            damping, friction, inv_vs = self._dynamics
+            tau = tau - damping * v - friction * np.tanh(v * inv_vs)
         # (pin.aba returns a fresh array: no copy needed)
         a: np.ndarray = pin.aba(self.model, self.data, q, v, tau)
         return a

@@ -5,7 +5,8 @@ A run ends with one of :data:`STATUSES`, and whatever stops it, its log up to th
 
 - ``"ok"``: it reached its duration;
 - ``"diverged"``: a non-finite state or torque, or a singularity with the ``"raise"`` policy
-  (the message says which quantity, where and when);
+  (the message says which quantity, where and when, which quantity blew up first and the gain
+  check's figures at that state, see :mod:`vffnull.sim.divergence`);
 - ``"failed"``: an expression of the reference or of an obstacle's path could not be
   evaluated (the message names it and the time);
 - ``"interrupted"``: KeyboardInterrupt (Ctrl-C, or a SIGTERM handler that raises it).
@@ -21,10 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
+from vffnull.control.limits import JointLimits, urdf_efforts
 from vffnull.errors import DivergenceError, ExpressionError, SingularityError, StateError
 from vffnull.kernel import all_finite
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim.divergence import DivergenceWatch
 from vffnull.sim.log import RunLog
 from vffnull.sim.metrics import RunMetrics, RunningMetrics
 from vffnull.sim.plant import Plant
@@ -108,6 +111,7 @@ def simulate(
     force: Trajectory | None = None,
     force_measured: bool = False,
     on_tick: Callable[[TickInfo], None] | None = None,
+    joint_dynamics: str = "none",
 ) -> SimulationResult:
     """Simulate the closed loop from rest at q0.
 
@@ -124,18 +128,29 @@ def simulate(
         force: External tip force [N] (world frame), or None.
         force_measured: Whether the controller measures that force (f_hat = f).
         on_tick: Called after every control tick.
+        joint_dynamics: ``"none"`` or ``"urdf"``: the plant applies the URDF's joint damping
+            and friction (see :class:`~vffnull.sim.plant.Plant`).
 
     Returns:
         The result, with what was logged until the run ended (see :data:`STATUSES`).
     """
     robot = controller.robot
     rows = robot.task.rows
-    plant = Plant(robot, force.position_at if force is not None else None)
+    plant = Plant(
+        robot, force.position_at if force is not None else None, joint_dynamics=joint_dynamics
+    )
     n_ticks = round(duration / control_period)
     h = control_period / substeps
     n_links = controller.field.n_links if controller.field is not None else 0
     log = RunLog(robot.nq, robot.nv, robot.task.dim, n_links, len(obstacles))
-    metrics = RunningMetrics(settle_time, n_links)
+    metrics = RunningMetrics(
+        settle_time,
+        n_links,
+        joint_limits=JointLimits.from_robot(robot),
+        efforts=urdf_efforts(robot),
+        period=control_period,
+    )
+    watch = DivergenceWatch(controller, control_period)
     q = np.array(q0, dtype=float)
     v = np.zeros(robot.nv)
     status, error, k = "ok", None, 0
@@ -164,15 +179,21 @@ def simulate(
                 # a logged tick reads every distance and witness point: no deferral then
                 step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
             except StateError as exc:
-                raise DivergenceError(f"t = {t:.4f} s: the state is not finite: {exc}") from exc
+                raise DivergenceError(
+                    _diverged(f"t = {t:.4f} s: the state is not finite: {exc}", watch)
+                ) from exc
             torque = step.torque
-            tau = torque.tau
+            tau = step.tau
             fr = step.field
             tau_e = fr.tau_e if fr is not None else zero_n
             sigma = step.decomposition.sigma_min
+            watch.record(t, q, step)
             if not math.isfinite(metrics.fold(t, torque.e, tau, tau_e, step.leakage, sigma)):
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
-                raise DivergenceError(f"t = {t:.4f} s: torque tau is not finite at {bad}")
+                raise DivergenceError(
+                    _diverged(f"t = {t:.4f} s: torque tau is not finite at {bad}", watch)
+                )
+            metrics.fold_limits(q, tau, step.saturation)
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
                 fr.fold_clearance(metrics.min_clearance_per_link)
@@ -212,7 +233,10 @@ def simulate(
             if not all_finite(q, v):
                 what = "q" if not np.all(np.isfinite(q)) else "v"
                 raise DivergenceError(
-                    f"t = {t + control_period:.4f} s: the plant state {what} is not finite"
+                    _diverged(
+                        f"t = {t + control_period:.4f} s: the plant state {what} is not finite",
+                        watch,
+                    )
                 )
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
@@ -233,3 +257,12 @@ def simulate(
         first_tick_time=first,
         timed_sim_time=max(t - control_period, 0.0) if first_tick_end is not None else 0.0,
     )
+
+
+def _diverged(message: str, watch: DivergenceWatch) -> str:
+    """``message`` with the watch's explanation of what blew up first, if it has one."""
+    try:
+        why = watch.explain()
+    except Exception as exc:  # the explanation must never hide the divergence itself
+        why = f"(no explanation: {type(exc).__name__}: {exc})"
+    return f"{message}: {why}" if why else message

@@ -1,0 +1,49 @@
+"""Compiled per-tick fold of the joint- and torque-limit figures of a run."""
+
+from __future__ import annotations
+
+from numba import njit
+
+__all__ = ["fold_limits"]
+
+
+@njit(cache=True, error_model="numpy")
+def fold_limits(acc, q, tau, idx_q, lower, upper, inv_effort, saturated, saturated_leakage):
+    """Fold one control tick into the limit figures ``acc`` (5,), in place.
+
+    acc = (min over the ticks and limited joints of the distance to the nearer limit [rad or
+    m] (negative beyond it), ticks with some joint beyond a limit, max_i |tau_i| / effort_i,
+    ticks with a saturated torque, max leakage |J M^-1 (tau - tau_task)| over those ticks).
+
+    Args:
+        acc: The accumulator, (5,).
+        q: Configuration, (nq,).
+        tau: The applied torque [N m], (n,).
+        idx_q: Configuration index of each limited joint, (k,) int64.
+        lower: Their lower limits, (k,).
+        upper: Their upper limits, (k,).
+        inv_effort: 1 / effort limit per joint, 0 where there is none, (n,).
+        saturated: Whether the torque was saturated at this tick.
+        saturated_leakage: Its leakage [m/s^2] (read only when saturated).
+    """
+    worst = 1e300
+    for i in range(idx_q.shape[0]):
+        x = q[idx_q[i]]
+        d = min(x - lower[i], upper[i] - x)
+        if d < worst:
+            worst = d
+    if worst < acc[0]:
+        acc[0] = worst
+    if worst < 0.0:
+        acc[1] += 1.0
+    ratio = 0.0
+    for i in range(tau.shape[0]):
+        r = abs(tau[i]) * inv_effort[i]
+        if r > ratio:
+            ratio = r
+    if ratio > acc[2]:
+        acc[2] = ratio
+    if saturated:
+        acc[3] += 1.0
+        if saturated_leakage > acc[4]:
+            acc[4] = saturated_leakage

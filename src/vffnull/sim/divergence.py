@@ -1,0 +1,135 @@
+"""What blew up when a run diverges, and what the gain check says at that state.
+
+:class:`DivergenceWatch` keeps the last :data:`WINDOW` control ticks (references to their
+immutable steps, no copies). When the run stops being finite, :meth:`DivergenceWatch.explain`
+splits the kinetic energy of each recorded tick into its task and null-space parts,
+
+    1/2 v^T M v = 1/2 dx^T Lambda dx + 1/2 theta^T Xi theta
+
+(exact: the extended inertia is block diagonal). It evaluates the gain check
+(:func:`vffnull.control.stability.estimate_stability`) at the first recorded tick, a state
+before the blow-up: the sampled loop whose spectral radius exceeds 1 (the larger one) is the
+one that blows up first, and its quantity is named: the task error e (the task loop, gains Ks
+and Kp) or the null-space velocity theta (the null-space loop, K_theta and Kv), with its growth
+over the window, the share of the kinetic energy it ends with and the fastest joint. When both
+sampled loops are stable the gains are not the cause: the fastest joint's velocity is named
+(look at the plant step or the joint dynamics). Without an estimate (the decomposition fails
+there), the part with the larger kinetic energy at the end is named.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import NamedTuple
+
+import numpy as np
+
+from vffnull.control.controller import Controller, ControllerStep
+from vffnull.control.stability import BOUND, StabilityEstimate, estimate_stability
+from vffnull.errors import VffnullError
+
+__all__ = ["WINDOW", "DivergenceWatch"]
+
+#: the ticks kept
+WINDOW = 250
+
+
+class _Tick(NamedTuple):
+    t: float
+    q: np.ndarray
+    step: ControllerStep
+
+
+def _energies(step: ControllerStep) -> tuple[float, float]:
+    """(task, null-space) kinetic energy of a step [J]."""
+    dec = step.decomposition
+    dx, theta = dec.dx, dec.theta
+    return 0.5 * float(dx @ dec.Lambda @ dx), 0.5 * float(theta @ dec.Xi @ theta)
+
+
+class DivergenceWatch:
+    """The recent ticks of a run, to explain a divergence.
+
+    Args:
+        controller: The run's controller (its robot, gains and singularity policy).
+        period: The control period [s].
+    """
+
+    def __init__(self, controller: Controller, period: float) -> None:
+        self.controller = controller
+        self.period = float(period)
+        self._ticks: deque[_Tick] = deque(maxlen=WINDOW)
+
+    def record(self, t: float, q: np.ndarray, step: ControllerStep) -> None:
+        """Keep tick (t [s], q (nq,), its step)."""
+        self._ticks.append(_Tick(t, q, step))
+
+    def explain(self) -> str:
+        """What blew up, its growth, the fastest joint and the gain figures ('' if fewer than
+        two finite ticks were recorded)."""
+        ticks = [
+            k
+            for k in self._ticks
+            if np.all(np.isfinite(k.step.decomposition.packed)) and np.all(np.isfinite(k.step.tau))
+        ]
+        if len(ticks) < 2:
+            return ""
+        first, last = ticks[0], ticks[-1]
+        names = self.controller.robot.joint_names
+        v_last = np.abs(last.step.terms.v)
+        fastest = int(np.argmax(v_last))
+        task_energy, null_energy = _energies(last.step)
+        total = max(task_energy + null_energy, 1e-300)
+        estimate = self._estimate(first)
+        if estimate is None:
+            loop = "null" if null_energy >= task_energy else "task"
+        elif max(estimate.task_radius, estimate.null_radius) > 1.0 + 1e-9:
+            loop = "null" if estimate.null_radius >= estimate.task_radius else "task"
+        else:
+            loop = "plant"
+        if loop == "plant":
+            v = [float(np.abs(k.step.terms.v)[fastest]) for k in (first, last)]
+            text = (
+                f"the velocity of joint {names[fastest]!r} blew up first ({v[0]:.3g} at "
+                f"t = {first.t:.4f} s, {v[1]:.3g} at t = {last.t:.4f} s) while the sampled "
+                "loops are stable: look at the plant step (sim.dt) or the joint dynamics"
+            )
+        elif loop == "null":
+            th = [float(np.linalg.norm(k.step.decomposition.theta)) for k in (first, last)]
+            text = (
+                f"the null-space velocity theta blew up first (|theta| {th[0]:.3g} at "
+                f"t = {first.t:.4f} s, {th[1]:.3g} at t = {last.t:.4f} s, then "
+                f"{_percent(null_energy / total)} of the kinetic energy)"
+            )
+        else:
+            e = [float(np.linalg.norm(k.step.torque.e)) for k in (first, last)]
+            dx = [float(np.linalg.norm(k.step.decomposition.dx)) for k in (first, last)]
+            text = (
+                f"the task error e blew up first (|e| {e[0]:.3g} m, |dx| {dx[0]:.3g} m/s at "
+                f"t = {first.t:.4f} s; {e[1]:.3g} m, {dx[1]:.3g} m/s at t = {last.t:.4f} s, "
+                f"then {_percent(task_energy / total)} of the kinetic energy)"
+            )
+        text += f"; fastest joint then {names[fastest]!r} at {v_last[fastest]:.3g}"
+        if estimate is not None:
+            over = [k for k in ("Ks", "Kp", "K_theta") if estimate.figure(k) >= BOUND]
+            verdict = (
+                f"over the bound {BOUND:g}: {', '.join(over)}"
+                if over
+                else f"each figure below the bound {BOUND:g}"
+            )
+            text += f"; the gain check at t = {first.t:.4f} s: {estimate.describe()} ({verdict})"
+        return text
+
+    def _estimate(self, tick: _Tick) -> StabilityEstimate | None:
+        c = self.controller
+        try:
+            return estimate_stability(c.robot, c.gains, tick.q, self.period, c.policy)
+        except (VffnullError, np.linalg.LinAlgError, ValueError):
+            return None
+
+
+def _percent(x: float) -> str:
+    """A share as a percentage that never rounds 99.996 % up to 100 %."""
+    p = 100.0 * x
+    return f"{math.floor(p * 10) / 10:g} %" if p < 100.0 else "100 %"
