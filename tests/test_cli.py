@@ -172,6 +172,8 @@ def test_absurd_gains_diverge_with_partial_series(tmp_path: Path) -> None:
         "controller.Kp=1e12",
         "--set",
         "controller.Ks=1e9",
+        "--set",
+        "controller.check_gains=false",
         "--no-replay",
         "--quiet",
         "--no-plots",

@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from vffnull.app.outputs import OutputFolder
 from vffnull.app.run import Run
+from vffnull.app.safety import check_run, safety_terms, torque_limit_for
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
 from vffnull.control.gains import Gains
@@ -80,7 +81,10 @@ def build_run(
 
     Raises:
         ModelError: The robot cannot be built.
-        ScenarioError: q0, q_rest, gains or obstacles that do not fit the robot.
+        ScenarioError: q0, q_rest, gains, torque limits or obstacles that do not fit the
+            robot; with ``controller.check_gains`` (the default), gains that the sampled loop
+            cannot hold at q0 or q_rest (:func:`vffnull.control.check_gains`), or a plant step
+            too long for the URDF's joint dynamics.
     """
     spec, src = scenario.robot, scenario.source
     source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
@@ -128,8 +132,16 @@ def build_run(
     )
     field = ForceField(robot, obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
+    check_run(scenario, robot, gains, (q0, q_rest), policy)
     controller = Controller(
-        robot, gains, q_rest, field, policy, law=c.law, extra_terms=tuple(extra_terms)
+        robot,
+        gains,
+        q_rest,
+        field,
+        policy,
+        law=c.law,
+        extra_terms=(*safety_terms(scenario, robot), *extra_terms),
+        torque_limit=torque_limit_for(scenario, robot),
     )
     return Run(scenario, robot, obstacles, field, controller, q0)
 
@@ -163,6 +175,7 @@ def simulate_run(
         force=ext.force if ext is not None else None,
         force_measured=ext.measured if ext is not None else False,
         on_tick=on_tick,
+        joint_dynamics=scenario.sim.joint_dynamics,
     )
 
 
@@ -245,6 +258,7 @@ def write_outputs(
     series = dict(result.series)
     series["link_names"] = np.array(run.field.link_names, dtype=str)
     series["joint_names"] = np.array(run.robot.joint_names, dtype=str)
+    series["joint_limits"] = np.array([(j.lower, j.upper) for j in run.robot.joints], float)
     series["obstacle_names"] = np.array([o.name for o in run.obstacles], dtype=str)
     drawable = len(series["t"]) > 1
     summary["figures_error"] = None

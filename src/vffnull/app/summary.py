@@ -91,6 +91,13 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "max_abs_torque_Nm": tick_figure(m.max_abs_torque),
         "max_abs_field_torque_Nm": tick_figure(m.max_abs_field_torque),
         "max_task_leakage": tick_figure(m.max_leakage),
+        # joint and torque limits: None without limited joints, without effort limits, or
+        # without a saturated tick
+        "min_joint_limit_margin": tick_figure(m.min_joint_limit_margin),
+        "joint_limit_violation_s": m.joint_limit_violation_s,
+        "max_torque_ratio": tick_figure(m.max_torque_ratio),
+        "torque_saturated_s": m.torque_saturated_s,
+        "max_saturated_task_leakage": tick_figure(m.max_saturated_leakage),
         "min_jacobian_singular_value": tick_figure(m.min_sigma),
         "wall_time_s": result.wall_time,
         "first_tick_wall_s": result.first_tick_time,

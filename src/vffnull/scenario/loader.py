@@ -85,6 +85,7 @@ def scenario_from_dict(
         external_force, raw["external_force"] = sections.external_force(c, d["external_force"])
     sim, raw["sim"] = sections.sim(c, d.get("sim", {}), controller.rate_hz)
     metrics, raw["metrics"] = sections.metrics(c, d.get("metrics", {}))
+    joint_limits, raw["joint_limits"] = sections.joint_limits(c, d.get("joint_limits", {}))
     scenario = Scenario(
         name=name,
         description=description,
@@ -100,6 +101,7 @@ def scenario_from_dict(
         raw=copy.deepcopy(raw),
         source=source,
         base_dir=base_dir,
+        joint_limits=joint_limits,
     )
     limits.check_expressions(scenario.trajectories(), duration, controller.rate_hz)
     return scenario

@@ -17,6 +17,7 @@ __all__ = [
     "CONTROLLER",
     "EXTERNAL_FORCE",
     "FIELD",
+    "JOINT_LIMITS",
     "METRICS",
     "OBSTACLE",
     "REFERENCE",
@@ -88,9 +89,19 @@ ROBOT = Table(
 )
 REFERENCE = Table({"position": _L}, frozenset({"position"}))
 CONTROLLER = Table(
-    {"rate_hz": _V, "Ks": _L, "Kp": _L, "K_theta": _L, "Kv": _L, "law": _V},
+    {
+        "rate_hz": _V,
+        "Ks": _L,
+        "Kp": _L,
+        "K_theta": _L,
+        "Kv": _L,
+        "law": _V,
+        "check_gains": _V,
+        "torque_limit": _L,
+    },
     frozenset({"Ks", "Kp", "K_theta", "Kv"}),
 )
+JOINT_LIMITS = Table({"enabled": _V, "margin": _V, "gain": _V})
 FIELD = Table(
     {
         "enabled": _V,
@@ -114,7 +125,7 @@ OBSTACLE = Table(
     frozenset({"name", "shape", "position"}),
 )
 EXTERNAL_FORCE = Table({"force": _L, "measured": _V}, frozenset({"force"}))
-SIM = Table({"dt": _V, "log_every": _V})
+SIM = Table({"dt": _V, "log_every": _V, "joint_dynamics": _V})
 METRICS = Table({"settle_time": _V})
 ROOT = Table(
     {
@@ -127,6 +138,7 @@ ROOT = Table(
         "field": FIELD,
         "obstacles": Tables(OBSTACLE),
         "external_force": EXTERNAL_FORCE,
+        "joint_limits": JOINT_LIMITS,
         "sim": SIM,
         "metrics": METRICS,
     },

@@ -15,16 +15,18 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
 
+from vffnull.control.gains import Rate
 from vffnull.control.laws import LAWS
 from vffnull.field.params import MESH_MODES
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker, found
-from vffnull.scenario.gains import Gain, resolve_gain
+from vffnull.scenario.gains import Gain, PlainGain, inertial_gain, plain_gain, resolve_gain
 from vffnull.scenario.limits import MAX_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, MIN_DT, MIN_RATE_HZ
 from vffnull.scenario.schema import (
     CONTROLLER,
     EXTERNAL_FORCE,
     FIELD,
+    JOINT_LIMITS,
     METRICS,
     REFERENCE,
     ROBOT,
@@ -35,6 +37,7 @@ from vffnull.scenario.specs import (
     ControllerSpec,
     ExternalForceSpec,
     FieldSpec,
+    JointLimitsSpec,
     MetricsSpec,
     RobotSpec,
     SimSpec,
@@ -45,6 +48,7 @@ __all__ = [
     "controller",
     "external_force",
     "field",
+    "joint_limits",
     "metrics",
     "reference",
     "robot",
@@ -53,6 +57,8 @@ __all__ = [
 
 _TASK_LETTERS = "xyz"
 _SINGULARITY_MODES = ("damp", "raise")
+_TORQUE_LIMITS = ("none", "urdf")
+_JOINT_DYNAMICS = ("none", "urdf")
 _DT_TOLERANCE = 1e-9
 
 #: A table in its validated form.
@@ -156,30 +162,49 @@ def controller(c: Checker, value: object, m: int) -> tuple[ControllerSpec, Raw]:
         inclusive_maximum=True,
     )
     what = "one per task component, len(robot.task)"
+
+    def gain(key: str, strict: bool, length: int | None = None, table: str = "") -> Gain:
+        value, path = d[key], f"controller.{key}"
+        if table and isinstance(value, Mapping):
+            return inertial_gain(cast(Mapping[str, Any], value), path, c.source, table)
+        return c.gain(value, path, strict=strict, length=length, what=what if length else "")
+
     ks = c.gain(d["Ks"], "controller.Ks", strict=True, length=m, what=what)
-    kp = c.gain(d["Kp"], "controller.Kp", strict=True, length=m, what=what)
-    k_theta = c.gain(d["K_theta"], "controller.K_theta", strict=True)
-    kv = c.gain(d["Kv"], "controller.Kv", strict=False)
+    kp = gain("Kp", True, m, "rate")
+    k_theta = gain("K_theta", True, table="rate")
+    kv = gain("Kv", False, table="omega")
     law = c.string(d.get("law", "paper"), "controller.law", choices=tuple(LAWS))
+    check = c.boolean(d.get("check_gains", True), "controller.check_gains")
+    limit_in = d.get("torque_limit", "none")
+    limit: str | tuple[float, ...]
+    if isinstance(limit_in, list | tuple):
+        limit = c.numbers(limit_in, "controller.torque_limit", minimum=0.0, strict=True)
+    else:
+        limit = c.string(limit_in, "controller.torque_limit", choices=_TORQUE_LIMITS)
+    kp_spec = (
+        kp
+        if isinstance(kp, Rate)
+        else resolve_gain(cast(PlainGain, kp), m, "controller.Kp", c.source)
+    )
     spec = ControllerSpec(
         rate_hz=rate,
-        Ks=resolve_gain(ks, m, "controller.Ks", c.source),
-        Kp=resolve_gain(kp, m, "controller.Kp", c.source),
+        Ks=resolve_gain(cast(PlainGain, ks), m, "controller.Ks", c.source),
+        Kp=kp_spec,
         K_theta=k_theta,
         Kv=kv,
         law=cast(Literal["paper", "inverse_dynamics"], law),
+        check_gains=check,
+        torque_limit=limit,
     )
-
-    def plain(g: Gain) -> float | list[float]:
-        return list(g) if isinstance(g, tuple) else g
-
     raw = {
         "rate_hz": rate,
-        "Ks": plain(ks),
-        "Kp": plain(kp),
-        "K_theta": plain(k_theta),
-        "Kv": plain(kv),
+        "Ks": plain_gain(ks),
+        "Kp": plain_gain(kp),
+        "K_theta": plain_gain(k_theta),
+        "Kv": plain_gain(kv),
         "law": law,
+        "check_gains": check,
+        "torque_limit": list(limit) if isinstance(limit, tuple) else limit,
     }
     return spec, raw
 
@@ -242,7 +267,24 @@ def sim(c: Checker, value: object, rate_hz: float) -> tuple[SimSpec, Raw]:
             f"expected sim.dt >= {period / MAX_SUBSTEPS!r} s",
         )
     log_every = c.integer(d.get("log_every", 10), "sim.log_every", minimum=1, maximum=MAX_TICKS)
-    return SimSpec(dt, log_every, substeps), {"dt": dt, "log_every": log_every}
+    dynamics = c.string(
+        d.get("joint_dynamics", "none"), "sim.joint_dynamics", choices=_JOINT_DYNAMICS
+    )
+    raw = {"dt": dt, "log_every": log_every, "joint_dynamics": dynamics}
+    return SimSpec(dt, log_every, substeps, dynamics), raw
+
+
+def joint_limits(c: Checker, value: object) -> tuple[JointLimitsSpec, Raw]:
+    """``[joint_limits]``: the null-space repulsion from the joint limits (off by default)."""
+    d = c.table(value, "joint_limits", JOINT_LIMITS)
+    default = JointLimitsSpec()
+    enabled = c.boolean(d.get("enabled", default.enabled), "joint_limits.enabled")
+    margin = c.number(
+        d.get("margin", default.margin), "joint_limits.margin", minimum=0.0, strict=True
+    )
+    gain = c.number(d.get("gain", default.gain), "joint_limits.gain", minimum=0.0)
+    spec = JointLimitsSpec(enabled, margin, gain)
+    return spec, {"enabled": enabled, "margin": margin, "gain": gain}
 
 
 def metrics(c: Checker, value: object) -> tuple[MetricsSpec, Raw]:

@@ -10,6 +10,8 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Literal
 
+from vffnull.control.gains import Omega, Rate
+from vffnull.errors import ScenarioError
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario import limits
 from vffnull.scenario.checks import Checker
@@ -19,6 +21,7 @@ __all__ = [
     "ControllerSpec",
     "ExternalForceSpec",
     "FieldSpec",
+    "JointLimitsSpec",
     "MetricsSpec",
     "ObstacleSpec",
     "RobotSpec",
@@ -78,41 +81,59 @@ class ControllerSpec:
     Attributes:
         rate_hz: The control rate [Hz]; the control period is ``1 / rate_hz`` [s].
         Ks: The task-space sliding gain, one positive entry per task component [1/s].
-        Kp: The task-space feedback gain, one positive entry per task component.
-        K_theta: The null-space impedance gain, a positive scalar (for every null-space
-            coordinate) or one entry per null-space coordinate; the redundancy ``r`` is only
-            known once the robot is loaded, see :meth:`K_theta_for`.
-        Kv: The joint damping gain, a non-negative scalar or one entry per joint, see
-            :meth:`Kv_for`.
+        Kp: The task-space feedback gain, one positive entry per task component [kg/s], or
+            ``Rate(R)`` for Kp = R Lambda(q) (``{ rate = R }``, [1/s]).
+        K_theta: The null-space damping gain, a positive scalar (for every null-space
+            coordinate), one entry per null-space coordinate, or ``Rate(R)`` for K_theta =
+            R Xi(q); the redundancy ``r`` is only known once the robot is loaded, see
+            :meth:`K_theta_for`.
+        Kv: The joint stiffness toward q_rest [N m/rad], a non-negative scalar, one entry per
+            joint (see :meth:`Kv_for`), or ``Omega(W)`` for Kv = W^2 M(q)
+            (``{ omega = W }``, [rad/s]).
         law: ``"paper"`` (the control law as published) or ``"inverse_dynamics"``.
+        check_gains: Refuse, before the run, gains that the sampled loop cannot hold (see
+            :func:`vffnull.control.check_gains`).
+        torque_limit: ``"none"``, ``"urdf"`` (the URDF's effort limits) or one limit per
+            joint [N m or N]: the commanded torque is saturated per joint.
     """
 
     rate_hz: float
     Ks: tuple[float, ...]
-    Kp: tuple[float, ...]
+    Kp: tuple[float, ...] | Rate
     K_theta: Gain
     Kv: Gain
     law: Literal["paper", "inverse_dynamics"]
+    check_gains: bool = True
+    torque_limit: str | tuple[float, ...] = "none"
 
     @property
     def period(self) -> float:
         """The control period ``1 / rate_hz`` [s]."""
         return 1.0 / self.rate_hz
 
-    def K_theta_for(self, r: int, source: str = "<scenario>") -> tuple[float, ...]:
-        """``K_theta`` as ``r`` entries (the redundancy of the loaded robot).
+    def K_theta_for(self, r: int, source: str = "<scenario>") -> tuple[float, ...] | Rate:
+        """``K_theta`` as ``r`` entries (the redundancy of the loaded robot), or its ``Rate``.
 
         Raises:
-            ScenarioError: A list ``K_theta`` whose length is not ``r``.
+            ScenarioError: A list ``K_theta`` whose length is not ``r``, or an ``omega``.
         """
+        if isinstance(self.K_theta, Rate):
+            return self.K_theta
+        if isinstance(self.K_theta, Omega):
+            raise ScenarioError(f"{source}: controller.K_theta: {{ omega }} is a Kv form")
         return resolve_gain(self.K_theta, r, "controller.K_theta", source, "redundancy r")
 
-    def Kv_for(self, n: int, source: str = "<scenario>") -> tuple[float, ...]:
-        """``Kv`` as ``n`` entries (the number of joints of the loaded robot).
+    def Kv_for(self, n: int, source: str = "<scenario>") -> tuple[float, ...] | Omega:
+        """``Kv`` as ``n`` entries (the number of joints of the loaded robot), or its
+        ``Omega``.
 
         Raises:
-            ScenarioError: A list ``Kv`` whose length is not ``n``.
+            ScenarioError: A list ``Kv`` whose length is not ``n``, or a ``rate``.
         """
+        if isinstance(self.Kv, Omega):
+            return self.Kv
+        if isinstance(self.Kv, Rate):
+            raise ScenarioError(f"{source}: controller.Kv: {{ rate }} is a Kp / K_theta form")
         return resolve_gain(self.Kv, n, "controller.Kv", source, "number of joints n")
 
 
@@ -141,6 +162,21 @@ class FieldSpec:
     f_max: float | None
     exact_gradient: bool
     meshes: str = "exact"
+
+
+@dataclasses.dataclass(frozen=True)
+class JointLimitsSpec:
+    """The null-space repulsion from the joint limits (``[joint_limits]``).
+
+    Attributes:
+        enabled: Whether the term acts (default False).
+        margin: Distance from a limit where it starts acting [rad or m] (> 0).
+        gain: Its torque at and beyond a limit [N m or N] (>= 0).
+    """
+
+    enabled: bool = False
+    margin: float = 0.2
+    gain: float = 20.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -194,11 +230,14 @@ class SimSpec:
         dt: The integration step [s]; the control period is ``substeps * dt``.
         log_every: Log one sample every ``log_every`` integration steps (>= 1).
         substeps: The number of integration steps per control period (>= 1).
+        joint_dynamics: ``"none"`` or ``"urdf"``: the plant applies the URDF's joint damping
+            and (smoothed) Coulomb friction, which the controller does not model.
     """
 
     dt: float
     log_every: int
     substeps: int
+    joint_dynamics: str = "none"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -235,6 +274,7 @@ class Scenario:
             ``scenario_from_dict(raw, base_dir=base_dir)`` gives back an equivalent scenario.
         source: Where the scenario came from (the file path, or ``"<dict>"``).
         base_dir: The folder relative paths (``robot.urdf``) are resolved against.
+        joint_limits: The joint-limit term, see :class:`JointLimitsSpec`.
     """
 
     name: str
@@ -251,6 +291,7 @@ class Scenario:
     raw: dict[str, Any] = dataclasses.field(hash=False, repr=False)
     source: str
     base_dir: Path
+    joint_limits: JointLimitsSpec = JointLimitsSpec()
 
     def with_duration(self, duration: float) -> Scenario:
         """A copy with another duration [s] (the ``--duration`` option).

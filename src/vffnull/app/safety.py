@@ -1,0 +1,105 @@
+"""The safety parts of a run that :func:`vffnull.app.runner.build_run` assembles from the
+scenario: the gain check before the run, the torque limit and the joint-limit term.
+
+- ``controller.check_gains`` (default true): :func:`vffnull.control.check_gains` at q0 and
+  q_rest refuses gains that the sampled loop cannot hold, and, with
+  ``sim.joint_dynamics = "urdf"``, a plant step too long for the URDF's joint damping and
+  friction (RK4 is stable while h lambda_max(M^-1 (D + F / v_s)) < 2.78; the check keeps
+  :data:`PLANT_BOUND`).
+- ``controller.torque_limit``: ``"none"``, ``"urdf"`` (the URDF's effort limits) or one limit
+  per joint, as a :class:`vffnull.control.TorqueLimit`.
+- ``[joint_limits] enabled = true``: a :class:`vffnull.control.JointLimitTerm`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from vffnull.control.gains import Gains
+from vffnull.control.limits import TorqueLimit, urdf_efforts
+from vffnull.control.stability import check_gains
+from vffnull.control.terms import JointLimitTerm, NullSpaceTerm
+from vffnull.dynamics.singularity import SingularityPolicy
+from vffnull.errors import ScenarioError
+from vffnull.model.robot import Robot
+from vffnull.scenario import Scenario
+from vffnull.scenario.gains import gain_text
+from vffnull.sim.plant import joint_dynamics_stiffness
+
+__all__ = ["PLANT_BOUND", "check_run", "safety_terms", "torque_limit_for"]
+
+#: RK4's stability bound on the real axis is 2.785: the plant step's check keeps some room
+PLANT_BOUND = 2.5
+
+
+def check_run(
+    scenario: Scenario,
+    robot: Robot,
+    gains: Gains,
+    configurations: Sequence[np.ndarray],
+    policy: SingularityPolicy,
+) -> None:
+    """The checks of ``controller.check_gains`` (nothing when it is false).
+
+    Raises:
+        ScenarioError: Gains the sampled loop cannot hold at one of ``configurations``, or a
+            plant step too long for the URDF's joint dynamics; one line naming the key.
+    """
+    c = scenario.controller
+    if not c.check_gains:
+        return
+    written = {"Ks": c.Ks, "Kp": c.Kp, "K_theta": c.K_theta, "Kv": c.Kv}
+    check_gains(
+        robot,
+        gains,
+        configurations,
+        c.rate_hz,
+        written={k: gain_text(v) for k, v in written.items()},
+        policy=policy,
+        source=scenario.source,
+    )
+    if scenario.sim.joint_dynamics == "urdf":
+        rate = joint_dynamics_stiffness(robot, configurations[0])
+        h = scenario.sim.dt
+        if h * rate > PLANT_BOUND:
+            raise ScenarioError(
+                f"{scenario.source}: sim.joint_dynamics = 'urdf': the URDF's joint damping "
+                f"and friction are too stiff for sim.dt = {h:g} s on this robot "
+                f"(dt·λmax(M⁻¹(D + F/v_s)) = {h * rate:.3g} > {PLANT_BOUND:g}); use sim.dt "
+                f"<= {PLANT_BOUND / rate:.3g} (a divisor of the control period), or "
+                "controller.check_gains = false"
+            )
+
+
+def torque_limit_for(scenario: Scenario, robot: Robot) -> TorqueLimit | None:
+    """``controller.torque_limit`` for this robot (None for ``"none"``).
+
+    Raises:
+        ScenarioError: ``"urdf"`` for a chain without any effort limit, or a list of the
+            wrong length or with a limit that is not > 0.
+    """
+    limit, src = scenario.controller.torque_limit, scenario.source
+    if limit == "none":
+        return None
+    if isinstance(limit, str):  # "urdf"
+        efforts = urdf_efforts(robot)
+        if not np.any(np.isfinite(efforts)):
+            raise ScenarioError(
+                f"{src}: controller.torque_limit = 'urdf': the URDF gives no effort limit for "
+                f"any joint of the chain ({', '.join(robot.joint_names)})"
+            )
+        return TorqueLimit(efforts, robot.nv)
+    try:
+        return TorqueLimit(limit, robot.nv)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{src}: {exc} ({', '.join(robot.joint_names)})") from None
+
+
+def safety_terms(scenario: Scenario, robot: Robot) -> tuple[NullSpaceTerm, ...]:
+    """The null-space terms of ``[joint_limits]`` (none unless enabled)."""
+    jl = scenario.joint_limits
+    if not jl.enabled:
+        return ()
+    return (JointLimitTerm(robot, jl.margin, jl.gain),)
