@@ -29,12 +29,14 @@ from vffnull.app.sweep import (
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = (ROOT / "scenarios" / "paper_case1.toml").resolve()
 TIMING = {"wall_time_s", "first_tick_wall_s", "real_time_factor"}
-# controller.Ks = 1e4 makes run 0001 diverge within a few ticks
+# controller.Ks = 1e4 makes run 0001 diverge within a few ticks (with the gain check off:
+# otherwise the sweep's checks refuse it before any run starts)
 SWEEP = """
 scenario = "paper_case1"
 duration = 0.3
 [grid]
 "controller.Ks" = [8.0, 1e4, 6.0]
+"controller.check_gains" = [false]
 [random]
 samples = 1
 seed = 2
@@ -104,11 +106,11 @@ def test_sweep_csv(done: Done) -> None:
     with (done.out / "sweep.csv").open() as fh:
         rows = list(csv.reader(fh))
     header = rows[0]
-    assert header[:4] == ["run", "status", "controller.Ks", "robot.q0"]
+    assert header[:5] == ["run", "status", "controller.Ks", "controller.check_gains", "robot.q0"]
     summary = json.loads((done.out / "runs" / "0000" / "summary.json").read_text())
     scalars = [k for k, v in summary.items() if k != "status" and not isinstance(v, list | dict)]
     links = [f"min_clearance_per_link_m.{k}" for k in summary["min_clearance_per_link_m"]]
-    assert set(header[4:]) == set(scalars) | set(links)
+    assert set(header[5:]) == set(scalars) | set(links)
     assert len(rows) == 4
     table = [dict(zip(header, r, strict=True)) for r in rows[1:]]
     assert [r["run"] for r in table] == ["0000", "0001", "0002"]
@@ -129,7 +131,7 @@ def test_sweep_json(done: Done) -> None:
     data = json.loads((done.out / "sweep.json").read_text())
     spec = load_sweep(done.sweep)
     assert data["spec"] == json.loads(json.dumps(spec.as_dict()))
-    assert data["keys"] == ["controller.Ks", "robot.q0"]
+    assert data["keys"] == ["controller.Ks", "controller.check_gains", "robot.q0"]
     assert data["counts"] == {"ok": 2, "diverged": 1}
     assert [r[0] for r in data["runs"]] == ["0000", "0001", "0002"]
     assert data["runs"][1][1][0] == "controller.Ks=10000.0"
@@ -139,7 +141,8 @@ def test_sweep_json(done: Done) -> None:
     assert row["set"] == data["runs"][2][1]
     summary = json.loads((done.out / "runs" / "0002" / "summary.json").read_text())
     assert row["summary"]["min_clearance_m"] == summary["min_clearance_m"]
-    assert data["columns"][:4] == ["run", "status", "controller.Ks", "robot.q0"]
+    keys = ["controller.Ks", "controller.check_gains", "robot.q0"]
+    assert data["columns"][:5] == ["run", "status", *keys]
     assert (done.out / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
