@@ -1,5 +1,5 @@
-"""Ctrl-C stops a sweep: a real ``vffnull sweep`` process gets SIGINT once its first run is
-written; the runs done stay, the workers stop, and the same command resumes the rest."""
+"""Ctrl-C stops a sweep: a real ``vffnull sweep`` process gets SIGINT (or SIGTERM) once its first
+run is written; the runs done stay, the workers stop, and the same command resumes the rest."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+import pytest
 
 from vffnull.app.sweep import EXIT_INTERRUPTED, run_sweep
 
@@ -44,7 +46,12 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("signum", "code"), [(signal.SIGINT, EXIT_INTERRUPTED), (signal.SIGTERM, 128 + signal.SIGTERM)]
+)
+def test_a_signal_stops_the_sweep_and_a_rerun_resumes(
+    tmp_path: Path, signum: signal.Signals, code: int
+) -> None:
     sweep = tmp_path / "sweep.toml"
     sweep.write_text(SWEEP)
     out = tmp_path / "out"
@@ -63,13 +70,13 @@ def test_sigint_stops_the_sweep_and_a_rerun_resumes(tmp_path: Path) -> None:
             workers = _workers(proc.pid) or workers
             time.sleep(0.02)
         assert first.exists(), "the first run was never written"
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signum)
         stdout, stderr = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == EXIT_INTERRUPTED, stderr
+    assert proc.returncode == code, stderr
     assert "Traceback" not in stderr, stderr
     assert "sweep interrupted" in stderr and "again to resume" in stderr
     assert "sweep: 8 runs" in stdout and "pending" in stdout

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import shutil
 from pathlib import Path
@@ -29,14 +30,13 @@ from vffnull.app.sweep import (
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = (ROOT / "scenarios" / "paper_case1.toml").resolve()
 TIMING = {"wall_time_s", "first_tick_wall_s", "real_time_factor"}
-# controller.Ks = 1e4 makes run 0001 diverge within a few ticks (with the gain check off:
-# otherwise the sweep's checks refuse it before any run starts)
+# run 0001 fails: its external force cannot be evaluated at the plant's RK4 stage t = 0.5 ms,
+# between two control ticks (the load-time check evaluates it at the ticks only)
 SWEEP = """
 scenario = "paper_case1"
 duration = 0.3
 [grid]
-"controller.Ks" = [8.0, 1e4, 6.0]
-"controller.check_gains" = [false]
+"external_force.force" = [[0.0, 0, 0], ["1/(t - 0.0005)", 0, 0], [0.5, 0, 0]]
 [random]
 samples = 1
 seed = 2
@@ -67,15 +67,15 @@ def _numbers(summary: dict[str, Any]) -> dict[str, Any]:
 def test_a_failing_run_does_not_stop_the_sweep(done: Done) -> None:
     outcome = done.outcome
     assert outcome.code == EXIT_NOT_OK
-    assert [r["status"] for r in outcome.rows] == ["ok", "diverged", "ok"]
+    assert [r["status"] for r in outcome.rows] == ["ok", "failed", "ok"]
     bad = outcome.rows[1]
-    assert "not finite" in bad["summary"]["error"]
+    assert "division by zero" in bad["summary"]["error"]
     for run in ("0000", "0001", "0002"):
         files = {p.name for p in (done.out / "runs" / run).iterdir()}
         # no figures, no replay unless asked
         assert files == {"run.json", "summary.json", "timeseries.npz"}
     summary = json.loads((done.out / "runs" / "0001" / "summary.json").read_text())
-    assert summary["status"] == "diverged" and summary["error"] == bad["summary"]["error"]
+    assert summary["status"] == "failed" and summary["error"] == bad["summary"]["error"]
     assert not [p for p in (done.out / "runs").iterdir() if p.name.startswith(".")]
 
 
@@ -106,16 +106,17 @@ def test_sweep_csv(done: Done) -> None:
     with (done.out / "sweep.csv").open() as fh:
         rows = list(csv.reader(fh))
     header = rows[0]
-    assert header[:5] == ["run", "status", "controller.Ks", "controller.check_gains", "robot.q0"]
+    assert header[:4] == ["run", "status", "external_force.force", "robot.q0"]
     summary = json.loads((done.out / "runs" / "0000" / "summary.json").read_text())
     scalars = [k for k, v in summary.items() if k != "status" and not isinstance(v, list | dict)]
     links = [f"min_clearance_per_link_m.{k}" for k in summary["min_clearance_per_link_m"]]
-    assert set(header[5:]) == set(scalars) | set(links)
+    assert set(header[4:]) == set(scalars) | set(links)
     assert len(rows) == 4
     table = [dict(zip(header, r, strict=True)) for r in rows[1:]]
     assert [r["run"] for r in table] == ["0000", "0001", "0002"]
-    assert [r["status"] for r in table] == ["ok", "diverged", "ok"]
-    assert [float(r["controller.Ks"]) for r in table] == [8.0, 1e4, 6.0]
+    assert [r["status"] for r in table] == ["ok", "failed", "ok"]
+    forces = [json.loads(r["external_force.force"]) for r in table]
+    assert forces == [[0.0, 0, 0], ["1/(t - 0.0005)", 0, 0], [0.5, 0, 0]]
     q0 = done.outcome.rows[0]["values"]["robot.q0"]
     assert json.loads(table[0]["robot.q0"]) == q0
     for row, out in zip(table, done.outcome.rows, strict=True):
@@ -131,18 +132,17 @@ def test_sweep_json(done: Done) -> None:
     data = json.loads((done.out / "sweep.json").read_text())
     spec = load_sweep(done.sweep)
     assert data["spec"] == json.loads(json.dumps(spec.as_dict()))
-    assert data["keys"] == ["controller.Ks", "controller.check_gains", "robot.q0"]
-    assert data["counts"] == {"ok": 2, "diverged": 1}
+    assert data["keys"] == ["external_force.force", "robot.q0"]
+    assert data["counts"] == {"ok": 2, "failed": 1}
     assert [r[0] for r in data["runs"]] == ["0000", "0001", "0002"]
-    assert data["runs"][1][1][0] == "controller.Ks=10000.0"
-    assert [r["status"] for r in data["rows"]] == ["ok", "diverged", "ok"]
+    assert data["runs"][1][1][0] == 'external_force.force=["1/(t - 0.0005)", 0, 0]'
+    assert [r["status"] for r in data["rows"]] == ["ok", "failed", "ok"]
     row = data["rows"][2]
-    assert row["values"]["controller.Ks"] == 6.0
+    assert row["values"]["external_force.force"] == [0.5, 0, 0]
     assert row["set"] == data["runs"][2][1]
     summary = json.loads((done.out / "runs" / "0002" / "summary.json").read_text())
     assert row["summary"]["min_clearance_m"] == summary["min_clearance_m"]
-    keys = ["controller.Ks", "controller.check_gains", "robot.q0"]
-    assert data["columns"][:5] == ["run", "status", *keys]
+    assert data["columns"][:4] == ["run", "status", "external_force.force", "robot.q0"]
     assert (done.out / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -151,7 +151,10 @@ def test_resume_skips_the_runs_done(done: Done, tmp_path: Path) -> None:
     shutil.copytree(done.out, out)
     stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/summary.json")}
     shutil.rmtree(out / "runs" / "0002")
-    (out / "runs" / "0000" / "timeseries.npz").unlink()  # not complete any more
+    series = out / "runs" / "0000" / "timeseries.npz"
+    data = bytearray(series.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # same size, another SHA-256: not the file of the manifest
+    series.write_bytes(bytes(data))
     again = run_sweep(done.sweep, out, workers=2, stream=None)
     assert again.skipped == 1
     assert again.code == EXIT_NOT_OK
@@ -161,7 +164,11 @@ def test_resume_skips_the_runs_done(done: Done, tmp_path: Path) -> None:
         assert new["status"] == old["status"]
         assert _numbers(new["summary"]) == _numbers(old["summary"])
     assert (out / "runs" / "0002" / "summary.json").is_file()
-    assert (out / "runs" / "0000" / "timeseries.npz").is_file()
+    summary = json.loads((out / "runs" / "0000" / "summary.json").read_text())
+    assert (
+        hashlib.sha256(series.read_bytes()).hexdigest()
+        == (summary["manifest"]["timeseries.npz"]["sha256"])
+    )
 
 
 def test_a_changed_spec_is_refused_unless_force(
@@ -170,19 +177,19 @@ def test_a_changed_spec_is_refused_unless_force(
     out = tmp_path / "copy"
     shutil.copytree(done.out, out)
     changed = tmp_path / "sweep.toml"
-    changed.write_text(SWEEP.replace("[8.0, 1e4, 6.0]", "[8.0, 1e4, 7.0]"))
+    changed.write_text(SWEEP.replace("[0.5, 0, 0]]", "[0.25, 0, 0]]"))
     assert main(["sweep", str(changed), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "holds another sweep (its grid differs)" in err[0]
     assert "--force" in err[0]
     record = json.loads((out / "sweep.json").read_text())
-    assert record["spec"]["grid"]["controller.Ks"] == [8.0, 1e4, 6.0]  # untouched
+    assert record["spec"]["grid"]["external_force.force"][2] == [0.5, 0, 0]  # untouched
     replaced = run_sweep(changed, out, workers=1, force=True, stream=None)
     # runs 0000 and 0001 are the same runs: kept; 0002 changed: run again
     assert replaced.skipped == 2
-    assert replaced.rows[2]["values"]["controller.Ks"] == 7.0
+    assert replaced.rows[2]["values"]["external_force.force"] == [0.25, 0, 0]
     run = json.loads((out / "runs" / "0002" / "run.json").read_text())
-    assert run["set"][0] == "controller.Ks=7.0"
+    assert run["set"][0] == "external_force.force=[0.25, 0, 0]"
 
 
 def test_a_changed_scenario_file_is_a_changed_sweep(tmp_path: Path) -> None:

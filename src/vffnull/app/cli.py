@@ -292,7 +292,7 @@ def _cmd_bench(args: argparse.Namespace, interrupts: Interrupts) -> int:
 def _cmd_sweep(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.app.sweep.command import sweep_command
 
-    return sweep_command(args)
+    return sweep_command(args, interrupts)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

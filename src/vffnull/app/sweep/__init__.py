@@ -26,7 +26,7 @@ from vffnull.app.sweep.command import (
 )
 from vffnull.app.sweep.distributions import Distribution, Normal, Uniform
 from vffnull.app.sweep.expand import SweepPoint, draw_samples, expand, run_id
-from vffnull.app.sweep.folder import RECORD, SweepFolder, write_atomic
+from vffnull.app.sweep.folder import RECORD, SweepFolder
 from vffnull.app.sweep.plot import METRICS, sweep_figure
 from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
@@ -88,5 +88,4 @@ __all__ = [
     "sweep_figure",
     "thaw",
     "toml_value",
-    "write_atomic",
 ]

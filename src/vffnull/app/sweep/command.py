@@ -20,10 +20,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+from vffnull.app.interrupts import Interrupts
 from vffnull.app.runner import simulate_run
 from vffnull.app.sweep.checks import check_points
 from vffnull.app.sweep.expand import SweepPoint, expand
-from vffnull.app.sweep.folder import SweepFolder, write_atomic
+from vffnull.app.sweep.folder import SweepFolder
 from vffnull.app.sweep.plot import sweep_figure
 from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
@@ -32,6 +33,7 @@ from vffnull.app.sweep.report import PENDING, csv_text, json_text, make_row
 from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
 from vffnull.app.sweep.task import RunResult, RunTask, load_run
 from vffnull.kernel.cache import cache_present
+from vffnull.viz.files import write_atomic
 
 __all__ = [
     "EXIT_INTERRUPTED",
@@ -94,12 +96,14 @@ def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
 
 
 class _Terminate:
-    """While active, SIGTERM raises KeyboardInterrupt (so it stops a sweep as Ctrl-C does)."""
+    """While active, SIGTERM raises KeyboardInterrupt (so it stops a sweep as Ctrl-C does),
+    unless the program already handles SIGTERM (the command line does: its handler raises it)."""
 
     def __enter__(self) -> None:
         self.previous: Any = None
         try:
-            self.previous = signal.signal(signal.SIGTERM, self._raise)
+            if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:
+                self.previous = signal.signal(signal.SIGTERM, self._raise)
         except ValueError:  # not the main thread
             self.previous = None
 
@@ -257,8 +261,10 @@ def format_outcome(outcome: SweepOutcome, limit: int = 10) -> str:
     return "\n".join(lines)
 
 
-def sweep_command(args: Any) -> int:
-    """``vffnull sweep``: the parsed command line to an exit code.
+def sweep_command(args: Any, interrupts: Interrupts | None = None) -> int:
+    """``vffnull sweep``: the parsed command line to an exit code (after Ctrl-C or SIGTERM,
+    128 + the signal's number when ``interrupts``, the command's
+    :class:`~vffnull.app.interrupts.Interrupts`, recorded it).
 
     ``--ray`` takes an optional address, so ``vffnull sweep --ray SWEEP.toml`` reads the file
     as the address; a ``.toml`` address with no sweep file is taken as the file.
@@ -287,4 +293,6 @@ def sweep_command(args: Any) -> int:
             "command again to resume",
             file=sys.stderr,
         )
+        signalled = interrupts.exit_code() if interrupts is not None else None
+        return signalled or outcome.code
     return outcome.code

@@ -7,7 +7,9 @@ replay when asked, and ``run.json``: the run's overrides and the scenario's hash
 - A run folder appears whole or not at all: it is written as ``runs/.<id>.partial-<pid>/`` and
   renamed. A run is done when its ``run.json`` matches the run (same overrides, duration and
   scenario file) and its ``summary.json`` reads, with a final status (any but
-  ``"interrupted"``) and the files it lists present; a rerun of the same sweep skips it.
+  ``"interrupted"``), the files it lists present and those of its manifest with their size and
+  SHA-256 (:mod:`vffnull.app.outputs`); a rerun of the same sweep skips it.
+- The tables and the figure are written atomically (:func:`vffnull.viz.files.write_atomic`).
 - ``sweep.json`` is written before any run: a folder that holds another sweep (another spec,
   another scenario file) is refused unless ``force``, and so is a non-empty folder that holds
   no sweep. Nothing but the sweep's own files is ever removed (with ``force``: the run folders
@@ -18,6 +20,7 @@ replay when asked, and ``run.json``: the run's overrides and the scenario's hash
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import shutil
@@ -30,25 +33,13 @@ from vffnull.app.sweep.spec import SweepError, SweepSpec
 from vffnull.app.sweep.task import RunResult
 from vffnull.obstacles.names import printable
 from vffnull.sim import STATUSES
+from vffnull.viz.files import write_atomic
 
-__all__ = ["RECORD", "SweepFolder", "write_atomic"]
+__all__ = ["RECORD", "SweepFolder"]
 
 #: the sweep's record in its folder
 RECORD = "sweep.json"
 _OURS = ("sweep.json", "sweep.csv", "sweep.png", "runs", ".sweep.lock")
-
-
-def write_atomic(path: Path, data: bytes | str) -> None:
-    """Write a file whole or not at all (a temporary file beside it, then renamed)."""
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        if isinstance(data, str):
-            tmp.write_text(data, encoding="utf-8")
-        else:
-            tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _read_json(path: Path) -> Any:
@@ -56,6 +47,20 @@ def _read_json(path: Path) -> Any:
         return json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
+
+
+def _matches(folder: Path, name: str, entry: Any) -> bool:
+    """Whether a run's file has the size and SHA-256 its summary's manifest gives."""
+    rel = Path(name)
+    if not isinstance(entry, dict) or rel.is_absolute() or ".." in rel.parts:
+        return False
+    path = folder / rel
+    try:
+        if path.stat().st_size != entry.get("bytes"):
+            return False
+        return hashlib.sha256(path.read_bytes()).hexdigest() == entry.get("sha256")
+    except OSError:
+        return False
 
 
 def _differs(old: dict[str, Any], new: dict[str, Any]) -> str:
@@ -174,6 +179,11 @@ class SweepFolder:
             return None
         files = summary.get("files", [])
         if not isinstance(files, list) or not all((folder / str(f)).is_file() for f in files):
+            return None
+        manifest = summary.get("manifest", {})
+        if not isinstance(manifest, dict) or not all(
+            _matches(folder, str(name), entry) for name, entry in manifest.items()
+        ):
             return None
         return summary
 
