@@ -56,7 +56,8 @@ def save_figures(
     * ``task_<axis>.png`` for each task axis: the component against its reference (dashed);
     * ``tracking_error.png``: each component of ``e = x - x_ref`` and ``||e||`` [m], and a
       second panel with ``||e||`` on a log scale (clipped at :data:`LOG_ERROR_FLOOR`);
-    * ``joint_angles.png``: each joint angle, labelled by joint name;
+    * ``joint_angles.png``: each joint angle, labelled by joint name, with each joint's
+      range (``joint_limits``) as bands of its colour: dashed at its limits, shaded beyond;
     * ``field_torque.png``: the virtual-field torque ``tau_e`` on each joint [N m];
     * ``clearance.png``: each link's clearance to the nearest obstacle [m], with lines at
       ``eta0`` ("eta0 (field range)") and at 0 ("contact"); when there is no finite clearance
@@ -70,7 +71,9 @@ def save_figures(
         series: The run's time series (as in ``timeseries.npz``). Used keys: ``t`` (T,),
             ``x`` and ``x_ref`` (T, m), ``joint_angles`` and ``tau_e`` (T, n),
             ``joint_names`` (n,), ``clearance`` (T, L) (``inf`` where not computed),
-            ``link_names`` (L,), and optionally ``obstacle_position`` (T, O, 3).
+            ``link_names`` (L,), and optionally ``obstacle_position`` (T, O, 3) and
+            ``joint_limits`` (n, 2) (each joint's lower and upper limit [rad or m], +-inf
+            for a joint without limits).
         out_dir: Directory to write the PNG files into.
         task_axes: One name per task component, as a string of single letters (``"xy"``) or
             comma separated (``"x,y,rz"``); names the ``task_<axis>.png`` files and labels.

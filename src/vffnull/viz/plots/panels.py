@@ -88,10 +88,43 @@ def _plot_per_joint(
         _legend(ax, len(names))
 
 
+#: how far beyond the joint angles' own range [fraction of it] a joint limit is still shown
+_LIMIT_VIEW = 0.5
+#: the shading beyond a joint's limits
+_LIMIT_ALPHA = 0.13
+
+
 def _plot_joint_angles(ax: Axes, s: _Series) -> None:
+    """Each joint angle; with ``joint_limits``, each joint's range as bands of its colour:
+    dashed lines at its limits and the regions beyond them shaded, the view kept near the
+    angles (limits farther than :data:`_LIMIT_VIEW` of their span are out of view)."""
     _plot_per_joint(ax, s.t, s.joint_angles, s.joint_names)
     ax.set_ylabel("joint angle [rad] (prismatic: [m])")
-    ax.set_title("Joint angles")
+    ax.set_title("Joint angles (shaded: beyond a joint's limits)")
+    limits = s.joint_limits
+    finite = s.joint_angles[np.isfinite(s.joint_angles)]
+    if limits is None or not np.isfinite(limits).any() or finite.size == 0:
+        ax.set_title("Joint angles")
+        return
+    low, high = float(finite.min()), float(finite.max())
+    reach = _LIMIT_VIEW * max(high - low, 0.2)
+    view_low, view_high = low, high
+    for lower, upper in limits:
+        for bound in (lower, upper):
+            if math.isfinite(bound) and low - reach <= bound <= high + reach:
+                view_low, view_high = min(view_low, bound), max(view_high, bound)
+    pad = 0.05 * max(view_high - view_low, 0.2)
+    bottom, top = view_low - pad, view_high + pad
+    lines = ax.get_lines()
+    for j, (lower, upper) in enumerate(limits):
+        color = lines[j].get_color() if j < len(lines) else "gray"
+        if math.isfinite(upper) and upper < top:
+            ax.axhspan(upper, top, color=color, alpha=_LIMIT_ALPHA, linewidth=0)
+            ax.axhline(upper, color=color, linestyle="--", linewidth=1.0)
+        if math.isfinite(lower) and lower > bottom:
+            ax.axhspan(bottom, lower, color=color, alpha=_LIMIT_ALPHA, linewidth=0)
+            ax.axhline(lower, color=color, linestyle="--", linewidth=1.0)
+    ax.set_ylim(bottom, top)
 
 
 def _plot_field_torque(ax: Axes, s: _Series) -> None:

@@ -34,6 +34,16 @@ class _Series:
         n_links = int(self.clearance.shape[1])
         self.link_names = _get_names(series, "link_names", "(L,)", n_links)
 
+        self.joint_limits: NDArray[np.float64] | None = None
+        if "joint_limits" in series:
+            limits = np.asarray(series["joint_limits"], dtype=float)
+            if limits.shape != (n, 2):
+                raise VffnullError(
+                    f"series['joint_limits'] has shape {limits.shape}; expected shape (n, 2) "
+                    f"= ({n}, 2): each joint's lower and upper limit [rad or m]"
+                )
+            self.joint_limits = limits
+
         self.obstacle_position: NDArray[np.float64] | None = None
         if "obstacle_position" in series:
             obstacles = np.asarray(series["obstacle_position"], dtype=float)
