@@ -16,6 +16,7 @@ import pytest
 from vffnull.app.cli import main
 from vffnull.app.sweep import (
     EXIT_NOT_OK,
+    RunResult,
     RunTask,
     SweepError,
     SweepFolder,
@@ -235,3 +236,19 @@ def test_one_sweep_at_a_time_in_a_folder(done: Done, tmp_path: Path) -> None:
     folder = SweepFolder(tmp_path / "out", spec, expand(spec))
     with folder.locked(), pytest.raises(SweepError, match="another vffnull sweep is writing"):
         run_sweep(done.sweep, tmp_path / "out", workers=1, stream=None)
+
+
+def test_a_run_folder_is_written_whole_or_not_at_all(done: Done, tmp_path: Path) -> None:
+    out = tmp_path / "copy"
+    shutil.copytree(done.out, out)
+    spec = load_sweep(done.sweep)
+    points = expand(spec)
+    folder = SweepFolder(out, spec, points)
+    before = sorted(p.name for p in (out / "runs" / "0002").iterdir())
+    bad = RunResult("0002", "ok", None, "{}", (("summary.json", b"{}"), ("../escape", b"x")), 0.0)
+    with pytest.raises(SweepError, match="a worker returned the path"):
+        folder.store(points[2], bad)
+    assert sorted(p.name for p in (out / "runs" / "0002").iterdir()) == before
+    assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]
+    assert not (out / "escape").exists() and not (out / "runs" / "escape").exists()
+    assert folder.completed(points[2]) is not None

@@ -188,9 +188,23 @@ class SweepFolder:
         return summary
 
     def store(self, point: SweepPoint, result: RunResult) -> None:
-        """Write a finished run's files into ``runs/<id>/`` (whole or not at all)."""
+        """Write a finished run's files into ``runs/<id>/`` (whole or not at all: interrupted
+        half-way, by Ctrl-C say, it leaves the folder as it was)."""
         final = self.runs / point.run_id
         tmp = self.runs / f".{point.run_id}.partial-{os.getpid()}"
+        old = self.runs / f".{point.run_id}.old-{os.getpid()}"
+        try:
+            self._store(point, result, final, tmp, old)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            if old.exists() and not final.exists():
+                os.replace(old, final)
+            shutil.rmtree(old, ignore_errors=True)
+            raise
+
+    def _store(
+        self, point: SweepPoint, result: RunResult, final: Path, tmp: Path, old: Path
+    ) -> None:
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         for rel, data in result.files:
@@ -201,7 +215,6 @@ class SweepFolder:
             target.write_bytes(data)
         (tmp / "run.json").write_text(json.dumps(self._run_record(point), indent=1) + "\n")
         if final.exists():
-            old = self.runs / f".{point.run_id}.old-{os.getpid()}"
             shutil.rmtree(old, ignore_errors=True)
             os.replace(final, old)
             os.replace(tmp, final)
