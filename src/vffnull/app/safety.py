@@ -13,6 +13,7 @@ scenario: the gain check before the run, the torque limit and the joint-limit te
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -64,11 +65,13 @@ def check_run(
         rate = joint_dynamics_stiffness(robot, configurations[0])
         h = scenario.sim.dt
         if h * rate > PLANT_BOUND:
+            period = c.period
+            parts = math.ceil(period * rate / PLANT_BOUND)
             raise ScenarioError(
                 f"{scenario.source}: sim.joint_dynamics = 'urdf': the URDF's joint damping "
                 f"and friction are too stiff for sim.dt = {h:g} s on this robot "
                 f"(dt·λmax(M⁻¹(D + F/v_s)) = {h * rate:.3g} > {PLANT_BOUND:g}); use sim.dt "
-                f"<= {PLANT_BOUND / rate:.3g} (a divisor of the control period), or "
+                f"= {period / parts!r} (1/{parts} of the control period) or less, or "
                 "controller.check_gains = false"
             )
 

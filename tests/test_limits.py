@@ -1,0 +1,274 @@
+"""Joint limits and torque limits: the term, the saturation, the summary figures, the two cases.
+
+- the joint-limit term: zero farther than the margin, smooth there (torque and slope continuous),
+  bounded by its gain at and beyond a limit, pushing away from it; continuous joints skipped;
+- the joint-limit case: paper case 1 on an arm whose joint 3 is limited to [-1.8, -0.3] rad
+  takes joint 3 0.35 rad beyond its upper limit; with ``[joint_limits]`` on it stays within
+  0.01 rad of it, the tip still tracks and the clearance cost is a few millimetres;
+- the torque-limit case: paper case 1 on an arm whose efforts are 60 N m commands 20 times them
+  at t = 0; with ``torque_limit = "urdf"`` the applied torque never exceeds them, the run
+  reports the saturated time and the leakage while saturated, and the tip still reaches the
+  set point;
+- the summary keys exist in every run (null without limited joints / effort limits).
+
+The URDF variants are written from ``robots/planar_4dof.urdf`` into the test's folder.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vffnull.app.runner import build_run, run_scenario
+from vffnull.control import JointLimits, JointLimitTerm, TorqueLimit, urdf_efforts
+from vffnull.control.terms.joint_limits import smoothstep
+from vffnull.errors import ScenarioError
+from vffnull.model.robot import Robot, load_robot
+from vffnull.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+PLANAR = ROOT / "robots" / "planar_4dof.urdf"
+CASE1 = ROOT / "scenarios" / "paper_case1.toml"
+LIMIT_KEYS = (
+    "min_joint_limit_margin",
+    "joint_limit_violation_s",
+    "max_torque_ratio",
+    "torque_saturated_s",
+    "max_saturated_task_leakage",
+)
+
+
+def variant(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(text)
+    return path
+
+
+def joint3_limited(tmp_path: Path) -> Path:
+    text = re.sub(
+        r'(<joint name="joint3".*?<limit [^>]*?)lower="[^"]*" upper="[^"]*"',
+        r'\1lower="-1.8" upper="-0.3"',
+        PLANAR.read_text(),
+        flags=re.S,
+    )
+    assert 'lower="-1.8" upper="-0.3"' in text
+    return variant(tmp_path, "planar_j3", text)
+
+
+def efforts(tmp_path: Path, value: str) -> Path:
+    return variant(
+        tmp_path,
+        f"planar_e{value}",
+        PLANAR.read_text().replace('effort="1000"', f'effort="{value}"'),
+    )
+
+
+def continuous(tmp_path: Path) -> Path:
+    text = PLANAR.read_text().replace('type="revolute"', 'type="continuous"')
+    text = re.sub(r' lower="[^"]*" upper="[^"]*"', "", text)
+    return variant(tmp_path, "planar_continuous", text)
+
+
+class _Ctx:
+    """The part of a StepContext the joint-limit term reads."""
+
+    def __init__(self, q: np.ndarray) -> None:
+        self.q = q
+
+
+# --- the joint-limit term ---------------------------------------------------------------------
+
+
+def test_smoothstep_is_c1_and_bounded() -> None:
+    u = np.linspace(-0.5, 1.5, 2001)
+    s = smoothstep(u)
+    assert s.min() == 0.0 and s.max() == 1.0
+    np.testing.assert_allclose(smoothstep(np.array([0.0, 0.5, 1.0])), [0.0, 0.5, 1.0])
+    slope = np.gradient(s, u)
+    assert abs(slope[np.searchsorted(u, 0.0)]) < 1e-2  # zero slope where it starts
+    assert abs(slope[np.searchsorted(u, 1.0)]) < 1e-2  # and where it saturates
+
+
+def test_term_is_zero_far_bounded_near_and_pushes_away(planar: Robot) -> None:
+    margin, gain = 0.2, 30.0
+    term = JointLimitTerm(planar, margin, gain)
+    upper = planar.joints[0].upper
+    lower = planar.joints[1].lower
+
+    def tau(values: list[float]) -> np.ndarray:
+        return term.torque(_Ctx(planar.configuration(values)))  # type: ignore[arg-type]
+
+    assert np.all(tau([0.0, 0.0, 0.0, 0.0]) == 0.0)
+    assert np.all(tau([upper - margin - 1e-9, 0.0, 0.0, 0.0]) == 0.0)
+    near = tau([upper - margin / 2, lower + margin / 4, 0.0, 0.0])
+    assert near[0] == pytest.approx(-gain * 0.5)  # halfway in: S(0.5) = 0.5, pushed down
+    assert near[1] == pytest.approx(gain * smoothstep(np.array(0.75)))  # pushed up
+    assert near[2] == near[3] == 0.0
+    beyond = tau([upper + 0.3, lower - 1.0, 0.0, 0.0])
+    assert beyond[0] == -gain and beyond[1] == gain  # bounded beyond the limit
+    # continuous at the margin, in value and slope
+    h = 1e-6
+    x = upper - margin
+    values = [tau([x + d, 0.0, 0.0, 0.0])[0] for d in (-h, 0.0, h, 2 * h)]
+    assert max(abs(v) for v in values) < 1e-9 * gain
+
+
+def test_term_skips_continuous_joints(spatial: Robot) -> None:
+    kinds = {j.kind for j in spatial.joints}
+    assert "continuous" in kinds and spatial.nq > spatial.nv
+    limits = JointLimits.from_robot(spatial)
+    cont = [j for j in spatial.joints if j.kind == "continuous"]
+    assert all(j.name not in limits.names for j in cont)
+    assert limits.n_limited == sum(np.isfinite(j.lower) for j in spatial.joints)
+    term = JointLimitTerm(spatial, margin=10.0, gain=1.0)  # every limited joint in its zone
+    rng = np.random.default_rng(3)
+    q = spatial.random_configuration(rng)
+    tau = term.torque(_Ctx(q))  # type: ignore[arg-type]
+    for j in cont:
+        assert tau[j.idx_v] == 0.0
+    margins = limits.margins(q)
+    values = spatial.joint_values(q)
+    for k, name in enumerate(limits.names):
+        joint = spatial.joints[spatial.joint_names.index(name)]
+        v = values[spatial.joint_names.index(name)]
+        assert margins[k] == pytest.approx(min(v - joint.lower, joint.upper - v))
+
+
+@pytest.mark.parametrize(("margin", "gain"), [(0.0, 1.0), (-1.0, 1.0), (0.1, -1.0)])
+def test_term_refuses_bad_parameters(planar: Robot, margin: float, gain: float) -> None:
+    with pytest.raises(ScenarioError, match="joint_limits"):
+        JointLimitTerm(planar, margin, gain)
+
+
+# --- the torque limit -------------------------------------------------------------------------
+
+
+def test_saturation_clips_and_reports_the_lost_decoupling(planar: Robot) -> None:
+    run = build_run(load_scenario(CASE1))
+    obstacles = np.array([o.position(0.0) for o in run.obstacles])
+    ref = run.scenario.reference.evaluate(0.0)
+    step = run.controller.step(run.q0, np.zeros(4), *ref, obstacles)
+    tau = step.torque.tau
+    assert np.max(np.abs(tau)) > 1000.0  # paper case 1 at t = 0: 1222 N m
+    assert TorqueLimit(np.full(4, 2000.0), 4).apply(step.torque, step.decomposition) is None
+    limit = TorqueLimit([60.0, 60.0, np.inf, 60.0], 4)
+    sat = limit.apply(step.torque, step.decomposition)
+    assert sat is not None
+    np.testing.assert_array_equal(sat.tau, np.clip(tau, -limit.limits, limit.limits))
+    np.testing.assert_array_equal(sat.saturated, np.abs(tau) > limit.limits)
+    assert not sat.tau.flags.writeable and not sat.saturated.flags.writeable
+    dec = step.decomposition
+    assert sat.leakage == pytest.approx(
+        np.linalg.norm(dec.JMinv @ (sat.tau - step.torque.tau_task))
+    )
+    assert sat.leakage > 1.0  # the saturated torque does reach the task
+
+
+@pytest.mark.parametrize("bad", [[1.0, 2.0, 3.0], [1.0, 0.0, 1.0, 1.0], [1.0, -1, 1, 1]])
+def test_torque_limit_refuses_wrong_values(bad: list[float]) -> None:
+    with pytest.raises(ScenarioError, match="torque_limit"):
+        TorqueLimit(bad, 4)
+
+
+def test_torque_limit_keys(tmp_path: Path) -> None:
+    s = load_scenario(CASE1, ["controller.torque_limit=[100, 100, 100, 100]"])
+    assert s.controller.torque_limit == (100.0,) * 4
+    assert s.raw["controller"]["torque_limit"] == [100.0] * 4
+    assert load_scenario(CASE1).controller.torque_limit == "none"
+    with pytest.raises(
+        ScenarioError, match=r"controller\.torque_limit: expected one of 'none', 'urdf'"
+    ):
+        load_scenario(CASE1, ['controller.torque_limit="all"'])
+    with pytest.raises(ScenarioError, match=r"expected 4 values .*joint1, joint2"):
+        build_run(load_scenario(CASE1, ["controller.torque_limit=[1, 2]"]))
+    no_effort = efforts(tmp_path, "0")
+    assert not np.any(np.isfinite(urdf_efforts(load_robot(no_effort, "ee", "xy"))))
+    with pytest.raises(ScenarioError, match="gives no effort limit"):
+        build_run(
+            load_scenario(CASE1, [f"robot.urdf={no_effort}", 'controller.torque_limit="urdf"'])
+        )
+
+
+def test_a_list_limit_bounds_the_torque() -> None:
+    s = load_scenario(CASE1, ["controller.torque_limit=[300, 300, 300, 300]", "duration=0.3"])
+    summary = run_scenario(s).summary
+    assert summary["max_abs_torque_Nm"] <= 300.0
+    assert summary["max_torque_ratio"] == pytest.approx(0.3)  # of the URDF's 1000 N m
+    assert summary["torque_saturated_s"] > 0.0
+
+
+# --- the two cases ----------------------------------------------------------------------------
+
+
+def test_joint_limit_case(tmp_path: Path) -> None:
+    sets = [f"robot.urdf={joint3_limited(tmp_path)}", "duration=4.0"]
+    off = run_scenario(load_scenario(CASE1, sets)).summary
+    on_sets = [
+        *sets,
+        "joint_limits.enabled=true",
+        "joint_limits.gain=50",
+        "joint_limits.margin=0.2",
+    ]
+    on = run_scenario(load_scenario(CASE1, on_sets)).summary
+    assert off["status"] == on["status"] == "ok"
+    # without the term joint 3 goes 0.35 rad beyond -0.3 (to +0.05 rad)
+    assert off["min_joint_limit_margin"] < -0.3
+    assert off["joint_limit_violation_s"] > 1.0
+    assert on["min_joint_limit_margin"] >= -0.01
+    assert on["joint_limit_violation_s"] == 0.0
+    # the tip still tracks; the clearance costs a few millimetres
+    assert on["max_tracking_error_after_settle_m"] < 1e-4
+    assert on["final_tracking_error_m"] < 1e-6
+    cost = off["min_clearance_m"] - on["min_clearance_m"]
+    assert on["min_clearance_m"] > 0.05
+    assert -0.01 < cost < 0.02
+
+
+def test_torque_limit_case(tmp_path: Path) -> None:
+    sets = [f"robot.urdf={efforts(tmp_path, '60')}", "duration=3.0"]
+    free = run_scenario(load_scenario(CASE1, sets)).summary
+    limited = run_scenario(load_scenario(CASE1, [*sets, 'controller.torque_limit="urdf"'])).summary
+    assert free["max_torque_ratio"] > 20.0  # 1222 N m over 60
+    assert free["torque_saturated_s"] == 0.0 and free["max_saturated_task_leakage"] is None
+    assert limited["status"] == "ok"
+    assert limited["max_torque_ratio"] <= 1.0 + 1e-12
+    assert limited["max_abs_torque_Nm"] <= 60.0 + 1e-9
+    assert limited["torque_saturated_s"] > 0.05
+    assert limited["max_saturated_task_leakage"] > 1.0  # decoupling lost while saturated
+    assert limited["max_task_leakage"] < 1e-9  # the law's own stays at round-off
+    assert limited["final_tracking_error_m"] < 1e-5  # reaches the set point by the end
+
+
+def test_limit_keys_in_every_run(tmp_path: Path) -> None:
+    case1 = run_scenario(load_scenario(CASE1, ["duration=0.05"])).summary
+    for key in LIMIT_KEYS:
+        assert key in case1
+    # joint 3 starts at -pi/2, pi/2 from its limit -pi, and moves toward it
+    assert 1.4 < case1["min_joint_limit_margin"] <= np.pi / 2 + 1e-12
+    assert case1["max_torque_ratio"] == pytest.approx(1.2218805, rel=1e-6)
+    assert case1["joint_limit_violation_s"] == 0.0 and case1["torque_saturated_s"] == 0.0
+    urdf = continuous(tmp_path)
+    robot = load_robot(urdf, "ee", "xy")
+    assert robot.nq == 8 and JointLimits.from_robot(robot).n_limited == 0
+    free = run_scenario(
+        load_scenario(CASE1, [f"robot.urdf={urdf}", "duration=0.05", "joint_limits.enabled=true"])
+    ).summary
+    assert free["status"] == "ok"
+    assert free["min_joint_limit_margin"] is None and free["joint_limit_violation_s"] == 0.0
+
+
+def test_joint_limit_keys() -> None:
+    s = load_scenario(CASE1)
+    assert s.joint_limits.enabled is False
+    assert s.raw["joint_limits"] == {"enabled": False, "margin": 0.2, "gain": 20.0}
+    assert build_run(s).controller.term_names == ("impedance", "field")
+    on = load_scenario(CASE1, ["joint_limits.enabled=true", "joint_limits.margin=0.1"])
+    assert on.joint_limits.margin == 0.1
+    assert build_run(on).controller.term_names == ("impedance", "field", "joint_limits")
+    with pytest.raises(ScenarioError, match=r"joint_limits\.margin: expected a finite number > 0"):
+        load_scenario(CASE1, ["joint_limits.margin=0"])
+    with pytest.raises(ScenarioError, match=r"joint_limits\.gains"):
+        load_scenario(CASE1, ["joint_limits.gains=3"])
