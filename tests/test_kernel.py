@@ -121,3 +121,43 @@ def test_running_metrics_fold_like_numpy() -> None:
     bad = np.array([1.0, np.nan, 0.0])
     assert np.isnan(acc.fold(6.0, ticks[0][1], bad, bad, 0.0, 1.0))
     assert acc.finish().max_abs_torque == out.max_abs_torque  # NaN stays out of the maximum
+
+
+@pytest.mark.parametrize("name", ["planar", "panda"])
+def test_fused_step_is_the_two_kernels_bit_for_bit(name: str, request, draw_states) -> None:
+    """PaperLaw.decompose_and_torque (one compiled call) against compute_decomposition then
+    PaperLaw.torque, on regular and damped states; a non-finite task input is refused."""
+    from vffnull.control import PaperLaw
+    from vffnull.dynamics import (
+        NullSpaceBasis,
+        SingularityPolicy,
+        TermsComputer,
+        compute_decomposition,
+    )
+    from vffnull.errors import StateError
+
+    robot: Robot = request.getfixturevalue(name)
+    m, n = robot.task.dim, robot.nv
+    gains = Gains.from_values(m, n, Ks=8.0, Kp=30.0, K_theta=10.0, Kv=2.0)
+    law, tc = PaperLaw(), TermsComputer(robot)
+    rng = np.random.default_rng(21)
+    damped = 0
+    for k, state in enumerate(draw_states(robot, 8, f"fused-{name}")):
+        # every other state with a threshold above sigma_min: the damped path
+        policy = SingularityPolicy(threshold=10.0 if k % 2 else 1e-2)
+        terms = tc.compute(state.q, state.v)
+        task = rng.standard_normal((4, m))
+        tau_in = rng.standard_normal((2, n))
+        a, b = NullSpaceBasis(terms.J), NullSpaceBasis(terms.J)
+        dec, torque = law.decompose_and_torque(terms, a, policy, task, tau_in, gains, ("x", "y"))
+        dec2 = compute_decomposition(terms, b, policy, advance=False)
+        torque2 = law.torque(terms, dec2, task, tau_in, gains, ("x", "y"))
+        assert np.array_equal(dec.packed, dec2.packed)
+        assert np.array_equal(torque.packed, torque2.packed)
+        assert np.array_equal(a.staged, b.staged)
+        damped += dec.damping2 > 0.0
+        bad = task.copy()
+        bad[1, 0] = np.nan
+        with pytest.raises(StateError):
+            law.decompose_and_torque(terms, a, policy, bad, tau_in, gains, ("x", "y"))
+    assert damped == 4

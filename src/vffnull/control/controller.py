@@ -119,6 +119,8 @@ class Controller:
         self.field = field
         self.policy = policy or SingularityPolicy()
         self.law = make_law(law)
+        # a law that decomposes and computes its torque in one call (the paper's) does so
+        self._fused = getattr(self.law, "decompose_and_torque", None)
         if terms is None:
             terms = [ImpedanceTerm(robot.model, self.q_rest, gains.Kv, gains.Kv_omega)]
             if field is not None:
@@ -187,8 +189,7 @@ class Controller:
         positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
         if self._basis is None:
             self._basis = NullSpaceBasis(terms.J)
-        dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
-        ctx = StepContext(t, terms.q, terms.v, terms, dec, positions, self.dynamics.data, not defer)
+        ctx = StepContext(t, terms.q, terms.v, terms, positions, self.dynamics.data, not defer)
         tau_in = np.empty((len(self.null_space_terms), self.robot.nv))
         reports: dict[str, Any] = {}
         for k, term in enumerate(self.null_space_terms):
@@ -197,7 +198,19 @@ class Controller:
             else:
                 tau_k = term.torque(ctx)
             tau_in[k] = tau_k
-        torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
+        fused = self._fused
+        if fused is not None:
+            try:
+                dec, torque = fused(
+                    terms, self._basis, self.policy, task, tau_in, self.gains, self.term_names
+                )
+            except StateError:
+                self._checked_task_input(x_r, dx_r, ddx_r, f_hat)  # names the argument
+                raise
+        else:
+            self._checked_task_input(x_r, dx_r, ddx_r, f_hat)
+            dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
+            torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
         limit = self.torque_limit
         saturation = None if limit is None else limit.apply(torque, dec)
         self._basis.commit()
@@ -228,22 +241,25 @@ class Controller:
             raise StateError(f"Controller.step: {exc}") from None
 
     def _task_input(self, x_r: Any, dx_r: Any, ddx_r: Any, f_hat: Any) -> np.ndarray:
-        """x_r, dx_r, ddx_r and f_hat (zero if None) as the rows of one (4, m) array,
-        checked."""
+        """x_r, dx_r, ddx_r and f_hat (zero if None) as the rows of one (4, m) array, of the
+        right shape (their finiteness is checked with the law: see :meth:`step`)."""
         f = self._zero_m if f_hat is None else f_hat
         try:
             task = np.array((x_r, dx_r, ddx_r, f), dtype=float)
         except (TypeError, ValueError):
             task = None
         if task is not None and task.shape == self._task_shape:
-            flat = task.reshape(-1)
-            if all_finite(flat, flat):
-                return task
-        # the per-argument checks name what is wrong
-        rows = (
+            return task
+        return np.array(self._checked_task_input(x_r, dx_r, ddx_r, f_hat))
+
+    def _checked_task_input(
+        self, x_r: Any, dx_r: Any, ddx_r: Any, f_hat: Any
+    ) -> tuple[np.ndarray, ...]:
+        """The per-argument checks, which name what is wrong (shape or finiteness)."""
+        f = self._zero_m if f_hat is None else f_hat
+        return (
             self._task_vector(x_r, "x_r", "[m]"),
             self._task_vector(dx_r, "dx_r", "[m/s]"),
             self._task_vector(ddx_r, "ddx_r", "[m/s^2]"),
             self._task_vector(f, "f_hat", "[N]"),
         )
-        return np.array(rows)

@@ -9,6 +9,7 @@ few microseconds. The kernels:
 - :func:`decompose`: the task / null-space decomposition, damped near singularities
   (:mod:`vffnull.kernel.decompose`);
 - :func:`paper_law`: the paper's control law (:mod:`vffnull.kernel.law`);
+- :func:`paper_step`: both in one call, the default step (:mod:`vffnull.kernel.step`);
 - :func:`force_magnitude` (the force law, stated once), :func:`select_pairs`,
   :func:`field_forces`, :func:`fold_clearance`: the force field;
 - :func:`rk4_stage`, :func:`rk4_combine`, :func:`all_finite`, :func:`max_abs`,
@@ -23,7 +24,7 @@ polar.py), so after such an edit delete ``src/vffnull/kernel/__pycache__`` (``ma
 """
 
 from vffnull.kernel.cache import cache_present
-from vffnull.kernel.decompose import decompose
+from vffnull.kernel.decompose import decompose, decompose_into
 from vffnull.kernel.field import (
     FIELD_ACTIVE,
     FIELD_BOUND,
@@ -35,9 +36,10 @@ from vffnull.kernel.field import (
     select_pairs,
     unsaturated_magnitude,
 )
-from vffnull.kernel.law import paper_law
+from vffnull.kernel.law import paper_law, paper_law_into
 from vffnull.kernel.layout import (
     DECOMPOSITION_PARTS,
+    STATUS_BAD_INPUT,
     STATUS_FAILED,
     STATUS_OK,
     TORQUE_PARTS,
@@ -45,6 +47,7 @@ from vffnull.kernel.layout import (
     torque_offsets,
 )
 from vffnull.kernel.limits import fold_limits
+from vffnull.kernel.step import paper_step
 from vffnull.kernel.vector import (
     all_finite,
     fold_tick,
@@ -59,12 +62,14 @@ __all__ = [
     "FIELD_BOUND",
     "FIELD_EXACT",
     "LAW_CONSTANTS",
+    "STATUS_BAD_INPUT",
     "STATUS_FAILED",
     "STATUS_OK",
     "TORQUE_PARTS",
     "all_finite",
     "cache_present",
     "decompose",
+    "decompose_into",
     "decomposition_offsets",
     "field_forces",
     "fold_clearance",
@@ -73,6 +78,8 @@ __all__ = [
     "force_magnitude",
     "max_abs",
     "paper_law",
+    "paper_law_into",
+    "paper_step",
     "rk4_combine",
     "rk4_stage",
     "select_pairs",

@@ -30,12 +30,23 @@ from vffnull.kernel.linalg import mm, mmt, mtm, mv
 from vffnull.kernel.polar import _polar
 from vffnull.kernel.spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
 
-__all__ = ["decompose"]
+__all__ = ["decompose", "decompose_into"]
 
 
 @njit(cache=True, error_model="numpy")
 def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
     """Decompose the dynamics at one state (the module docstring's formulas).
+
+    Returns ``(out, status)``: see :func:`decompose_into`, whose arguments these are.
+    """
+    out = np.empty(decomposition_offsets(M.shape[0], J.shape[0])[-1])
+    status = decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, out)
+    return out, status
+
+
+@njit(cache=True, error_model="numpy")
+def decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, out):
+    """Decompose the dynamics at one state into ``out`` (the module docstring's formulas).
 
     Args:
         M: Mass matrix [kg m^2], (n, n).
@@ -49,17 +60,17 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
         J_N_next: Written with the new basis J_N, (n, r) (the caller's own copy of it, for
             the next step).
 
+        out: Written with the packed decomposition (see
+            :func:`vffnull.kernel.layout.decomposition_offsets`).
+
     Returns:
-        (out, status): the packed decomposition (see
-        :func:`vffnull.kernel.layout.decomposition_offsets`) and ``STATUS_OK`` or
-        ``STATUS_FAILED`` (a factorisation failed; ``out`` then holds sigma_min and lambda^2
-        only).
+        ``STATUS_OK``, or ``STATUS_FAILED`` (a factorisation failed; ``out`` then holds
+        sigma_min and lambda^2 only).
     """
     n = M.shape[0]
     m = J.shape[0]
     r = n - m
     o = decomposition_offsets(n, m)
-    out = np.empty(o[-1])
     J_N = out[o[0] : o[1]].reshape((n, r))
     dJ_N = out[o[1] : o[2]].reshape((n, r))
     Lambda = out[o[2] : o[3]].reshape((m, m))
@@ -103,14 +114,14 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
     for i in range(m):
         JJt[i, i] += lam2
     if not _spd_inv(JJt, mm_b):
-        return out, STATUS_FAILED
+        return STATUS_FAILED
     J_pinv = nm
     mtm(J, mm_b, J_pinv)
     mm(J, J_N_prev, mr)  # J J_N'
     nr_a[:, :] = J_N_prev
     mm(J_pinv, mr, nr_a, 1.0, -1.0)  # J_N' - J^+ J J_N'
     if not _polar(nr_a, J_N):
-        return out, STATUS_FAILED
+        return STATUS_FAILED
     J_N_next[:, :] = J_N
     mm(dJ, J_N, mr)  # dJ J_N
     mm(J_pinv, mr, dJ_N, 0.0, -1.0)
@@ -128,7 +139,7 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
         for i in range(m):
             Lambda_inv[i, i] += lam2 * scale
     if not _spd_inv(Lambda_inv, Lambda):
-        return out, STATUS_FAILED
+        return STATUS_FAILED
     mtm(JMinv, Lambda, J_sharp)
 
     # null-space inertia Xi, J_N# and theta
@@ -137,7 +148,7 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
     mtm(J_N, MJ_N, Xi)
     L = np.zeros((r, r))
     if not _cholesky(Xi, L):
-        return out, STATUS_FAILED
+        return STATUS_FAILED
     _cholesky_solve(L, MJ_N.T, J_N_sharp)
     mv(J_N_sharp, v, theta)
 
@@ -168,4 +179,4 @@ def decompose(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next):
     mm(M, nn_c, dJ_e, 1.0, -1.0)  # C - M J_e^-1 dJ_e
     mm(dJ_e, J_e_inv, nn_c)
     mtm(J_e_inv, nn_c, mu_e)
-    return out, STATUS_OK
+    return STATUS_OK

@@ -27,12 +27,21 @@ from numba import njit
 from vffnull.kernel.layout import decomposition_offsets, torque_offsets
 from vffnull.kernel.linalg import mtv, mv
 
-__all__ = ["paper_law"]
+__all__ = ["paper_law", "paper_law_into"]
 
 
 @njit(cache=True, error_model="numpy")
 def paper_law(g, J, x, dec, task, tau_in, gains):
-    """The torque of the paper's law (the module docstring's formulas).
+    """The packed torque of the paper's law: see :func:`paper_law_into`, whose arguments
+    these are (but ``out``)."""
+    out = np.empty(torque_offsets(g.shape[0], J.shape[0], tau_in.shape[0])[-1])
+    paper_law_into(g, J, x, dec, task, tau_in, gains, out)
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def paper_law_into(g, J, x, dec, task, tau_in, gains, out):
+    """The torque of the paper's law into ``out`` (the module docstring's formulas).
 
     Args:
         g: Gravity torques [N m], (n,).
@@ -46,9 +55,8 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
             R_theta [1/s] (0: use Kp, K_theta; > 0: R_p Lambda, R_theta Xi), packed in this
             order, (2 m^2 + r^2 + 2,).
 
-    Returns:
-        The packed torque (see :func:`vffnull.kernel.layout.torque_offsets`), with the
-        leakage |J M^-1 tau_null| [m/s^2].
+        out: Written with the packed torque (see :func:`vffnull.kernel.layout.torque_offsets`),
+            with the leakage |J M^-1 tau_null| [m/s^2].
     """
     n = g.shape[0]
     m = J.shape[0]
@@ -69,7 +77,6 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     kp_rate = gains[2 * m * m + r * r]
     k_theta_rate = gains[2 * m * m + r * r + 1]
     o = torque_offsets(n, m, k)
-    out = np.empty(o[-1])
     tau = out[o[0] : o[1]]
     tau_task = out[o[1] : o[2]]
     tau_null = out[o[2] : o[3]]
@@ -135,4 +142,3 @@ def paper_law(g, J, x, dec, task, tau_in, gains):
     for i in range(m):
         total += leak[i] * leak[i]
     scalars[0] = math.sqrt(total)
-    return out

@@ -13,6 +13,7 @@ from numba import njit
 
 __all__ = [
     "DECOMPOSITION_PARTS",
+    "STATUS_BAD_INPUT",
     "STATUS_FAILED",
     "STATUS_OK",
     "TORQUE_PARTS",
@@ -22,6 +23,7 @@ __all__ = [
 
 STATUS_OK = 0
 STATUS_FAILED = 1  # a factorisation failed (J J^T, the task inertia or Xi not positive definite)
+STATUS_BAD_INPUT = 2  # an input the kernel checks is not finite
 
 #: the parts of a packed decomposition, in buffer order (shapes in decomposition_offsets)
 DECOMPOSITION_PARTS = (

@@ -16,6 +16,11 @@ __all__ = ["Law"]
 class Law(Protocol):
     """A control law: the joint torque from the step's terms, decomposition and reference.
 
+    A law may also have a method ``decompose_and_torque(terms, basis, policy, task, tau_in,
+    gains, term_names) -> (Decomposition, ControlTorque)`` that does both in one go (the
+    paper's law: one compiled call); the controller then uses it, and otherwise calls
+    :func:`~vffnull.dynamics.compute_decomposition` and :meth:`torque`.
+
     Attributes:
         name: The name scenarios use (``controller.law``).
     """

@@ -22,9 +22,10 @@ import numpy as np
 
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque
-from vffnull.dynamics import Decomposition, Terms
+from vffnull.dynamics import Decomposition, NullSpaceBasis, SingularityPolicy, Terms
 from vffnull.dynamics.packed import freeze
-from vffnull.kernel import paper_law
+from vffnull.errors import SingularityError, StateError
+from vffnull.kernel import STATUS_BAD_INPUT, STATUS_OK, paper_law, paper_step
 
 __all__ = ["PaperLaw"]
 
@@ -46,3 +47,51 @@ class PaperLaw:
         """The torque of one step (see :meth:`vffnull.control.laws.base.Law.torque`)."""
         packed = paper_law(terms.g, terms.J, terms.x, dec.packed, task, tau_in, gains.packed)
         return ControlTorque(freeze(packed), dec.n, dec.m, term_names)
+
+    def decompose_and_torque(
+        self,
+        terms: Terms,
+        basis: NullSpaceBasis,
+        policy: SingularityPolicy,
+        task: np.ndarray,
+        tau_in: np.ndarray,
+        gains: Gains,
+        term_names: tuple[str, ...],
+    ) -> tuple[Decomposition, ControlTorque]:
+        """The decomposition and the torque in one compiled call (the controller's default
+        path; the same numbers as :func:`~vffnull.dynamics.compute_decomposition` then
+        :meth:`torque`). The basis' new state is staged, not committed.
+
+        Raises:
+            SingularityError: As :func:`~vffnull.dynamics.compute_decomposition`.
+            StateError: ``task`` has a non-finite entry.
+        """
+        m, n = terms.J.shape
+        dec_packed, torque_packed, status = paper_step(
+            terms.M,
+            terms.Minv,
+            terms.C,
+            terms.g,
+            terms.J,
+            terms.dJ,
+            terms.v,
+            terms.x,
+            basis.previous,
+            basis.staged,
+            policy.kernel_parameters,
+            task,
+            tau_in,
+            gains.packed,
+        )
+        if status == STATUS_BAD_INPUT:
+            raise StateError("the reference or f_hat has a non-finite entry")
+        dec = Decomposition(freeze(dec_packed), terms.J, terms.dJ)
+        if policy.mode == "raise":
+            policy.check(dec.sigma_min)
+        if status != STATUS_OK:
+            raise SingularityError(
+                f"the decomposition failed at smallest singular value {dec.sigma_min:.3g} of "
+                "the task Jacobian (J J^T, the task inertia or the null-space inertia is not "
+                "positive definite)"
+            )
+        return dec, ControlTorque(freeze(torque_packed), n, m, term_names)

@@ -1,0 +1,52 @@
+"""The decomposition and the paper's law of one step in one compiled call (the default path).
+
+:func:`paper_step` runs :func:`vffnull.kernel.decompose_into` and then
+:func:`vffnull.kernel.paper_law_into` (the same functions, so the same numbers, as calling
+:func:`vffnull.kernel.decompose` and :func:`vffnull.kernel.paper_law` in turn): a step of the
+paper's law pays one dispatch from Python instead of two. It also checks the task inputs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from vffnull.kernel.decompose import decompose_into
+from vffnull.kernel.law import paper_law_into
+from vffnull.kernel.layout import (
+    STATUS_BAD_INPUT,
+    STATUS_OK,
+    decomposition_offsets,
+    torque_offsets,
+)
+
+__all__ = ["paper_step"]
+
+
+@njit(cache=True, error_model="numpy")
+def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau_in, gains):
+    """Decomposition and torque of the paper's law at one state.
+
+    Args:
+        M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next: As :func:`decompose_into`.
+        g, x, task, tau_in, gains: As :func:`paper_law_into`.
+
+    Returns:
+        (dec, torque, status): the packed decomposition and torque, and ``STATUS_OK``,
+        ``STATUS_FAILED`` (a factorisation failed; ``torque`` is not written) or
+        ``STATUS_BAD_INPUT`` (``task`` has a non-finite entry; nothing is written).
+    """
+    n = M.shape[0]
+    m = J.shape[0]
+    dec = np.empty(decomposition_offsets(n, m)[-1])
+    torque = np.empty(torque_offsets(n, m, tau_in.shape[0])[-1])
+    total = 0.0
+    for i in range(task.shape[0]):
+        for j in range(task.shape[1]):
+            total += task[i, j] * 0.0
+    if total != 0.0:  # NaN unless every entry is finite
+        return dec, torque, STATUS_BAD_INPUT
+    status = decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, dec)
+    if status == STATUS_OK:
+        paper_law_into(g, J, x, dec, task, tau_in, gains, torque)
+    return dec, torque, status
