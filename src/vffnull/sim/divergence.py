@@ -59,18 +59,19 @@ class DivergenceWatch:
     def __init__(self, controller: Controller, period: float) -> None:
         self.controller = controller
         self.period = float(period)
-        self._ticks: deque[_Tick] = deque(maxlen=WINDOW)
+        # plain tuples (t, q, step): a record costs a tuple and an append, every tick
+        self._ticks: deque[tuple[float, np.ndarray, ControllerStep]] = deque(maxlen=WINDOW)
 
     def record(self, t: float, q: np.ndarray, step: ControllerStep) -> None:
         """Keep tick (t [s], q (nq,), its step)."""
-        self._ticks.append(_Tick(t, q, step))
+        self._ticks.append((t, q, step))
 
     def explain(self) -> str:
         """What blew up, its growth, the fastest joint and the gain figures ('' if fewer than
         two finite ticks were recorded)."""
         ticks = [
             k
-            for k in self._ticks
+            for k in map(_Tick._make, self._ticks)
             if np.all(np.isfinite(k.step.decomposition.packed)) and np.all(np.isfinite(k.step.tau))
         ]
         if len(ticks) < 2:
