@@ -272,3 +272,52 @@ def test_joint_limit_keys() -> None:
         load_scenario(CASE1, ["joint_limits.margin=0"])
     with pytest.raises(ScenarioError, match=r"joint_limits\.gains"):
         load_scenario(CASE1, ["joint_limits.gains=3"])
+
+
+# --- the figure -------------------------------------------------------------------------------
+
+
+def test_joint_angle_figure_shades_beyond_the_limits(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vffnull.errors import VffnullError
+    from vffnull.viz.plots import save_figures
+    from vffnull.viz.plots.panels import _plot_joint_angles
+    from vffnull.viz.plots.series import _Series
+
+    t = np.linspace(0.0, 1.0, 11)
+    angles = np.column_stack([0.1 * t, -0.2 - 0.3 * t, 0.5 + 0 * t])
+    series = {
+        "t": t,
+        "x": np.zeros((11, 2)),
+        "x_ref": np.zeros((11, 2)),
+        "joint_angles": angles,
+        "tau_e": np.zeros((11, 3)),
+        "joint_names": np.array(["a", "b", "c"]),
+        "clearance": np.zeros((11, 0)),
+        "link_names": np.array([], dtype=str),
+        # a: far limits (out of view), b: its upper limit crossed, c: continuous
+        "joint_limits": np.array([[-3.0, 3.0], [-1.0, -0.3], [-np.inf, np.inf]]),
+    }
+    fig, ax = plt.subplots()
+    _plot_joint_angles(ax, _Series(series, "xy"))
+    low, high = ax.get_ylim()
+    assert -1.2 < low < -1.0 and 0.5 < high < 1.0  # b's limits in view, a's out of it
+    shaded = [p for p in ax.patches if p.get_alpha() is not None]
+    assert len(shaded) == 2  # beyond b's two limits; a's are out of view, c has none
+    b_color = ax.get_lines()[1].get_color()
+    dashed = [ln for ln in ax.get_lines()[3:] if ln.get_linestyle() == "--"]
+    assert {tuple(ln.get_ydata()) for ln in dashed if ln.get_color() == b_color} == {
+        (-1.0, -1.0),
+        (-0.3, -0.3),
+    }
+    plt.close(fig)
+    assert (tmp_path / "f" / "joint_angles.png") in save_figures(
+        series, tmp_path / "f", task_axes="xy", eta0=None
+    )
+    series["joint_limits"] = np.zeros((2, 2))
+    with pytest.raises(VffnullError, match=r"joint_limits.*expected shape \(n, 2\)"):
+        _Series(series, "xy")
