@@ -27,6 +27,7 @@ import pytest
 import vffnull
 from vffnull.errors import StateError, VffnullError
 from vffnull.field import FieldArrays, FieldParams, FieldResult, ForceField, force_field
+from vffnull.field.pairs import ACTIVE, BOUND
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
@@ -129,7 +130,7 @@ def test_deferred_arrays_do_not_change_after_later_steps(panda: Robot, draw_stat
         data = data_at(panda, q)
         q_in, centre_in = q.copy(), centre.copy()
         lazy = field.compute(data, centre_in, q=q_in)
-        assert lazy.n_bounded > 0 or np.any(lazy.pair_states() != FieldResult.ACTIVE)
+        assert lazy.n_bounded > 0 or np.any(lazy.pair_states() != ACTIVE)
         late.append(lazy)
         q_in[:] = 0.0  # the caller reuses its arrays
         centre_in[:] = 10.0
@@ -162,7 +163,7 @@ def test_a_deferred_pair_within_eta0_is_reported_not_fatal(
     monkeypatch.setattr(force_field, "_HULL_MARGIN", -10.0)
     with caplog.at_level(logging.WARNING, logger="vffnull.field"):
         lazy = field.compute(data, centre, q=q)
-        bounded = lazy.pair_states() == FieldResult.BOUND  # (one obstacle: g = link)
+        bounded = lazy.pair_states() == BOUND  # (one obstacle: g = link)
         inside = np.flatnonzero(bounded & exact.active[:, 0])
         assert inside.size  # some pairs within eta0 were deferred
         assert not caplog.records

@@ -18,6 +18,7 @@ import pinocchio as pin
 
 from vffnull.control.controller import Controller
 from vffnull.field import FieldResult, ForceField
+from vffnull.field.pairs import ACTIVE
 from vffnull.sim.plant import Plant
 
 __all__ = ["BenchState", "floor_calls", "plant_floor_calls", "read_pairs"]
@@ -126,7 +127,7 @@ def read_pairs(field: ForceField, result: FieldResult) -> tuple[int, ...]:
         raise ValueError("read_pairs needs a result whose arrays were not read yet")
     queried = set(field.last_pairs)
     out = []
-    for g in np.flatnonzero(state == FieldResult.ACTIVE):
+    for g in np.flatnonzero(state == ACTIVE):
         ks = [k for k, _ in field._plan[g] if k in queried]
         out.append(min(ks, key=lambda k: field._results[k].min_distance))
     return tuple(out)

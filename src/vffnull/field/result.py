@@ -13,11 +13,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import NamedTuple
 
 import numpy as np
 
-from vffnull.field.pairs import ACTIVE, BOUND, EXACT, PairQueries, PairRecords
+from vffnull.field.pairs import ACTIVE, BOUND, PairQueries, PairRecords
 from vffnull.kernel import fold_clearance
 
 __all__ = ["NO_PAIRS_READ", "FieldArrays", "FieldResult", "ReadPairs", "StepPairs"]
@@ -234,8 +234,7 @@ class StepPairs:
                 mins[i] = min(mins[i], self.link_clearance(i))
 
 
-@dataclass(frozen=True, eq=False)
-class FieldResult:
+class FieldResult(NamedTuple):
     """The field at one step; L links, O obstacles, n joints.
 
     The step itself computes ``tau_e``; the full arrays come from :meth:`arrays` (computed
@@ -255,11 +254,6 @@ class FieldResult:
 
     tau_e: np.ndarray
     pairs: StepPairs
-
-    #: states of a pair (one link and one obstacle) at the step (see :mod:`vffnull.field.pairs`)
-    ACTIVE: ClassVar[int] = ACTIVE  # read at the step (witness points, normal, force)
-    EXACT: ClassVar[int] = EXACT  # exact distance known, witness points not read
-    BOUND: ClassVar[int] = BOUND  # only a lower bound of the distance known (a hull's)
 
     def arrays(self) -> FieldArrays:
         """Every pair's distance, witness points, normal and force (computed on first call).
