@@ -80,13 +80,19 @@ def test_jacobi_polar_and_cholesky_inverse() -> None:
 
 def test_small_helpers() -> None:
     rng = np.random.default_rng(12)
-    v, v2, v3, v4, a1, a2, a3, a4 = (rng.standard_normal(5) for _ in range(8))
-    dq, vn = np.empty(5), np.empty(5)
-    rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, 1e-3, dq, vn)
-    assert rel(dq, 1e-3 * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0) < 1e-15
-    assert rel(vn, v + 1e-3 * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0) < 1e-15
-    rk4_stage(v, v2, a2, 5e-4, dq, vn)
-    assert np.array_equal(dq, 5e-4 * v2) and np.array_equal(vn, v + 5e-4 * a2)
+    v, a1, a2, a3, a4 = (rng.standard_normal(5) for _ in range(5))
+    S, vn, h = np.full((9, 5), np.nan), np.empty(5), 1e-3
+    rk4_stage(S, v, a1, 1, 0.5 * h)
+    assert np.array_equal(S[0], v) and np.array_equal(S[4], a1)
+    assert np.array_equal(S[8], 0.5 * h * v) and np.array_equal(S[1], v + 0.5 * h * a1)
+    rk4_stage(S, v, a2, 2, 0.5 * h)
+    assert np.array_equal(S[8], 0.5 * h * S[1]) and np.array_equal(S[2], v + 0.5 * h * a2)
+    rk4_stage(S, v, a3, 3, h)
+    assert np.array_equal(S[8], h * S[2]) and np.array_equal(S[3], v + h * a3)
+    v2, v3, v4 = S[1].copy(), S[2].copy(), S[3].copy()
+    rk4_combine(S, a4, h, vn)
+    assert rel(S[8], h * (v + 2.0 * v2 + 2.0 * v3 + v4) / 6.0) < 1e-15
+    assert rel(vn, v + h * (a1 + 2.0 * a2 + 2.0 * a3 + a4) / 6.0) < 1e-15
     x = rng.standard_normal(7)
     assert all_finite(x, v) and all_finite(np.array([1e308, -1e308]), np.zeros(0))
     for bad in (np.nan, np.inf, -np.inf):

@@ -49,6 +49,7 @@ from vffnull.kernel.layout import (
 from vffnull.kernel.limits import fold_limits
 from vffnull.kernel.step import paper_step
 from vffnull.kernel.vector import (
+    RK4_ROWS,
     all_finite,
     fold_tick,
     max_abs,
@@ -62,6 +63,7 @@ __all__ = [
     "FIELD_BOUND",
     "FIELD_EXACT",
     "LAW_CONSTANTS",
+    "RK4_ROWS",
     "STATUS_BAD_INPUT",
     "STATUS_FAILED",
     "STATUS_OK",

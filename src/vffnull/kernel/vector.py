@@ -4,28 +4,37 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["all_finite", "fold_tick", "max_abs", "rk4_combine", "rk4_stage"]
+__all__ = ["RK4_ROWS", "all_finite", "fold_tick", "max_abs", "rk4_combine", "rk4_stage"]
+
+
+#: rows of the RK4 scratch array S, (9, n): the stage velocities, the stage accelerations, dq
+RK4_ROWS = ("v", "v2", "v3", "v4", "a1", "a2", "a3", "a4", "dq")
 
 
 @njit(cache=True, error_model="numpy")
-def rk4_stage(v, v_i, a_i, c, dq, v_next):
-    """One RK4 stage's increments: dq = c v_i (the tangent step to the next stage's q) and
-    v_next = v + c a_i (its velocity), written into the given arrays (numpy's operations, in
-    numpy's order: (c * v_i) and v + (c * a_i))."""
+def rk4_stage(S, v, a, stage, c):
+    """RK4 stage ``stage`` (1, 2 or 3) in the scratch array S (rows :data:`RK4_ROWS`): keep
+    its acceleration a as a_stage, and write dq = c v_stage (the tangent step to the next
+    stage's q) and v_{stage+1} = v + c a (numpy's operations in numpy's order). Stage 1 also
+    keeps v."""
     n = v.shape[0]
+    if stage == 1:
+        for i in range(n):
+            S[0, i] = v[i]
     for i in range(n):
-        dq[i] = c * v_i[i]
-        v_next[i] = v[i] + c * a_i[i]
+        S[3 + stage, i] = a[i]
+        S[8, i] = c * S[stage - 1, i]
+        S[stage, i] = v[i] + c * a[i]
 
 
 @njit(cache=True, error_model="numpy")
-def rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next):
-    """RK4's last stage: dq = h (v + 2 v2 + 2 v3 + v4) / 6, v_next = v + h (a1 + 2 a2 + 2 a3 +
-    a4) / 6, written into the given arrays."""
-    n = v.shape[0]
+def rk4_combine(S, a4, h, v_next):
+    """RK4's last stage: dq = h (v + 2 v2 + 2 v3 + v4) / 6 into S's row dq and v_next = v +
+    h (a1 + 2 a2 + 2 a3 + a4) / 6."""
+    n = v_next.shape[0]
     for i in range(n):
-        dq[i] = h * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) / 6.0
-        v_next[i] = v[i] + h * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) / 6.0
+        S[8, i] = h * (S[0, i] + 2.0 * S[1, i] + 2.0 * S[2, i] + S[3, i]) / 6.0
+        v_next[i] = S[0, i] + h * (S[4, i] + 2.0 * S[5, i] + 2.0 * S[6, i] + a4[i]) / 6.0
 
 
 @njit(cache=True, error_model="numpy")

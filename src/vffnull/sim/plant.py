@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from vffnull.errors import ScenarioError
-from vffnull.kernel import rk4_combine, rk4_stage
+from vffnull.kernel import RK4_ROWS, rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
 
 __all__ = ["FRICTION_VELOCITY", "JOINT_DYNAMICS", "Plant", "joint_dynamics_stiffness"]
@@ -107,8 +107,12 @@ class Plant:
         self._dynamics = None
         if joint_dynamics == "urdf" and (np.any(damping) or np.any(friction)):
             self._dynamics = (damping, friction, 1.0 / float(friction_velocity))
-        # dq and the stage velocities v_2, v_3, v_4 of step(), reused (the results are new arrays)
-        self._scratch = tuple(np.empty(robot.nv) for _ in range(4))
+        # the RK4 scratch (rows kernel.RK4_ROWS) and views of its rows, reused (the results
+        # are new arrays)
+        self._S = np.empty((len(RK4_ROWS), robot.nv))
+        self._v2, self._v3, self._v4 = self._S[1], self._S[2], self._S[3]
+        self._dq = self._S[8]
+        self._plain = force is None and self._dynamics is None
 
     def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """dv/dt [rad/s^2 or m/s^2] under torque tau [N m] and the external force at time t."""
@@ -128,16 +132,21 @@ class Plant:
         self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """One RK4 step of length h [s]; returns (q, v) at t + h (new arrays)."""
-        model, integrate, accel = self.model, pin.integrate, self.acceleration
-        dq, v2, v3, v4 = self._scratch
+        model, integrate = self.model, pin.integrate
+        S, dq = self._S, self._dq
         half = 0.5 * h
-        a1 = accel(t, q, v, tau)
-        rk4_stage(v, v, a1, half, dq, v2)
-        a2 = accel(t + half, integrate(model, q, dq), v2, tau)
-        rk4_stage(v, v2, a2, half, dq, v3)
-        a3 = accel(t + half, integrate(model, q, dq), v3, tau)
-        rk4_stage(v, v3, a3, h, dq, v4)
-        a4 = accel(t + h, integrate(model, q, dq), v4, tau)
+        if self._plain:  # no force, no joint dynamics: ABA itself
+            data, aba = self.data, pin.aba
+            rk4_stage(S, v, aba(model, data, q, v, tau), 1, half)
+            rk4_stage(S, v, aba(model, data, integrate(model, q, dq), self._v2, tau), 2, half)
+            rk4_stage(S, v, aba(model, data, integrate(model, q, dq), self._v3, tau), 3, h)
+            a4 = aba(model, data, integrate(model, q, dq), self._v4, tau)
+        else:
+            accel = self.acceleration
+            rk4_stage(S, v, accel(t, q, v, tau), 1, half)
+            rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v2, tau), 2, half)
+            rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v3, tau), 3, h)
+            a4 = accel(t + h, integrate(model, q, dq), self._v4, tau)
         v_next = np.empty_like(v)
-        rk4_combine(v, v2, v3, v4, a1, a2, a3, a4, h, dq, v_next)
+        rk4_combine(S, a4, h, v_next)
         return np.asarray(integrate(model, q, dq)), v_next
