@@ -21,12 +21,14 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
 from vffnull.control.stability import BOUND, StabilityEstimate, estimate_stability
+from vffnull.control.torque import ControlTorque
+from vffnull.dynamics import Decomposition
 from vffnull.errors import VffnullError
 
 __all__ = ["WINDOW", "DivergenceWatch"]
@@ -36,14 +38,19 @@ WINDOW = 250
 
 
 class _Tick(NamedTuple):
+    """What the watch keeps of a tick: the few records it reads, not the whole step (keeping
+    every array of 250 steps alive cost about 8 us a tick in the loop)."""
+
     t: float
     q: np.ndarray
-    step: ControllerStep
+    v: np.ndarray
+    dec: Decomposition
+    torque: ControlTorque
+    tau: np.ndarray
 
 
-def _energies(step: ControllerStep) -> tuple[float, float]:
+def _energies(dec: Decomposition) -> tuple[float, float]:
     """(task, null-space) kinetic energy of a step [J]."""
-    dec = step.decomposition
     dx, theta = dec.dx, dec.theta
     return 0.5 * float(dx @ dec.Lambda @ dx), 0.5 * float(theta @ dec.Xi @ theta)
 
@@ -59,12 +66,13 @@ class DivergenceWatch:
     def __init__(self, controller: Controller, period: float) -> None:
         self.controller = controller
         self.period = float(period)
-        # plain tuples (t, q, step): a record costs a tuple and an append, every tick
-        self._ticks: deque[tuple[float, np.ndarray, ControllerStep]] = deque(maxlen=WINDOW)
+        # plain tuples of _Tick's fields: a record costs a tuple and an append, every tick
+        self._ticks: deque[tuple[Any, ...]] = deque(maxlen=WINDOW)
 
     def record(self, t: float, q: np.ndarray, step: ControllerStep) -> None:
-        """Keep tick (t [s], q (nq,), its step)."""
-        self._ticks.append((t, q, step))
+        """Keep tick (t [s], q (nq,), its step's velocity, decomposition, torque and applied
+        torque)."""
+        self._ticks.append((t, q, step.terms.v, step.decomposition, step.torque, step.tau))
 
     def explain(self) -> str:
         """What blew up, its growth, the fastest joint and the gain figures ('' if fewer than
@@ -72,15 +80,15 @@ class DivergenceWatch:
         ticks = [
             k
             for k in map(_Tick._make, self._ticks)
-            if np.all(np.isfinite(k.step.decomposition.packed)) and np.all(np.isfinite(k.step.tau))
+            if np.all(np.isfinite(k.dec.packed)) and np.all(np.isfinite(k.tau))
         ]
         if len(ticks) < 2:
             return ""
         first, last = ticks[0], ticks[-1]
         names = self.controller.robot.joint_names
-        v_last = np.abs(last.step.terms.v)
+        v_last = np.abs(last.v)
         fastest = int(np.argmax(v_last))
-        task_energy, null_energy = _energies(last.step)
+        task_energy, null_energy = _energies(last.dec)
         total = max(task_energy + null_energy, 1e-300)
         estimate = self._estimate(first)
         if estimate is None:
@@ -90,22 +98,22 @@ class DivergenceWatch:
         else:
             loop = "plant"
         if loop == "plant":
-            v = [float(np.abs(k.step.terms.v)[fastest]) for k in (first, last)]
+            v = [float(np.abs(k.v)[fastest]) for k in (first, last)]
             text = (
                 f"the velocity of joint {names[fastest]!r} blew up first ({v[0]:.3g} at "
                 f"t = {first.t:.4f} s, {v[1]:.3g} at t = {last.t:.4f} s) while the sampled "
                 "loops are stable: look at the plant step (sim.dt) or the joint dynamics"
             )
         elif loop == "null":
-            th = [float(np.linalg.norm(k.step.decomposition.theta)) for k in (first, last)]
+            th = [float(np.linalg.norm(k.dec.theta)) for k in (first, last)]
             text = (
                 f"the null-space velocity theta blew up first (|theta| {th[0]:.3g} at "
                 f"t = {first.t:.4f} s, {th[1]:.3g} at t = {last.t:.4f} s, then "
                 f"{_percent(null_energy / total)} of the kinetic energy)"
             )
         else:
-            e = [float(np.linalg.norm(k.step.torque.e)) for k in (first, last)]
-            dx = [float(np.linalg.norm(k.step.decomposition.dx)) for k in (first, last)]
+            e = [float(np.linalg.norm(k.torque.e)) for k in (first, last)]
+            dx = [float(np.linalg.norm(k.dec.dx)) for k in (first, last)]
             text = (
                 f"the task error e blew up first (|e| {e[0]:.3g} m, |dx| {dx[0]:.3g} m/s at "
                 f"t = {first.t:.4f} s; {e[1]:.3g} m, {dx[1]:.3g} m/s at t = {last.t:.4f} s, "
