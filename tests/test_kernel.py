@@ -167,3 +167,29 @@ def test_fused_step_is_the_two_kernels_bit_for_bit(name: str, request, draw_stat
         with pytest.raises(StateError):
             law.decompose_and_torque(terms, a, policy, bad, tau_in, gains, ("x", "y"))
     assert damped == 4
+
+
+def test_fold_step_is_fold_and_fold_limits() -> None:
+    """The simulator's one-call fold leaves the same accumulators as the two folds."""
+    from vffnull.sim.metrics import RunningMetrics
+
+    rng = np.random.default_rng(31)
+
+    class Limits:
+        idx_q = np.array([0, 2], dtype=np.int64)
+        lower = np.array([-0.5, -1.0])
+        upper = np.array([0.5, 1.0])
+
+    efforts = np.array([10.0, np.inf, 5.0])
+    kw = {"joint_limits": Limits(), "efforts": efforts, "period": 1e-3}
+    one, two = RunningMetrics(0.01, 0, **kw), RunningMetrics(0.01, 0, **kw)  # type: ignore[arg-type]
+    for k in range(30):
+        t, e, tau, tau_e, q = 1e-3 * k, *(rng.standard_normal(s) for s in (2, 3, 3, 3))
+        a = one.fold_step(t, e, tau, tau_e, 1e-3 * k, 0.5, q, None)
+        b = two.fold(t, e, tau, tau_e, 1e-3 * k, 0.5)
+        two.fold_limits(q, tau, None)
+        assert a == b
+    import dataclasses
+
+    for f in dataclasses.fields(one.finish()):
+        np.testing.assert_equal(getattr(one.finish(), f.name), getattr(two.finish(), f.name))

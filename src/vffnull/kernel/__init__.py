@@ -46,7 +46,7 @@ from vffnull.kernel.layout import (
     decomposition_offsets,
     torque_offsets,
 )
-from vffnull.kernel.limits import fold_limits
+from vffnull.kernel.limits import fold_limits, fold_step
 from vffnull.kernel.step import paper_step
 from vffnull.kernel.vector import (
     RK4_ROWS,
@@ -76,6 +76,7 @@ __all__ = [
     "field_forces",
     "fold_clearance",
     "fold_limits",
+    "fold_step",
     "fold_tick",
     "force_magnitude",
     "max_abs",

@@ -1,10 +1,13 @@
-"""Compiled per-tick fold of the joint- and torque-limit figures of a run."""
+"""Compiled per-tick fold of the joint- and torque-limit figures of a run (and, with
+:func:`fold_step`, of all the running metrics in one call)."""
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["fold_limits"]
+from vffnull.kernel.vector import fold_tick
+
+__all__ = ["fold_limits", "fold_step"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -47,3 +50,22 @@ def fold_limits(acc, q, tau, idx_q, lower, upper, inv_effort, saturated, saturat
         acc[3] += 1.0
         if saturated_leakage > acc[4]:
             acc[4] = saturated_leakage
+
+
+@njit(cache=True, error_model="numpy")
+def fold_step(
+    acc, limits_acc, t, settle_time, e, tau, tau_e, leakage, sigma_min, q, idx_q, bounds,
+    inv_effort, saturated_leakage,
+):  # fmt: skip
+    """:func:`vffnull.kernel.fold_tick` and :func:`fold_limits` of one tick in one call.
+
+    ``bounds`` holds the limited joints' lower and upper limits as rows, (2, k);
+    ``saturated_leakage`` < 0 means the torque was not saturated. Returns max |tau_i| (NaN
+    if tau is not finite).
+    """
+    max_tau = fold_tick(acc, t, settle_time, e, tau, tau_e, leakage, sigma_min)
+    saturated = saturated_leakage >= 0.0
+    fold_limits(
+        limits_acc, q, tau, idx_q, bounds[0], bounds[1], inv_effort, saturated, saturated_leakage
+    )
+    return max_tau

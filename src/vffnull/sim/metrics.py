@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vffnull.control.limits import JointLimits, Saturation
-from vffnull.kernel import fold_limits, fold_tick
+from vffnull.kernel import fold_limits, fold_step, fold_tick
 
 __all__ = ["RunMetrics", "RunningMetrics"]
 
@@ -123,6 +123,33 @@ class RunningMetrics:
             effort = np.asarray(efforts, dtype=float)
             self._inv_effort = np.where(np.isfinite(effort) & (effort > 0), 1.0 / effort, 0.0)
         self._has_effort = self._inv_effort is not None and bool(np.any(self._inv_effort))
+        self._bounds: np.ndarray | None = None
+
+    def fold_step(
+        self,
+        t: float,
+        e: np.ndarray,
+        tau: np.ndarray,
+        tau_e: np.ndarray,
+        leakage: float,
+        sigma_min: float,
+        q: np.ndarray,
+        saturation: Saturation | None,
+    ) -> float:
+        """:meth:`fold` and :meth:`fold_limits` of one tick in one compiled call (the
+        simulator's); returns max |tau_i| (NaN if tau is not finite)."""
+        inv_effort = self._inv_effort
+        if inv_effort is None:
+            inv_effort = self._inv_effort = np.zeros(tau.shape[0])
+        if self._bounds is None:
+            self._bounds = np.array((self._lower, self._upper), dtype=float).reshape(2, -1)
+        leak = -1.0 if saturation is None else saturation.leakage
+        acc, limits = self._acc, self._limits_acc
+        max_tau = fold_step(
+            acc, limits, t, self.settle_time, e, tau, tau_e, leakage, sigma_min, q, self._idx_q,
+            self._bounds, inv_effort, leak,
+        )  # fmt: skip
+        return float(max_tau)
 
     def fold(
         self,

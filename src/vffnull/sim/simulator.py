@@ -188,12 +188,14 @@ def simulate(
             tau_e = fr.tau_e if fr is not None else zero_n
             sigma = step.decomposition.sigma_min
             watch.record(t, q, step)
-            if not math.isfinite(metrics.fold(t, torque.e, tau, tau_e, step.leakage, sigma)):
+            max_tau = metrics.fold_step(
+                t, torque.e, tau, tau_e, step.leakage, sigma, q, step.saturation
+            )
+            if not math.isfinite(max_tau):
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
                 raise DivergenceError(
                     _diverged(f"t = {t:.4f} s: torque tau is not finite at {bad}", watch)
                 )
-            metrics.fold_limits(q, tau, step.saturation)
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
                 fr.fold_clearance(metrics.min_clearance_per_link)
