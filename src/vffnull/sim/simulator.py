@@ -161,6 +161,7 @@ def simulate(
     fixed_ref = reference.evaluate(0.0) if reference.is_constant else None
     moving = any(not o.trajectory.is_constant for o in obstacles)
     fixed_positions = np.array([o.position(0.0) for o in obstacles]).reshape(len(obstacles), 3)
+    moving_positions = fixed_positions.copy()
     t = 0.0
     first_tick_end = None
     try:
@@ -168,7 +169,11 @@ def simulate(
             t = k * control_period
             ref = fixed_ref if fixed_ref is not None else reference.evaluate(t)
             if moving:
-                positions = np.array([o.position(t) for o in obstacles]).reshape(len(obstacles), 3)
+                # (written in place: the controller's field copies them, and so do the log
+                # and the tick callback)
+                for i, o in enumerate(obstacles):
+                    moving_positions[i] = o.position(t)
+                positions = moving_positions
             else:
                 positions = fixed_positions
             f_hat = None
