@@ -187,3 +187,16 @@ def test_step_names_bad_obstacle_arrays(case1) -> None:
             c.step(q, v, *ref, bad)
     with pytest.raises(StateError, match="obstacle_positions"):
         c.step(q, v, *ref, np.array([[np.nan, 0.0, 0.0]]))
+
+
+def test_a_term_of_the_wrong_shape_is_named(case1) -> None:
+    class Bad:
+        name = "bad"
+
+        def torque(self, ctx):
+            return np.zeros(3)
+
+    c = case1.controller
+    own = vffnull.Controller(c.robot, c.gains, c.q_rest, c.field, c.policy, extra_terms=[Bad()])
+    with pytest.raises(StateError, match=r"null-space term 'bad'.*4 numbers.*\(3,\)"):
+        own.step(case1.q0, np.zeros(4), [3.0, 1.0], [0.0, 0.0], [0.0, 0.0], [[1.8, 2.1, 0.0]])

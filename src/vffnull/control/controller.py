@@ -197,7 +197,14 @@ class Controller:
                 tau_k, reports[term.name] = term.evaluate(ctx)  # type: ignore[attr-defined]
             else:
                 tau_k = term.torque(ctx)
-            tau_in[k] = tau_k
+            try:
+                tau_in[k] = tau_k
+            except (ValueError, TypeError):
+                shape = np.shape(tau_k) if not isinstance(tau_k, str) else "a string"
+                raise StateError(
+                    f"null-space term {term.name!r}: its torque must be {self.robot.nv} "
+                    f"numbers [N m] (one per joint), got {shape}"
+                ) from None
         fused = self._fused
         if fused is not None:
             try:
