@@ -35,7 +35,7 @@ from vffnull.dynamics.terms import Terms
 from vffnull.errors import SingularityError
 from vffnull.kernel import STATUS_OK, decompose
 
-__all__ = ["Decomposition", "compute_decomposition"]
+__all__ = ["Decomposition", "compute_decomposition", "decomposition_record"]
 
 
 class Decomposition(NamedTuple):
@@ -213,6 +213,22 @@ def compute_decomposition(
         policy.kernel_parameters,
         basis.staged,
     )
+    dec = decomposition_record(packed, status, terms, policy)
+    if advance:
+        basis.commit()
+    return dec
+
+
+def decomposition_record(
+    packed: np.ndarray, status: int, terms: Terms, policy: SingularityPolicy
+) -> Decomposition:
+    """The :class:`Decomposition` of a decomposition kernel's output (made read-only), after
+    the singularity policy and the kernel's status are checked.
+
+    Raises:
+        SingularityError: Below the threshold with the ``"raise"`` policy, or where a
+            factorisation failed (J has lost rank).
+    """
     dec = Decomposition(freeze(packed), terms.J, terms.dJ)
     if policy.mode == "raise":
         policy.check(dec.sigma_min)
@@ -222,8 +238,6 @@ def compute_decomposition(
             "task Jacobian (J J^T, the task inertia or the null-space inertia is not positive "
             "definite)"
         )
-    if advance:
-        basis.commit()
     return dec
 
 

@@ -23,9 +23,10 @@ import numpy as np
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition, NullSpaceBasis, SingularityPolicy, Terms
+from vffnull.dynamics.decomposition import decomposition_record
 from vffnull.dynamics.packed import freeze
-from vffnull.errors import SingularityError, StateError
-from vffnull.kernel import STATUS_BAD_INPUT, STATUS_OK, paper_law, paper_step
+from vffnull.errors import StateError
+from vffnull.kernel import STATUS_BAD_INPUT, paper_law, paper_step
 
 __all__ = ["PaperLaw"]
 
@@ -85,13 +86,5 @@ class PaperLaw:
         )
         if status == STATUS_BAD_INPUT:
             raise StateError("the reference or f_hat has a non-finite entry")
-        dec = Decomposition(freeze(dec_packed), terms.J, terms.dJ)
-        if policy.mode == "raise":
-            policy.check(dec.sigma_min)
-        if status != STATUS_OK:
-            raise SingularityError(
-                f"the decomposition failed at smallest singular value {dec.sigma_min:.3g} of "
-                "the task Jacobian (J J^T, the task inertia or the null-space inertia is not "
-                "positive definite)"
-            )
+        dec = decomposition_record(dec_packed, status, terms, policy)
         return dec, ControlTorque(freeze(torque_packed), n, m, term_names)
