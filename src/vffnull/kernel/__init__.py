@@ -44,6 +44,7 @@ from vffnull.kernel.layout import (
     STATUS_OK,
     TORQUE_PARTS,
     decomposition_offsets,
+    decomposition_views,
     torque_offsets,
 )
 from vffnull.kernel.limits import fold_limits, fold_step
@@ -73,6 +74,7 @@ __all__ = [
     "decompose",
     "decompose_into",
     "decomposition_offsets",
+    "decomposition_views",
     "field_forces",
     "fold_clearance",
     "fold_limits",

@@ -25,7 +25,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from vffnull.kernel.layout import STATUS_FAILED, STATUS_OK, decomposition_offsets
+from vffnull.kernel.layout import (
+    STATUS_FAILED,
+    STATUS_OK,
+    decomposition_offsets,
+    decomposition_views,
+)
 from vffnull.kernel.linalg import mm, mmt, mtm, mv
 from vffnull.kernel.polar import _polar
 from vffnull.kernel.spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
@@ -70,19 +75,9 @@ def decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, out):
     n = M.shape[0]
     m = J.shape[0]
     r = n - m
-    o = decomposition_offsets(n, m)
-    J_N = out[o[0] : o[1]].reshape((n, r))
-    dJ_N = out[o[1] : o[2]].reshape((n, r))
-    Lambda = out[o[2] : o[3]].reshape((m, m))
-    J_sharp = out[o[3] : o[4]].reshape((n, m))
-    Xi = out[o[4] : o[5]].reshape((r, r))
-    J_N_sharp = out[o[5] : o[6]].reshape((r, n))
-    dJ_N_sharp = out[o[6] : o[7]].reshape((r, n))
-    mu_e = out[o[7] : o[8]].reshape((n, n))
-    theta = out[o[8] : o[9]]
-    dx = out[o[9] : o[10]]
-    JMinv = out[o[10] : o[11]].reshape((m, n))
-    scalars = out[o[11] : o[12]]
+    J_N, dJ_N, Lambda, J_sharp, Xi, J_N_sharp, dJ_N_sharp, mu_e, theta, dx, JMinv, scalars = (
+        decomposition_views(out, n, m)
+    )
     # scratch
     mm_a = np.empty((m, m))
     mm_b = np.empty((m, m))

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from vffnull.kernel.layout import decomposition_offsets, torque_offsets
+from vffnull.kernel.layout import decomposition_views, torque_offsets
 from vffnull.kernel.linalg import mtv, mv
 
 __all__ = ["paper_law", "paper_law_into"]
@@ -62,15 +62,7 @@ def paper_law_into(g, J, x, dec, task, tau_in, gains, out):
     m = J.shape[0]
     r = n - m
     k = tau_in.shape[0]
-    d = decomposition_offsets(n, m)
-    J_N = dec[d[0] : d[1]].reshape((n, r))
-    Lambda = dec[d[2] : d[3]].reshape((m, m))
-    Xi = dec[d[4] : d[5]].reshape((r, r))
-    J_N_sharp = dec[d[5] : d[6]].reshape((r, n))
-    mu_e = dec[d[7] : d[8]].reshape((n, n))
-    theta = dec[d[8] : d[9]]
-    dx = dec[d[9] : d[10]]
-    JMinv = dec[d[10] : d[11]].reshape((m, n))
+    J_N, _, Lambda, _, Xi, J_N_sharp, _, mu_e, theta, dx, JMinv, _ = decomposition_views(dec, n, m)
     Ks = gains[: m * m].reshape((m, m))
     Kp = gains[m * m : 2 * m * m].reshape((m, m))
     K_theta = gains[2 * m * m : 2 * m * m + r * r].reshape((r, r))

@@ -18,6 +18,7 @@ __all__ = [
     "STATUS_OK",
     "TORQUE_PARTS",
     "decomposition_offsets",
+    "decomposition_views",
     "torque_offsets",
 ]
 
@@ -67,6 +68,28 @@ def decomposition_offsets(n, m):
         k += sizes[i]
     out[len(sizes)] = k
     return out
+
+
+@njit(cache=True)
+def decomposition_views(dec, n, m):
+    """The parts of a packed decomposition ``dec`` as views, in :data:`DECOMPOSITION_PARTS`'
+    order, shaped (the one unpacking the decomposition and law kernels share)."""
+    r = n - m
+    o = decomposition_offsets(n, m)
+    return (
+        dec[o[0] : o[1]].reshape((n, r)),  # J_N
+        dec[o[1] : o[2]].reshape((n, r)),  # dJ_N
+        dec[o[2] : o[3]].reshape((m, m)),  # Lambda
+        dec[o[3] : o[4]].reshape((n, m)),  # J_sharp
+        dec[o[4] : o[5]].reshape((r, r)),  # Xi
+        dec[o[5] : o[6]].reshape((r, n)),  # J_N_sharp
+        dec[o[6] : o[7]].reshape((r, n)),  # dJ_N_sharp
+        dec[o[7] : o[8]].reshape((n, n)),  # mu_e
+        dec[o[8] : o[9]],  # theta
+        dec[o[9] : o[10]],  # dx
+        dec[o[10] : o[11]].reshape((m, n)),  # JMinv
+        dec[o[11] : o[12]],  # scalars
+    )
 
 
 @njit(cache=True)
