@@ -96,7 +96,3 @@ class NullSpaceBasis:
     def commit(self) -> None:
         """Make the staged basis the one the next step starts from."""
         self._J_N, self._staged = self._staged, self._J_N
-
-    def move_to(self, J_N: np.ndarray) -> None:
-        """Make ``J_N`` (copied) the basis the next step starts from."""
-        self._J_N = np.array(J_N, dtype=float)

@@ -115,15 +115,21 @@ class RunningMetrics:
         self.period = float(period)
         lim = joint_limits
         self._idx_q = lim.idx_q if lim is not None else np.zeros(0, dtype=np.int64)
-        self._lower = lim.lower if lim is not None else np.zeros(0)
-        self._upper = lim.upper if lim is not None else np.zeros(0)
         if efforts is None:
             self._inv_effort: np.ndarray | None = None
         else:
             effort = np.asarray(efforts, dtype=float)
             self._inv_effort = np.where(np.isfinite(effort) & (effort > 0), 1.0 / effort, 0.0)
         self._has_effort = self._inv_effort is not None and bool(np.any(self._inv_effort))
-        self._bounds: np.ndarray | None = None
+        # the limited joints' lower and upper limits as rows, (2, k), as the kernel takes them
+        limits = (lim.lower, lim.upper) if lim is not None else (np.zeros(0), np.zeros(0))
+        self._bounds = np.array(limits, dtype=float).reshape(2, -1)
+
+    def _efforts(self, n: int) -> np.ndarray:
+        """1 / effort per joint (0 where none), (n,); zeros when no efforts were given."""
+        if self._inv_effort is None:
+            self._inv_effort = np.zeros(n)
+        return self._inv_effort
 
     def fold_step(
         self,
@@ -138,16 +144,11 @@ class RunningMetrics:
     ) -> float:
         """:meth:`fold` and :meth:`fold_limits` of one tick in one compiled call (the
         simulator's); returns max |tau_i| (NaN if tau is not finite)."""
-        inv_effort = self._inv_effort
-        if inv_effort is None:
-            inv_effort = self._inv_effort = np.zeros(tau.shape[0])
-        if self._bounds is None:
-            self._bounds = np.array((self._lower, self._upper), dtype=float).reshape(2, -1)
         leak = -1.0 if saturation is None else saturation.leakage
         acc, limits = self._acc, self._limits_acc
         max_tau = fold_step(
             acc, limits, t, self.settle_time, e, tau, tau_e, leakage, sigma_min, q, self._idx_q,
-            self._bounds, inv_effort, leak,
+            self._bounds, self._efforts(tau.shape[0]), leak,
         )  # fmt: skip
         return float(max_tau)
 
@@ -167,13 +168,11 @@ class RunningMetrics:
     def fold_limits(self, q: np.ndarray, tau: np.ndarray, saturation: Saturation | None) -> None:
         """Fold one tick's joint-limit and torque figures in: configuration q (nq,), the
         applied torque tau [N m] (n,), the step's saturation (None: not saturated)."""
-        inv_effort = self._inv_effort
-        if inv_effort is None:
-            inv_effort = self._inv_effort = np.zeros(tau.shape[0])
         saturated = saturation is not None
         leak = saturation.leakage if saturation is not None else 0.0
+        lower, upper = self._bounds
         fold_limits(
-            self._limits_acc, q, tau, self._idx_q, self._lower, self._upper, inv_effort,
+            self._limits_acc, q, tau, self._idx_q, lower, upper, self._efforts(tau.shape[0]),
             saturated, leak,
         )  # fmt: skip
 
