@@ -30,7 +30,7 @@ from vffnull.obstacles.trajectory import Trajectory
 from vffnull.sim.divergence import DivergenceWatch
 from vffnull.sim.log import RunLog
 from vffnull.sim.metrics import RunMetrics, RunningMetrics
-from vffnull.sim.plant import Plant
+from vffnull.sim.plants import make_plant
 
 __all__ = ["STATUSES", "SimulationResult", "TickInfo", "simulate"]
 
@@ -112,6 +112,7 @@ def simulate(
     force_measured: bool = False,
     on_tick: Callable[[TickInfo], None] | None = None,
     joint_dynamics: str = "none",
+    plant: str = "pinocchio",
 ) -> SimulationResult:
     """Simulate the closed loop from rest at q0.
 
@@ -130,14 +131,19 @@ def simulate(
         on_tick: Called after every control tick.
         joint_dynamics: ``"none"`` or ``"urdf"``: the plant applies the URDF's joint damping
             and friction (see :class:`~vffnull.sim.plant.Plant`).
+        plant: Which plant integrates the robot between ticks, one of
+            :data:`vffnull.sim.plants.PLANTS` (see :func:`~vffnull.sim.plants.make_plant`).
 
     Returns:
         The result, with what was logged until the run ended (see :data:`STATUSES`).
     """
     robot = controller.robot
     rows = robot.task.rows
-    plant = Plant(
-        robot, force.position_at if force is not None else None, joint_dynamics=joint_dynamics
+    sim_plant = make_plant(
+        plant,
+        robot,
+        force.position_at if force is not None else None,
+        joint_dynamics=joint_dynamics,
     )
     n_ticks = round(duration / control_period)
     h = control_period / substeps
@@ -234,7 +240,7 @@ def simulate(
             if k == n_ticks:
                 break
             for j in range(substeps):
-                q, v = plant.step(t + j * h, q, v, tau, h)
+                q, v = sim_plant.step(t + j * h, q, v, tau, h)
             if first_tick_end is None:
                 first_tick_end = time.perf_counter()
             if not all_finite(q, v):
