@@ -1,4 +1,4 @@
-"""The ``vffnull`` command line: inspect, run, demo, bench.
+"""The ``vffnull`` command line: inspect, run, demo, bench, sweep, scenarios.
 
 User mistakes (a bad file, field, frame or joint, an output folder that cannot be written)
 print one line ``vffnull: error: ...`` on stderr and exit with code 2, with no traceback.
@@ -48,7 +48,9 @@ def _build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("inspect", help="describe a robot's controlled chain")
-    p.add_argument("robot", nargs="?", help="a URDF path or an example-robot-data robot name")
+    p.add_argument(
+        "robot", nargs="?", help="a URDF path or a robot name (shipped or of example-robot-data)"
+    )
     p.add_argument("--tip", help="tip frame (default: the last frame of the URDF)")
     p.add_argument("--task", default="xyz", help="controlled tip components, e.g. xy (xyz)")
     p.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE")
@@ -56,7 +58,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--list", action="store_true", help="list the robots example-robot-data ships")
 
     p = sub.add_parser("run", help="simulate a scenario file")
-    p.add_argument("scenario", help="a scenario TOML file")
+    p.add_argument("scenario", help="a scenario TOML file or a shipped scenario's name")
     p.add_argument("--out", help="output folder (default: out/<name>/)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
     p.add_argument("--duration", type=float, help="simulated time [s] (overrides the file)")
@@ -76,7 +78,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--calls", type=int, default=10000, help="timed calls per measurement")
 
     p = sub.add_parser("sweep", help="many runs of one scenario (grid, random), resumable")
-    p.add_argument("sweep", nargs="?", help="a sweep TOML file")
+    p.add_argument("sweep", nargs="?", help="a sweep TOML file or a shipped sweep's name")
     p.add_argument("--out", help="output folder (default: out/<sweep file name>/)")
     p.add_argument("--workers", type=int, help="processes (default: the number of cores)")
     ray_help = "run on Ray: a local instance, or the cluster at ADDRESS (vffnull[ray])"
@@ -85,6 +87,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", action="store_true", help="write each run's figures")
     p.add_argument("--replay", action="store_true", help="write each run's replay.html")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+    sub.add_parser("scenarios", help="list the shipped scenarios, sweeps and robots")
     return parser
 
 
@@ -228,17 +232,10 @@ def _cmd_run(args: argparse.Namespace, interrupts: Interrupts) -> int:
     return code
 
 
-def _shipped_scenarios() -> Path:
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        candidate = parent / "scenarios"
-        if (candidate / "paper_case1.toml").is_file():
-            return candidate
-    raise VffnullError("the shipped scenarios/ folder was not found; pass --scenarios DIR")
-
-
 def _cmd_demo(args: argparse.Namespace, interrupts: Interrupts) -> int:
-    folder = Path(args.scenarios) if args.scenarios else _shipped_scenarios()
+    from vffnull.resources import shipped_scenarios_folder
+
+    folder = Path(args.scenarios) if args.scenarios else shipped_scenarios_folder()
     names = ["paper_case1", "paper_case2", "panda_sphere"]
     rows = []
     worst = 0
@@ -295,6 +292,14 @@ def _cmd_sweep(args: argparse.Namespace, interrupts: Interrupts) -> int:
     return sweep_command(args, interrupts)
 
 
+def _cmd_scenarios(args: argparse.Namespace, interrupts: Interrupts) -> int:
+    from vffnull.app.listing import format_shipped
+    from vffnull.resources import compute_shipped
+
+    print(format_shipped(compute_shipped()))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vffnull`` command."""
     interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
@@ -313,6 +318,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "demo": _cmd_demo,
             "bench": _cmd_bench,
             "sweep": _cmd_sweep,
+            "scenarios": _cmd_scenarios,
         }
         return commands[command](args, interrupts)
     except VffnullError as exc:

@@ -40,7 +40,6 @@ import json
 import sys
 import time
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -51,6 +50,7 @@ from vffnull.bench.floor import BenchState, floor_calls, plant_floor_calls, read
 from vffnull.bench.naive import NaiveController
 from vffnull.bench.report import format_report, machine, targets_met
 from vffnull.errors import VffnullError
+from vffnull.resources import shipped_scenarios_folder
 from vffnull.scenario import load_scenario
 from vffnull.sim.plant import Plant
 from vffnull.sim.simulator import TickInfo, simulate
@@ -74,22 +74,9 @@ SIM_RUNS = 3  # simulations of the scenario; the figure is their median
 BLOCK = 1000  # consecutive timed calls of one figure before the next figure's turn
 
 
-def scenarios_folder() -> Path:
-    """The shipped ``scenarios/`` folder.
-
-    Raises:
-        VffnullError: It cannot be found.
-    """
-    for parent in Path(__file__).resolve().parents:
-        candidate = parent / "scenarios"
-        if (candidate / "paper_case1.toml").is_file():
-            return candidate
-    raise VffnullError("bench: the shipped scenarios/ folder was not found")
-
-
 def load_bench_run(robot: str) -> Run:
     """The assembled scenario of a bench robot."""
-    return build_run(load_scenario(scenarios_folder() / BENCH_ROBOTS[robot][0]))
+    return build_run(load_scenario(shipped_scenarios_folder() / BENCH_ROBOTS[robot][0]))
 
 
 def capture_states(robot: str) -> list[BenchState]:

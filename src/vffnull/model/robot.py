@@ -21,6 +21,7 @@ from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
 from vffnull.model.state import check_vector
 from vffnull.model.task import Task
+from vffnull.resources import find_shipped_robot
 
 __all__ = ["Robot", "load_robot", "resolve_urdf"]
 
@@ -152,10 +153,11 @@ class Robot:
 def resolve_urdf(
     source: str | os.PathLike[str], package_dirs: Sequence[str | os.PathLike[str]] = ()
 ) -> tuple[Path, list[Path]]:
-    """The URDF file of a path or an example-robot-data name, and its package folders.
+    """The URDF file of a path or a robot name, and its package folders.
 
     Args:
-        source: A URDF path, or the name of a robot of example-robot-data.
+        source: A URDF path, or a robot name: one that vffnull ships (``planar_4dof``, see
+            :mod:`vffnull.resources`), else one of example-robot-data.
         package_dirs: Extra folders for ``package://`` mesh paths (searched first).
 
     Returns:
@@ -168,6 +170,9 @@ def resolve_urdf(
     text = os.fspath(source)
     dirs = [Path(p).resolve() for p in package_dirs]
     path = Path(text)
+    shipped = None if path.exists() else find_shipped_robot(text)
+    if shipped is not None:
+        path = shipped
     if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
         path = path.resolve()
         dirs += [path.parent, *list(path.parents)[:3]]

@@ -18,6 +18,7 @@ from typing import Any
 
 from vffnull.errors import ScenarioError
 from vffnull.obstacles.names import printable
+from vffnull.resources import find_shipped_scenario, unknown_scenario_hint
 from vffnull.scenario import limits, obstacle_table, sections
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.overrides import apply_overrides
@@ -111,7 +112,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     """Read, override and validate a scenario file.
 
     Args:
-        path: The TOML scenario file.
+        path: The TOML scenario file, or the name of a shipped scenario (``"paper_case1"``,
+            see :mod:`vffnull.resources`) when no file of that name exists.
         overrides: ``KEY=VALUE`` overrides, see :func:`~.overrides.apply_overrides`.
 
     Returns:
@@ -123,6 +125,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
             :func:`scenario_from_dict`.
     """
     file = Path(path)
+    if not file.exists():
+        file = find_shipped_scenario(str(path)) or file
     source = str(file)
     try:
         if file.exists() and not file.is_file():  # a folder, a device, a FIFO: never read
@@ -130,7 +134,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
         with file.open("rb") as fh:
             content = fh.read(limits.MAX_FILE_BYTES + 1)
     except FileNotFoundError:
-        raise ScenarioError(f"{printable(source)}: scenario file not found") from None
+        hint = "" if file.parent.name else f"; {unknown_scenario_hint(source)}"
+        raise ScenarioError(f"{printable(source)}: scenario file not found{hint}") from None
     except OSError as exc:
         raise ScenarioError(
             f"{printable(source)}: cannot read the scenario file: {printable(str(exc))}"

@@ -33,6 +33,7 @@ from vffnull.app.sweep.distributions import Distribution, Normal, Uniform
 from vffnull.app.sweep.values import freeze, thaw
 from vffnull.errors import VffnullError
 from vffnull.obstacles.names import printable
+from vffnull.resources import find_shipped_scenario, shipped_scenarios_folder
 from vffnull.scenario import MAX_FILE_BYTES
 
 __all__ = ["MAX_RUNS", "SweepError", "SweepSpec", "load_sweep", "shipped_scenarios"]
@@ -100,12 +101,11 @@ class SweepSpec:
 
 
 def shipped_scenarios() -> Path | None:
-    """The ``scenarios/`` folder shipped beside the package, or None."""
-    for parent in Path(__file__).resolve().parents:
-        candidate = parent / "scenarios"
-        if (candidate / "paper_case1.toml").is_file():
-            return candidate
-    return None
+    """The folder of the shipped scenarios (:mod:`vffnull.resources`), or None if missing."""
+    try:
+        return shipped_scenarios_folder()
+    except VffnullError:
+        return None
 
 
 def _fail(source: str, where: str, message: str) -> SweepError:
@@ -238,7 +238,8 @@ def load_sweep(path: str | Path) -> SweepSpec:
     """Read and check a sweep file's structure.
 
     Args:
-        path: The sweep TOML file.
+        path: The sweep TOML file, or the name of a shipped sweep (``"sweep_case1"``) when no
+            file of that name exists.
 
     Raises:
         SweepError: A file that cannot be read or parsed, an unknown top-level key, a scenario
@@ -248,6 +249,8 @@ def load_sweep(path: str | Path) -> SweepSpec:
             file and the key.
     """
     file = Path(path)
+    if not file.exists():
+        file = find_shipped_scenario(str(path)) or file
     source = printable(str(file))
     try:
         if not file.is_file():
