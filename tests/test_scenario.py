@@ -170,7 +170,12 @@ def test_valid_file_round_trip(tmp_path: Path) -> None:
     assert again.robot == s.robot and again.controller == s.controller
     assert again.field == s.field and again.sim == s.sim
     assert s.raw["robot"]["singularity"] == "damp"
-    assert s.raw["sim"] == {"dt": 0.0005, "log_every": 4, "joint_dynamics": "none"}
+    assert s.raw["sim"] == {
+        "dt": 0.0005,
+        "log_every": 4,
+        "joint_dynamics": "none",
+        "plant": "pinocchio",
+    }
     assert "q_rest" not in s.raw["robot"] and "f_max" not in s.raw["field"]
 
 

@@ -176,6 +176,7 @@ def simulate_run(
         force_measured=ext.measured if ext is not None else False,
         on_tick=on_tick,
         joint_dynamics=scenario.sim.joint_dynamics,
+        plant=scenario.sim.plant,
     )
 
 

@@ -125,7 +125,7 @@ OBSTACLE = Table(
     frozenset({"name", "shape", "position"}),
 )
 EXTERNAL_FORCE = Table({"force": _L, "measured": _V}, frozenset({"force"}))
-SIM = Table({"dt": _V, "log_every": _V, "joint_dynamics": _V})
+SIM = Table({"dt": _V, "log_every": _V, "joint_dynamics": _V, "plant": _V})
 METRICS = Table({"settle_time": _V})
 ROOT = Table(
     {

@@ -42,6 +42,7 @@ from vffnull.scenario.specs import (
     RobotSpec,
     SimSpec,
 )
+from vffnull.sim.plants import PLANTS
 
 __all__ = [
     "Raw",
@@ -270,8 +271,9 @@ def sim(c: Checker, value: object, rate_hz: float) -> tuple[SimSpec, Raw]:
     dynamics = c.string(
         d.get("joint_dynamics", "none"), "sim.joint_dynamics", choices=_JOINT_DYNAMICS
     )
-    raw = {"dt": dt, "log_every": log_every, "joint_dynamics": dynamics}
-    return SimSpec(dt, log_every, substeps, dynamics), raw
+    plant = c.string(d.get("plant", PLANTS[0]), "sim.plant", choices=PLANTS)
+    raw = {"dt": dt, "log_every": log_every, "joint_dynamics": dynamics, "plant": plant}
+    return SimSpec(dt, log_every, substeps, dynamics, plant), raw
 
 
 def joint_limits(c: Checker, value: object) -> tuple[JointLimitsSpec, Raw]:

@@ -232,12 +232,15 @@ class SimSpec:
         substeps: The number of integration steps per control period (>= 1).
         joint_dynamics: ``"none"`` or ``"urdf"``: the plant applies the URDF's joint damping
             and (smoothed) Coulomb friction, which the controller does not model.
+        plant: ``"pinocchio"`` or ``"mujoco"``: which implementation of the robot's dynamics
+            simulates it (see :mod:`vffnull.sim.plants`).
     """
 
     dt: float
     log_every: int
     substeps: int
     joint_dynamics: str = "none"
+    plant: str = "pinocchio"
 
 
 @dataclasses.dataclass(frozen=True)

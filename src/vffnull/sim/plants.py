@@ -1,7 +1,9 @@
 """The simulated plant by name (``sim.plant``): what :func:`~vffnull.sim.simulator.simulate`
 integrates between the controller's ticks.
 
-- ``"pinocchio"`` (default): :class:`~vffnull.sim.plant.Plant`, Pinocchio's ABA with RK4.
+- ``"pinocchio"`` (default): :class:`~vffnull.sim.plant.Plant`, Pinocchio's ABA with RK4;
+- ``"mujoco"``: :class:`~vffnull.sim.mujoco_plant.MujocoPlant`, MuJoCo's RK4 on the same URDF
+  (an optional dependency: ``pip install vffnull[mujoco]``).
 
 Every plant has the same small interface, :class:`SimPlant`: ``step(t, q, v, tau, h)`` returns
 the state (q, v) at t + h in Pinocchio's coordinates, the torque tau held over the step.
@@ -16,12 +18,13 @@ import numpy as np
 
 from vffnull.errors import ScenarioError
 from vffnull.model.robot import Robot
+from vffnull.sim.mujoco_plant import MujocoPlant
 from vffnull.sim.plant import Plant
 
 __all__ = ["PLANTS", "SimPlant", "make_plant"]
 
 #: the values of ``sim.plant``
-PLANTS = ("pinocchio",)
+PLANTS = ("pinocchio", "mujoco")
 
 
 class SimPlant(Protocol):
@@ -51,10 +54,13 @@ def make_plant(
         joint_dynamics: ``sim.joint_dynamics``, ``"none"`` or ``"urdf"``.
 
     Raises:
-        ScenarioError: An unknown ``name`` (the message lists the valid ones), or what the
-            plant's constructor refuses.
+        ScenarioError: An unknown ``name`` (the message lists the valid ones), MuJoCo not
+            installed for ``"mujoco"``, or what the plant's constructor refuses.
+        ModelError: MuJoCo cannot build the robot's plant.
     """
     if name not in PLANTS:
         valid = ", ".join(map(repr, PLANTS))
         raise ScenarioError(f"sim.plant = {name!r}; valid: {valid}")
+    if name == "mujoco":
+        return MujocoPlant(robot, force, joint_dynamics=joint_dynamics)
     return Plant(robot, force, joint_dynamics=joint_dynamics)
