@@ -5,9 +5,17 @@ from __future__ import annotations
 import dataclasses
 import re
 
+import pinocchio as pin
 import pytest
 
-from vffnull.model.inspection import Inspection, compute_inspection, format_inspection
+from vffnull.errors import ModelError
+from vffnull.model.chains import compute_chain
+from vffnull.model.inspection import (
+    Inspection,
+    compute_default_tip,
+    compute_inspection,
+    format_inspection,
+)
 from vffnull.model.robot import Robot, load_robot
 
 
@@ -111,3 +119,51 @@ def test_spatial(spatial: Robot) -> None:
     collision = section(text, "collision links (9 links, 9 geometry objects)")
     assert row(collision, "base")[2].startswith("fixed to the base")
     assert row(collision, "link3_flange") == ["link3_flange", "1"]
+
+
+def test_locked_mimic_joints_are_named(panda: Robot) -> None:
+    ins = compute_inspection(panda)
+    mimics = {lj.name: lj.mimics for lj in ins.locked}
+    assert mimics == {"panda_finger_joint1": "", "panda_finger_joint2": "panda_finger_joint1"}
+    locked = section(format_inspection(ins), "locked joints (2)")
+    assert row(locked, "panda_finger_joint2") == [
+        "panda_finger_joint2",
+        "0 m",
+        "panda_finger_joint1",
+    ]
+    assert row(locked, "joint") == ["joint", "value", "mimics"]
+
+
+@pytest.mark.parametrize(
+    ("name", "tip", "n"),
+    [
+        # the last link of each URDF is fixed to the base (a sonar ring, a laser)
+        ("baxter", "r_gripper_l_finger_tip", 8),
+        ("tiago", "hand_ring_flex_3_link", 15),
+        # the right finger's chain holds a mimic joint: the left one is as long
+        ("panda", "panda_leftfinger", 8),
+        ("planar_4dof", "ee", 4),
+    ],
+)
+def test_default_tip_ends_the_longest_moving_chain(name: str, tip: str, n: int) -> None:
+    assert compute_default_tip(name) == tip
+    robot = load_robot(name, tip, "xyz")
+    assert robot.nv == n
+    full = pin.buildModelFromUrdf(str(robot.urdf))
+    longest = max(
+        sum(1 for j in compute_chain(full, k) if full.joints[j].nv > 0)
+        for k, f in enumerate(full.frames)
+        if f.type == pin.FrameType.BODY
+    )
+    assert n == longest
+
+
+def test_default_tip_of_a_robot_that_does_not_move(tmp_path) -> None:
+    urdf = tmp_path / "still.urdf"
+    urdf.write_text(
+        '<robot name="still"><link name="a"/><link name="b"/>'
+        '<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        "</robot>"
+    )
+    with pytest.raises(ModelError, match="no link of this URDF moves"):
+        compute_default_tip(urdf)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +12,8 @@ import pytest
 
 from vffnull.dynamics.terms import TermsComputer
 from vffnull.errors import ModelError, StateError, VffnullError
+from vffnull.model.description import resolve_mesh_path
+from vffnull.model.example_robots import find_example_robot
 from vffnull.model.robot import Robot, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -17,6 +21,11 @@ DATA = ROOT / "tests" / "data"
 PLANAR_URDF = ROOT / "robots" / "planar_4dof.urdf"
 SPATIAL_URDF = DATA / "spatial_chain.urdf"
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+
+
+def load_robot_urdf(name: str) -> Path:
+    """The URDF file of a robot of example-robot-data."""
+    return find_example_robot(name).urdf
 
 
 def hand_to_finger(robot: Robot, finger: str = "panda_leftfinger") -> np.ndarray:
@@ -73,18 +82,22 @@ def test_spatial(spatial: Robot) -> None:
 
 
 def test_locked_values_are_honoured() -> None:
+    # panda_finger_joint2 mimics panda_finger_joint1: given no value, it follows it
     opened = load_robot("panda", "panda_hand", "xyz", locked={"panda_finger_joint1": 0.02})
     assert opened.locked["panda_finger_joint1"] == 0.02
-    assert opened.locked["panda_finger_joint2"] == 0.0
+    assert opened.locked["panda_finger_joint2"] == 0.02
     closed = load_robot("panda", "panda_hand", "xyz")
-    # the left finger slides 0.02 m along the hand's y axis, the right one stays
+    assert closed.locked["panda_finger_joint2"] == 0.0
+    # each finger slides 0.02 m along the hand's y axis, away from the other
     np.testing.assert_allclose(
         hand_to_finger(opened) - hand_to_finger(closed), [0, 0.02, 0], atol=1e-12
     )
     np.testing.assert_allclose(
-        hand_to_finger(opened, "panda_rightfinger"), hand_to_finger(closed, "panda_rightfinger")
+        hand_to_finger(opened, "panda_rightfinger") - hand_to_finger(closed, "panda_rightfinger"),
+        [0, -0.02, 0],
+        atol=1e-12,
     )
-    # and so does its collision geometry (fixed to joint 7 in the reduced model)
+    # and so does their collision geometry (fixed to joint 7 in the reduced model)
     moved = [
         np.linalg.norm(a.placement.translation - b.placement.translation)
         for a, b in zip(
@@ -95,8 +108,21 @@ def test_locked_values_are_honoured() -> None:
     ]
     names = [g.name for g in opened.collision_model.geometryObjects]
     for name, shift in zip(names, moved, strict=True):
-        expected = 0.02 if name.startswith("panda_leftfinger") else 0.0
+        expected = 0.02 if name.startswith(("panda_leftfinger", "panda_rightfinger")) else 0.0
         assert shift == pytest.approx(expected, abs=1e-12), name
+    # a value given for the mimic joint itself is kept
+    apart = load_robot(
+        "panda",
+        "panda_hand",
+        "xyz",
+        locked={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.01},
+    )
+    assert apart.locked["panda_finger_joint2"] == 0.01
+    np.testing.assert_allclose(
+        hand_to_finger(apart, "panda_rightfinger") - hand_to_finger(closed, "panda_rightfinger"),
+        [0, -0.01, 0],
+        atol=1e-12,
+    )
 
 
 def test_configuration_round_trip(robot_case) -> None:
@@ -201,10 +227,24 @@ def test_missing_mesh() -> None:
     check_message(info, "missing_mesh.urdf", "'link2'", "meshes/does_not_exist.stl")
 
 
-def test_unknown_tip_lists_frames() -> None:
+def test_unknown_tip_suggests_frames() -> None:
+    # no close name: the last links, the count of the others, how to list them all
     with pytest.raises(ModelError) as info:
         load_robot(PLANAR_URDF, "hand", "xy")
-    check_message(info, "planar_4dof.urdf", "'hand'", "frames:", "link4", "ee")
+    check_message(info, "planar_4dof.urdf", "'hand'", "no close name", "ee, link4, link3")
+    check_message(info, "(6 other frames)", f"`vffnull inspect {PLANAR_URDF}` lists them all")
+    assert info.value.argument == "tip"
+    # close names only, on one short line, among Talos's 120 frames
+    with pytest.raises(ModelError) as info:
+        load_robot("talos_reduced", "arm_left_7_lnk", "xyz")
+    message = str(info.value)
+    close = message.split("close names: ")[1].split(" (")[0].split(", ")
+    assert close[0] == "arm_left_7_link" and 1 <= len(close) <= 5
+    n_frames = len(pin.buildModelFromUrdf(str(load_robot_urdf("talos_reduced"))).frames) - 1
+    check_message(
+        info, f"({n_frames - len(close)} other frames)", "`vffnull inspect talos_reduced`"
+    )
+    assert "\n" not in message and len(message) < 400
 
 
 @pytest.mark.parametrize(
@@ -304,3 +344,162 @@ def test_locking_a_chain_joint() -> None:
     with pytest.raises(ModelError) as info:
         load_robot("panda", "panda_hand", "xyz", locked={"panda_joint3": 0.1})
     check_message(info, "'panda_joint3'", "on the chain")
+
+
+# --- mesh paths ------------------------------------------------------------------------------
+
+MESH_URDF = DATA / "missing_mesh.urdf"  # link2's visual and collision mesh: meshes/...stl
+
+
+def one_triangle_stl(path: Path) -> Path:
+    """A valid binary STL file of one triangle."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    triangle = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
+    path.write_bytes(b"\0" * 80 + struct.pack("<I", 1) + triangle)
+    return path
+
+
+def with_mesh(tmp_path: Path, filename: str) -> Path:
+    """missing_mesh.urdf with link2's mesh filename replaced, written to tmp_path/sub/."""
+    text = MESH_URDF.read_text(encoding="utf-8")
+    assert text.count("meshes/does_not_exist.stl") == 2
+    (tmp_path / "sub").mkdir(exist_ok=True)
+    return write(tmp_path / "sub", "mesh.urdf", text.replace("meshes/does_not_exist.stl", filename))
+
+
+@pytest.mark.parametrize(
+    "filename",
+    ["package:///pkg/meshes/ok.stl", "package://pkg/meshes/ok.stl", "model://pkg/meshes/ok.stl"],
+)
+def test_package_paths_resolve_as_pinocchio_resolves_them(tmp_path: Path, filename: str) -> None:
+    mesh = one_triangle_stl(tmp_path / "share" / "pkg" / "meshes" / "ok.stl")
+    urdf = with_mesh(tmp_path, filename)
+    assert resolve_mesh_path(filename, [tmp_path / "share"]) == mesh
+    robot = load_robot(urdf, "ee", "xy", package_dirs=[tmp_path / "share"])
+    paths = {
+        o.meshPath for o in robot.collision_model.geometryObjects if o.meshPath.endswith("stl")
+    }
+    assert {os.path.normpath(p) for p in paths} == {str(mesh)}  # the file Pinocchio loaded
+    # without the folder: refused by vffnull's check, as Pinocchio would refuse it
+    with pytest.raises(ModelError) as info:
+        load_robot(urdf, "ee", "xy")
+    check_message(info, "'link2'", f"visual mesh {filename!r} not found")
+
+
+def test_mesh_path_rules(tmp_path: Path) -> None:
+    mesh = one_triangle_stl(tmp_path / "a" / "meshes" / "ok.stl")
+    folders = [tmp_path / "b", tmp_path / "a"]
+    assert resolve_mesh_path("meshes/ok.stl", folders) == mesh  # relative: below a folder
+    assert resolve_mesh_path("meshes/ok.stl", [tmp_path]) is None  # not below tmp_path itself
+    assert resolve_mesh_path(str(mesh), []) == mesh
+    assert resolve_mesh_path(f"file://{mesh}", []) == mesh
+    assert resolve_mesh_path("package:///meshes/ok.stl", folders) == mesh
+    assert resolve_mesh_path("https://meshes/ok.stl", folders) is None  # a scheme Pinocchio refuses
+
+
+def test_talos_full_v2_meshes_are_found() -> None:
+    """example-robot-data's talos_full_v2 and _box write package:/// (three slashes)."""
+    for name in ("talos_full_v2", "talos_full_v2_box"):
+        assert "package:///example-robot-data/" in load_robot_urdf(name).read_text()
+        robot = load_robot(name, "arm_left_7_link", "xyz")
+        assert robot.nv == 9 and robot.joint_names[-1] == "arm_left_7_joint"
+        meshes = [o.meshPath for o in robot.visual_model.geometryObjects if "." in o.meshPath]
+        assert meshes and all(Path(p).is_file() for p in meshes)
+
+
+def test_mesh_not_found_lists_each_folder_once(tmp_path: Path) -> None:
+    with pytest.raises(ModelError) as info:
+        load_robot(MESH_URDF, "ee", "xy", package_dirs=[DATA, tmp_path, DATA])
+    message = str(info.value)
+    folders = message.split("searched in: ")[1].split(")")[0].split(", ")
+    assert folders[:2] == [str(DATA), str(tmp_path)]  # the given ones first
+    assert len(folders) == len(set(folders)) and str(DATA.parent) in folders
+    check_message(info, "--package-dir", "robot.package_dirs")
+
+
+@pytest.mark.parametrize(
+    ("content", "cause"),
+    [
+        (bytes(range(256)) * 3, "Failed to determine STL storage representation"),
+        (b"", "File is empty"),
+    ],
+)
+def test_a_broken_mesh_names_its_link(tmp_path: Path, content: bytes, cause: str) -> None:
+    bad = tmp_path / "sub" / "meshes" / "bad.stl"
+    bad.parent.mkdir(parents=True)
+    bad.write_bytes(content)
+    urdf = with_mesh(tmp_path, "meshes/bad.stl")
+    with pytest.raises(ModelError) as info:
+        load_robot(urdf, "ee", "xy")
+    message = str(info.value)
+    assert message == (
+        f"{urdf}: link 'link2': collision mesh 'meshes/bad.stl' ({bad}) cannot be read: {cause}"
+        + (f" for {bad}" if "STL storage" in cause else "")
+    )
+
+
+def test_the_parsers_output_is_kept_off_the_terminal(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    # urdfdom writes "Error: ..." lines on descriptor 2 before Pinocchio raises
+    text = SPATIAL_URDF.read_text(encoding="utf-8")
+    start = text.index("<limit", text.index('<joint name="joint1"'))
+    path = write(tmp_path, "no_limit.urdf", text[:start] + text[text.index("/>", start) + 2 :])
+    capfd.readouterr()
+    with pytest.raises(ModelError) as info:
+        load_robot(path, "tool", "xyz")
+    assert str(info.value) == (
+        f"{path}: Pinocchio rejected this URDF: Joint [joint1] is of type REVOLUTE but it "
+        "does not specify limits"
+    )
+    os.write(2, b"after\n")  # descriptor 2 is back
+    assert capfd.readouterr().err == "after\n"
+
+
+# --- mimic joints ----------------------------------------------------------------------------
+
+
+def mimic_urdf(tmp_path: Path, joint: str, master: str, multiplier: float, offset: float) -> Path:
+    """spatial_chain.urdf where ``joint`` mimics ``master``."""
+    text = SPATIAL_URDF.read_text(encoding="utf-8")
+    head = f'<joint name="{joint}" '
+    end = text.index("</joint>", text.index(head))
+    mimic = f'<mimic joint="{master}" multiplier="{multiplier}" offset="{offset}"/>\n  '
+    return write(tmp_path, "mimic.urdf", text[:end] + mimic + text[end:])
+
+
+def test_a_controlled_mimic_joint_is_refused() -> None:
+    # panda_finger_joint2 mimics panda_finger_joint1, locked when the tip is the right finger
+    with pytest.raises(ModelError) as info:
+        load_robot("panda", "panda_rightfinger", "xyz")
+    check_message(
+        info,
+        "joint 'panda_finger_joint2' on the chain to 'panda_rightfinger' mimics joint "
+        "'panda_finger_joint1', which is locked",
+        "choose a tip before it (such as 'panda_hand')",
+        "--lock panda_finger_joint2=VALUE",
+    )
+    assert info.value.argument == "tip"
+    # locked by the user, it leaves the chain
+    robot = load_robot("panda", "panda_rightfinger", "xyz", locked={"panda_finger_joint2": 0.01})
+    assert robot.joint_names == tuple(f"panda_joint{k}" for k in range(1, 8))
+    assert robot.locked["panda_finger_joint2"] == 0.01
+
+
+def test_a_mimic_joint_whose_master_is_on_the_chain_is_refused(tmp_path: Path) -> None:
+    path = mimic_urdf(tmp_path, "joint4", "joint2", 0.5, 0.0)
+    with pytest.raises(ModelError) as info:
+        load_robot(path, "tool", "xyz")
+    check_message(info, "'joint4'", "mimics joint 'joint2', which is also on the chain")
+    check_message(info, "(such as 'link3_flange')")
+
+
+def test_a_locked_mimic_joint_follows_its_master(tmp_path: Path) -> None:
+    # the fingers' chain: the master is controlled, the mimic joint off the chain keeps working
+    robot = load_robot("panda", "panda_leftfinger", "xyz")
+    assert robot.joint_names[-1] == "panda_finger_joint1" and robot.nv == 8
+    assert robot.locked == {"panda_finger_joint2": 0.0}
+    # joint6 mimics joint5 (continuous): locked at multiplier * q5 + offset
+    path = mimic_urdf(tmp_path, "joint6", "joint5", -0.5, 0.1)
+    robot = load_robot(path, "link4", "xyz", locked={"joint5": 0.4})
+    assert robot.locked == {"joint5": 0.4, "joint6": pytest.approx(-0.5 * 0.4 + 0.1)}

@@ -4,19 +4,26 @@
 (joint names, kinds, axes, limits, configuration and velocity indices), nq and nv, the mass of
 each moving body, the frames, the locked joints and their values, the task and its redundancy
 r = n - m, and the collision links. :func:`format_inspection` turns that into a text report.
+:func:`compute_default_tip` picks a tip for a robot given without one. The joint types and
+mimic relations of the locked joints are read from the URDF by yourdfpy
+(:mod:`vffnull.model.description`), as the URDF checks read them.
 """
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from vffnull.errors import ModelError
+from vffnull.model.chains import default_tip
+from vffnull.model.description import UrdfDescription, read_description
 from vffnull.model.joints import JointInfo
-from vffnull.model.robot import Robot
+from vffnull.model.robot import Robot, resolve_urdf
 
 __all__ = [
     "BodyMass",
@@ -24,6 +31,7 @@ __all__ = [
     "FrameInfo",
     "Inspection",
     "LockedJoint",
+    "compute_default_tip",
     "compute_inspection",
     "format_inspection",
 ]
@@ -69,11 +77,14 @@ class LockedJoint:
         name: The joint's name.
         value: The value it was locked at.
         unit: ``"rad"`` or ``"m"`` (empty when the joint's type could not be read).
+        mimics: The joint it mimics in the URDF (its value was taken from that joint's when
+            none was given), or empty.
     """
 
     name: str
     value: float
     unit: str
+    mimics: str = ""
 
 
 @dataclass(frozen=True)
@@ -154,9 +165,16 @@ def compute_inspection(robot: Robot) -> Inspection:
         )
         for j in range(1, model.njoints)
     )
-    kinds = _urdf_joint_types(robot.urdf)
+    description = _description(robot.urdf)
+    kinds = description.joint_types if description is not None else {}
+    mimics = description.mimics if description is not None else {}
     locked = tuple(
-        LockedJoint(name, float(value), _UNITS.get(kinds.get(name, ""), ""))
+        LockedJoint(
+            name,
+            float(value),
+            _UNITS.get(kinds.get(name, ""), ""),
+            mimics[name].master if name in mimics else "",
+        )
         for name, value in robot.locked.items()
     )
     counts: dict[str, int] = {}
@@ -237,8 +255,12 @@ def format_inspection(ins: Inspection) -> str:
     out += _table(rows)
     out += ["", f"locked joints ({len(ins.locked)})"]
     if ins.locked:
-        rows = [["joint", "value"]]
-        rows += [[lj.name, f"{lj.value:.6g} {lj.unit}".rstrip()] for lj in ins.locked]
+        mimic = any(lj.mimics for lj in ins.locked)
+        rows = [["joint", "value", "mimics"][: 2 + mimic]]
+        rows += [
+            [lj.name, f"{lj.value:.6g} {lj.unit}".rstrip(), lj.mimics][: 2 + mimic]
+            for lj in ins.locked
+        ]
         out += _table(rows)
     else:
         out.append("  none: every joint of the URDF is on the controlled chain")
@@ -271,10 +293,32 @@ def _table(rows: list[list[str]]) -> list[str]:
     return lines
 
 
-def _urdf_joint_types(urdf: Path) -> dict[str, str]:
-    """Joint name -> URDF joint type, read from the file (empty if it cannot be read)."""
+def _description(urdf: Path) -> UrdfDescription | None:
+    """What yourdfpy reads of the URDF (None if it cannot be read again)."""
     try:
-        root = ET.parse(urdf).getroot()
-    except (ET.ParseError, OSError):
-        return {}
-    return {j.get("name", ""): j.get("type", "") for j in root.iter("joint")}
+        return read_description(urdf, urdf.read_bytes(), ())
+    except (OSError, KeyError, ValueError, TypeError, AttributeError):
+        return None
+
+
+def compute_default_tip(
+    source: str | os.PathLike[str], package_dirs: Sequence[str | os.PathLike[str]] = ()
+) -> str:
+    """The tip ``vffnull inspect`` takes when given none: the link at the end of the longest
+    moving chain that holds no mimic joint (:func:`vffnull.model.chains.default_tip`).
+
+    Args:
+        source: A URDF path or a robot name (as for :func:`~vffnull.model.robot.load_robot`).
+        package_dirs: Extra folders for mesh paths.
+
+    Raises:
+        ModelError: The URDF is refused by its checks, or no link of it moves.
+    """
+    from vffnull.model.urdf_checks import check_urdf, read_urdf_model
+
+    path, dirs = resolve_urdf(source, package_dirs)
+    description = check_urdf(path, dirs)
+    tip = default_tip(read_urdf_model(path), description.mimics)
+    if tip is None:
+        raise ModelError(f"{path}: no link of this URDF moves; there is no chain to control")
+    return tip

@@ -12,11 +12,14 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from vffnull.errors import ModelError
+from vffnull.model.chains import compute_chain, find_frame, mimic_locked_value, mimic_on_chain
+from vffnull.model.description import MimicJoint, unique_folders
 from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
 from vffnull.model.state import check_vector
@@ -219,28 +222,30 @@ def load_robot(
     from vffnull.model.urdf_checks import check_urdf, read_urdf
 
     the_task = task if isinstance(task, Task) else Task.parse(task)
-    path, dirs = resolve_urdf(source, package_dirs)
-    check_urdf(path, dirs)
-    full, collision, visual = read_urdf(path, dirs)
-    return _reduce(full, collision, visual, path, tip, the_task, dict(locked or {}), dirs)
+    path, found_dirs = resolve_urdf(source, package_dirs)
+    dirs = unique_folders(found_dirs)
+    description = check_urdf(path, dirs)
+    full, collision, visual = read_urdf(path, dirs, description)
+    parts = _Parts(full, collision, visual, path, os.fspath(source), description.mimics)
+    return _reduce(parts, tip, the_task, dict(locked or {}), dirs)
+
+
+class _Parts(NamedTuple):
+    """The full model of a URDF and what is needed to reduce it."""
+
+    full: pin.Model
+    collision: pin.GeometryModel
+    visual: pin.GeometryModel
+    path: Path
+    source: str
+    mimics: Mapping[str, MimicJoint]
 
 
 def _reduce(
-    full: pin.Model,
-    collision: pin.GeometryModel,
-    visual: pin.GeometryModel,
-    path: Path,
-    tip: str,
-    task: Task,
-    locked_values: dict[str, float],
-    dirs: list[Path],
+    parts: _Parts, tip: str, task: Task, locked_values: dict[str, float], dirs: list[Path]
 ) -> Robot:
-    frame_names = [f.name for f in full.frames]
-    if tip not in frame_names:
-        raise ModelError(
-            f"{path}: no frame named {tip!r}; frames: {', '.join(frame_names[1:])}",
-            argument="tip",
-        )
+    full, path = parts.full, parts.path
+    tip_frame = find_frame(full, tip, path, parts.source)
     for jid in range(1, full.njoints):
         kind = full.joints[jid].shortname()
         if "FreeFlyer" in kind or "Planar" in kind or "Spherical" in kind:
@@ -248,12 +253,9 @@ def _reduce(
                 f"{path}: joint {full.names[jid]!r} is a {kind}: vffnull controls fixed-base "
                 "serial arms with revolute, continuous and prismatic joints"
             )
-    chain: list[int] = []
-    jid = full.frames[full.getFrameId(tip)].parentJoint
-    while jid > 0:
-        chain.append(jid)
-        jid = full.parents[jid]
-    chain.reverse()
+    chain = compute_chain(full, tip_frame)
+    taken = mimic_on_chain(full, chain, parts.mimics, locked_values, path, tip)
+    chain = [j for j in chain if j not in taken]
     joint_names = list(full.names)[1:]
     chain_names = {full.names[j] for j in chain}
     for name in locked_values:
@@ -272,17 +274,20 @@ def _reduce(
     q_ref = pin.neutral(full)
     to_lock = [j for j in range(1, full.njoints) if j not in chain]
     locked_report: dict[str, float] = {}
-    for j in to_lock:
+    # mimic joints last: a locked mimic joint the user gives no value follows its master
+    for j in sorted(to_lock, key=lambda j: full.names[j] in parts.mimics):
         name = full.names[j]
-        value = float(locked_values.get(name, 0.0))
         jmodel = full.joints[j]
+        value = float(locked_values.get(name, q_ref[jmodel.idx_q] if jmodel.nq == 1 else 0.0))
+        if name in parts.mimics and name not in locked_values:
+            value = mimic_locked_value(full, q_ref, parts.mimics[name], value)
         if jmodel.nq == 2:  # continuous
             q_ref[jmodel.idx_q : jmodel.idx_q + 2] = (np.cos(value), np.sin(value))
-        elif name in locked_values:
-            q_ref[jmodel.idx_q] = value
         else:
-            value = float(q_ref[jmodel.idx_q])
+            q_ref[jmodel.idx_q] = value
         locked_report[name] = value
+    locked_report = {full.names[j]: locked_report[full.names[j]] for j in to_lock}
+    collision, visual = parts.collision, parts.visual
     if to_lock:
         model, (collision_r, visual_r) = pin.buildReducedModel(
             full, [collision, visual], to_lock, q_ref

@@ -1,10 +1,15 @@
-"""Checks on a URDF file before Pinocchio reads it (XML, size, base joint, meshes), and
-Pinocchio's reading of it with its errors on one line.
+"""Checks on a URDF file before Pinocchio reads it (XML, size, joints, mimic joints, meshes),
+and Pinocchio's reading of it with its errors on one line.
 
 Pinocchio's own errors on a bad URDF are terse (or a crash); these checks name the file, the
-element and what is valid first. What is left to Pinocchio is read by :func:`read_urdf`: the
-URDF parser's messages (urdfdom's ``Error:`` lines, which it writes straight to the process's
-standard error) and coal's multi-line mesh errors become one line of a :class:`ModelError`.
+element and what is valid first. The XML is parsed strictly here (ElementTree: well-formed,
+a ``<robot>`` root, its size), then by yourdfpy for its contents
+(:mod:`vffnull.model.description`: joints, ``<mimic>``, meshes resolved as Pinocchio resolves
+them). What is left to Pinocchio is read by :func:`read_urdf` with descriptor 2 redirected:
+the URDF parser's messages (urdfdom's ``Error:`` lines, which it writes straight to the
+process's standard error, before any exception) never reach the terminal, the first becomes
+the message of the :class:`ModelError`; a mesh file that coal cannot read becomes one line
+naming the link, the mesh and the cause.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from typing import TypeVar
 import pinocchio as pin
 
 from vffnull.errors import ModelError
+from vffnull.model.description import UrdfDescription, read_description, search_folders
 
 __all__ = [
     "MAX_LINKS",
@@ -28,7 +34,6 @@ __all__ = [
     "check_urdf",
     "read_urdf",
     "read_urdf_model",
-    "resolve_mesh_path",
 ]
 
 _T = TypeVar("_T")
@@ -45,40 +50,16 @@ MAX_MOVING_JOINTS = 200
 _SOURCE_LINES = ("From file:", "in function:", "at line:", "at line ")
 
 
-def resolve_mesh_path(filename: str, urdf: Path, package_dirs: Sequence[Path]) -> Path | None:
-    """Resolve a URDF mesh ``filename`` the way Pinocchio does.
-
-    Args:
-        filename: The ``filename`` attribute: ``package://pkg/rel``, ``file://abs`` or a path
-            (relative paths are relative to the URDF's folder).
-        urdf: The URDF file.
-        package_dirs: Folders that hold packages (``pkg/rel`` is looked up below each).
-
-    Returns:
-        The existing file, or None when it cannot be found.
-    """
-    if filename.startswith("package://"):
-        rel = filename[len("package://") :]
-        for folder in package_dirs:
-            candidate = folder / rel
-            if candidate.is_file():
-                return candidate
-        return None
-    if filename.startswith("file://"):
-        candidate = Path(filename[len("file://") :])
-    else:
-        candidate = Path(filename)
-        if not candidate.is_absolute():
-            candidate = urdf.parent / candidate
-    return candidate if candidate.is_file() else None
-
-
-def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
+def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> UrdfDescription:
     """Validate what vffnull needs of a URDF before Pinocchio parses it.
 
     Args:
         urdf: The URDF file.
-        package_dirs: Folders where ``package://`` mesh paths are looked up.
+        package_dirs: Folders where mesh paths are looked up (Pinocchio's, see
+            :mod:`vffnull.model.description`).
+
+    Returns:
+        What yourdfpy read of the file: joints, mimic joints, meshes and the folders searched.
 
     Raises:
         ModelError: The file is missing or unreadable, is not well-formed XML, has no
@@ -88,7 +69,8 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
     if not urdf.is_file():
         raise ModelError(f"{urdf}: no such URDF file")
     try:
-        root = ET.parse(urdf).getroot()
+        content = urdf.read_bytes()
+        root = ET.fromstring(content)
     except ET.ParseError as exc:
         raise ModelError(f"{urdf}: malformed XML: {exc}") from exc
     except OSError as exc:
@@ -96,18 +78,21 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
     if root.tag != "robot":
         raise ModelError(f"{urdf}: the root element is <{root.tag}>, a URDF's is <robot>")
     _check_size(urdf, root)
-    links = {link.get("name") for link in root.findall("link")}
-    for joint in root.findall("joint"):
-        for end in ("parent", "child"):
-            element = joint.find(end)
-            target = element.get("link") if element is not None else None
+    folders = search_folders(package_dirs)
+    try:
+        description = read_description(urdf, content, folders)
+    except (KeyError, ValueError, TypeError, AttributeError) as exc:
+        read_urdf_model(urdf)  # Pinocchio's message when it refuses the file too
+        raise ModelError(f"{urdf}: cannot read this URDF: {_reading_error(exc)}") from exc
+    links = set(description.links)
+    for joint in description.urdf.robot.joints:
+        for end, target in (("parent", joint.parent), ("child", joint.child)):
             if target not in links:
                 raise ModelError(
-                    f"{urdf}: joint {joint.get('name', '?')!r}: {end} link {target!r} is not a "
-                    f"<link> of this URDF; links: {', '.join(sorted(str(x) for x in links))}"
+                    f"{urdf}: joint {joint.name!r}: {end} link {target!r} is not a "
+                    f"<link> of this URDF; links: {', '.join(sorted(links))}"
                 )
-        kind = joint.get("type", "")
-        name = joint.get("name", "?")
+    for name, kind in description.joint_types.items():
         if kind in ("floating", "planar"):
             raise ModelError(
                 f"{urdf}: joint {name!r} is of type {kind!r}: vffnull controls fixed-base arms; "
@@ -118,18 +103,22 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> None:
                 f"{urdf}: joint {name!r} has type {kind!r}; "
                 f"valid types are {', '.join(_SUPPORTED_JOINTS)}"
             )
-    for link in root.iter("link"):
-        for kind in ("visual", "collision"):
-            for element in link.findall(kind):
-                for mesh in element.iter("mesh"):
-                    filename = mesh.get("filename", "")
-                    if resolve_mesh_path(filename, urdf, package_dirs) is None:
-                        where = ", ".join(str(p) for p in package_dirs) or "none"
-                        raise ModelError(
-                            f"{urdf}: link {link.get('name')!r}: {kind} mesh {filename!r} "
-                            f"not found (relative to the URDF's folder, package folders: {where}); "
-                            "pass package_dirs / --package-dir or fix the path"
-                        )
+    for mesh in description.meshes:
+        if mesh.path is None:
+            where = ", ".join(str(p) for p in folders) or "none"
+            raise ModelError(
+                f"{urdf}: link {mesh.link!r}: {mesh.kind} mesh {mesh.filename!r} not found "
+                f"(searched in: {where}); pass --package-dir (robot.package_dirs in a scenario) "
+                "or fix the path"
+            )
+    return description
+
+
+def _reading_error(exc: Exception) -> str:
+    """yourdfpy's failure in words (a KeyError is a missing attribute)."""
+    if isinstance(exc, KeyError):
+        return f"an element lacks its required attribute {exc}"
+    return str(exc) or type(exc).__name__
 
 
 def _check_size(urdf: Path, root: ET.Element) -> None:
@@ -187,27 +176,31 @@ def _one_line(text: str) -> str:
 
 
 def read_urdf(
-    urdf: Path, package_dirs: Sequence[Path]
+    urdf: Path, package_dirs: Sequence[Path], description: UrdfDescription | None = None
 ) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
     """Pinocchio's model of a URDF, and its collision and visual geometry.
 
     Args:
         urdf: The URDF file (checked by :func:`check_urdf` first).
-        package_dirs: Folders where ``package://`` mesh paths are looked up.
+        package_dirs: Folders where mesh paths are looked up.
+        description: What :func:`check_urdf` returned, to name the link of a mesh file that
+            coal cannot read.
 
     Raises:
-        ModelError: Pinocchio or its URDF parser rejects the file; the message is one line
-            (the parser's first complaint, or the library's message without its source lines).
+        ModelError: Pinocchio or its URDF parser rejects the file, or coal cannot read a mesh
+            file; the message is one line (the parser's first complaint, the link, mesh and
+            cause of a mesh, or the library's message without its source lines).
     """
     dirs = [str(d) for d in package_dirs]
+    model = _quietly(urdf, lambda: pin.buildModelFromUrdf(str(urdf)))
+    geometry = []
+    for kind, word in ((pin.COLLISION, "collision"), (pin.VISUAL, "visual")):
 
-    def build() -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
-        model = pin.buildModelFromUrdf(str(urdf))
-        collision = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION, package_dirs=dirs)
-        visual = pin.buildGeomFromUrdf(model, str(urdf), pin.VISUAL, package_dirs=dirs)
-        return model, collision, visual
+        def build(kind: pin.GeometryType = kind) -> pin.GeometryModel:
+            return pin.buildGeomFromUrdf(model, str(urdf), kind, package_dirs=dirs)
 
-    return _quietly(urdf, build)
+        geometry.append(_quietly(urdf, build, _MeshNamer(urdf, description, word)))
+    return model, geometry[0], geometry[1]
 
 
 def read_urdf_model(urdf: Path) -> pin.Model:
@@ -215,8 +208,40 @@ def read_urdf_model(urdf: Path) -> pin.Model:
     return _quietly(urdf, lambda: pin.buildModelFromUrdf(str(urdf)))
 
 
-def _quietly(urdf: Path, build: Callable[[], _T]) -> _T:
-    """Run ``build`` with the parser's output captured; its errors as one-line ModelErrors."""
+class _MeshNamer:
+    """Turns coal's "Could not load resource" failure into a line naming the link and mesh."""
+
+    _PREFIX = "Could not load resource "
+    _HINT = "Hint: the mesh directory may be wrong."
+
+    def __init__(self, urdf: Path, description: UrdfDescription | None, kind: str) -> None:
+        self.urdf, self.description, self.kind = urdf, description, kind
+
+    def __call__(self, text: str) -> str | None:
+        lines = [line.strip() for line in text.splitlines()]
+        lines = [line.removeprefix("message:").strip() for line in lines]
+        found = [k for k, line in enumerate(lines) if line.startswith(self._PREFIX)]
+        if not found:
+            return None
+        path = lines[found[0]][len(self._PREFIX) :].strip()
+        cause = "; ".join(
+            line.rstrip(".") for line in lines[found[0] + 1 :] if line and line != self._HINT
+        )
+        meshes = self.description.meshes_at(path) if self.description is not None else []
+        meshes = [m for m in meshes if m.kind == self.kind] or meshes
+        if meshes:
+            links = ", ".join(dict.fromkeys(repr(m.link) for m in meshes))
+            what = f"link {links}: {meshes[0].kind} mesh {meshes[0].filename!r} ({path})"
+        else:
+            what = f"{self.kind} mesh {path}"
+        return f"{self.urdf}: {what} cannot be read: {cause or 'coal gives no reason'}"
+
+
+def _quietly(
+    urdf: Path, build: Callable[[], _T], explain: Callable[[str], str | None] | None = None
+) -> _T:
+    """Run ``build`` with the parser's output captured; its errors as one-line ModelErrors
+    (``explain`` may word a failure's text first)."""
     failure: Exception | None = None
     with _captured_fd2() as lines:
         try:
@@ -225,6 +250,9 @@ def _quietly(urdf: Path, build: Callable[[], _T]) -> _T:
             failure = exc
     complaints = [_one_line(line) for line in lines if line.lstrip().startswith("Error:")]
     if failure is not None:
+        worded = explain(str(failure)) if explain is not None else None
+        if worded is not None:
+            raise ModelError(worded) from failure
         detail = complaints[0] if complaints else _one_line(str(failure))
         raise ModelError(f"{urdf}: Pinocchio rejected this URDF: {detail}") from failure
     if complaints:
