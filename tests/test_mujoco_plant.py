@@ -1,7 +1,8 @@
 """MuJoCo as a second, independent plant (``sim.plant = "mujoco"``).
 
 - Case 1 (3 s, the disk's closest approach) on both plants: the minimum clearance, the tracking
-  errors and max |tau| agree to 1e-6 (they agree to about 1e-13).
+  errors and max |tau| agree to 1e-6 (they agree to about 1e-15); with an external force
+  varying in time and two plant steps per tick, the joint angles agree to 1e-12.
 - The Panda's mass matrix and bias forces (MuJoCo's ``mj_fullM`` and ``qfrc_bias`` against
   Pinocchio's CRBA and RNEA(q, v, 0)) agree to 1e-12 at random states; so do those of the
   spatial chain (a continuous joint, nq = 7 != nv = 6, a prismatic joint, a fixed joint) and of
@@ -90,6 +91,27 @@ def test_case1_agrees_on_both_plants() -> None:
     q_diff = np.abs(results["pinocchio"].series["q"] - results["mujoco"].series["q"]).max()
     print(f"case 1, 3 s: max |q difference| [rad]: {q_diff:.1e}")
     assert q_diff < 1e-9
+
+
+def test_scenario_force_and_substeps_reach_the_mujoco_plant() -> None:
+    """An [external_force] varying in time and two plant steps per tick, through the key."""
+    series = {}
+    for plant in ("pinocchio", "mujoco"):
+        overrides = [
+            f"sim.plant={plant}",
+            "sim.dt=0.0005",
+            'external_force.force=[0, "3*sin(2*t)", 0]',
+        ]
+        scenario = load_scenario(CASE1, overrides)
+        assert scenario.sim.substeps == 2
+        result = simulate_run(build_run(scenario), duration=1.0)
+        assert result.status == "ok"
+        series[plant] = result.series
+    without = simulate_run(build_run(load_scenario(CASE1, ["sim.dt=0.0005"])), duration=1.0)
+    q_diff = np.abs(series["pinocchio"]["q"] - series["mujoco"]["q"]).max()
+    print(f"case 1 with a force, 2 substeps, 1 s: max |q difference| [rad]: {q_diff:.1e}")
+    assert q_diff < 1e-12
+    assert np.abs(series["mujoco"]["q"] - without.series["q"]).max() > 1e-4  # the force acted
 
 
 @pytest.mark.parametrize("name", ["panda", "spatial", "planar_locked"])
