@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 
 from vffnull.app.cli import main
+from vffnull.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -240,3 +242,107 @@ def test_readme_lists_every_summary_key_and_when_it_is_null(tmp_path: Path) -> N
                 assert value is not None, key
         assert summary["max_tracking_error_after_settle_m"] is None  # 0.5 s < settle_time
     assert summary["min_clearance_m"] is None  # no obstacle in the last run
+
+
+# --- package folders: --package-dir and robot.package_dirs -----------------------------------
+
+
+def _mesh_case(tmp_path: Path, package_dirs: str | None = None) -> Path:
+    """paper_case1 on a copy of the planar arm whose link1 is drawn by the mesh
+    package://pkg/meshes/link1.stl, which lives in tmp_path/share/; returns the scenario."""
+    mesh = tmp_path / "share" / "pkg" / "meshes" / "link1.stl"
+    mesh.parent.mkdir(parents=True)
+    triangle = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.1, 0, 0)
+    mesh.write_bytes(b"\0" * 80 + struct.pack("<I", 1) + triangle)
+    urdf = (ROOT / "robots" / "planar_4dof.urdf").read_text(encoding="utf-8")
+    visual = urdf.index("<geometry>", urdf.index('<visual name="link1_visual">'))
+    end = urdf.index("</geometry>", visual)
+    urdf = (
+        urdf[:visual] + '<geometry><mesh filename="package://pkg/meshes/link1.stl"/>' + urdf[end:]
+    )
+    (tmp_path / "robot").mkdir()
+    (tmp_path / "robot" / "arm.urdf").write_text(urdf, encoding="utf-8")
+    text = (SCENARIOS / "paper_case1.toml").read_text(encoding="utf-8")
+    assert text.count('urdf = "../robots/planar_4dof.urdf"') == 1
+    own = 'urdf = "../robot/arm.urdf"'
+    if package_dirs is not None:
+        own += f"\npackage_dirs = {package_dirs}"
+    (tmp_path / "scenario").mkdir()
+    scenario = tmp_path / "scenario" / "case.toml"
+    scenario.write_text(text.replace('urdf = "../robots/planar_4dof.urdf"', own), encoding="utf-8")
+    return scenario
+
+
+def _run(scenario: Path, out: Path, *extra: str) -> int:
+    args = ["run", str(scenario), "--out", str(out), "--duration", "0.05", "--no-plots"]
+    return main([*args, "--no-replay", "--quiet", *extra])
+
+
+def test_run_takes_package_folders(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    scenario = _mesh_case(tmp_path)
+    assert _run(scenario, tmp_path / "out0") == 2
+    err = capsys.readouterr().err
+    assert "link 'link1': visual mesh 'package://pkg/meshes/link1.stl' not found" in err
+    assert "pass --package-dir (robot.package_dirs in a scenario)" in err
+    folders = err.split("searched in: ")[1].split(")")[0].split(", ")
+    assert len(folders) == len(set(folders)) and str(tmp_path / "robot") in folders
+    # a folder one level too high: searched first, once, and not enough
+    assert _run(scenario, tmp_path / "out1", "--package-dir", str(tmp_path)) == 2
+    folders = capsys.readouterr().err.split("searched in: ")[1].split(")")[0].split(", ")
+    assert folders[0] == str(tmp_path) and len(folders) == len(set(folders))
+    # --package-dir is repeatable and relative to the current folder
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out2"
+    assert _run(scenario, out, "--package-dir", "robot", "--package-dir", "share") == 0
+    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
+    assert _run(scenario, tmp_path / "out3", "--package-dir", "nope") == 2
+    assert f"--package-dir 'nope': no such folder (resolved to '{tmp_path / 'nope'}')" in (
+        capsys.readouterr().err
+    )
+
+
+def test_scenario_package_dirs_are_relative_to_the_scenario(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = _mesh_case(tmp_path, '["../share"]')
+    assert _run(scenario, tmp_path / "out") == 0
+    loaded = load_scenario(scenario)
+    assert loaded.robot.package_dirs == (tmp_path / "share",)
+    assert loaded.raw["robot"]["package_dirs"] == ["../share"]
+    # --package-dir folders come first, absolute
+    first = loaded.with_package_dirs([tmp_path / "robot"])
+    assert first.robot.package_dirs == (tmp_path / "robot", tmp_path / "share")
+    assert first.raw["robot"]["package_dirs"] == [str(tmp_path / "robot"), str(tmp_path / "share")]
+    assert loaded.raw["robot"]["package_dirs"] == ["../share"]
+    for value, message in [
+        ('["../nope"]', "robot.package_dirs[0]: folder not found: '../nope' (resolved against"),
+        ('"../share"', "robot.package_dirs: expected an array of folder names"),
+    ]:
+        sub = tmp_path / f"case{len(value)}"
+        sub.mkdir()
+        assert _run(_mesh_case(sub, value), sub / "out") == 2
+        assert message in capsys.readouterr().err
+
+
+def test_sweep_takes_package_folders(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _mesh_case(tmp_path)
+    sweep = tmp_path / "scenario" / "sweep.toml"
+    sweep.write_text('scenario = "case.toml"\nduration = 0.05\n[grid]\n"field.gamma" = [0.05]\n')
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 2
+    assert "visual mesh 'package://pkg/meshes/link1.stl' not found" in capsys.readouterr().err
+    args = ["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]
+    assert main([*args, "--package-dir", str(tmp_path / "share")]) == 0
+    assert "1 ok" in capsys.readouterr().out
+
+
+def test_inspect_without_tip_takes_the_longest_moving_chain(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # baxter's last link is a sonar ring fixed to the base
+    assert main(["inspect", "baxter"]) == 0
+    assert "tip frame 'r_gripper_l_finger_tip', task 'xyz': m = 3, n = 8 joints" in (
+        capsys.readouterr().out
+    )

@@ -39,6 +39,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USER_ERROR, f"vffnull: error: {message}\n")
 
 
+_PKG_HELP = (
+    "a folder where the URDF's mesh paths (package://, relative) are looked up first; "
+    "repeatable (a scenario's robot.package_dirs come after)"
+)
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="vffnull",
@@ -51,10 +57,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "robot", nargs="?", help="a URDF path or a robot name (shipped or of example-robot-data)"
     )
-    p.add_argument("--tip", help="tip frame (default: the last frame of the URDF)")
+    p.add_argument("--tip", help="tip frame (default: the end of the longest moving chain)")
     p.add_argument("--task", default="xyz", help="controlled tip components, e.g. xy (xyz)")
     p.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
     p.add_argument("--list", action="store_true", help="list the robots example-robot-data ships")
 
     p = sub.add_parser("run", help="simulate a scenario file")
@@ -66,6 +72,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     p.add_argument("--live", action="store_true", help="show the run live in meshcat")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
 
     p = sub.add_parser("demo", help="run the shipped scenarios and print their metrics")
     p.add_argument("--out", default="out", help="output folder (default: out/)")
@@ -87,6 +94,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plots", action="store_true", help="write each run's figures")
     p.add_argument("--replay", action="store_true", help="write each run's replay.html")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
 
     sub.add_parser("scenarios", help="list the shipped scenarios, sweeps and robots")
     return parser
@@ -118,28 +126,14 @@ def _cmd_inspect(args: argparse.Namespace, interrupts: Interrupts) -> int:
 
     tip = args.tip
     if tip is None:
-        tip = _default_tip(args.robot, args.package_dir)
+        from vffnull.model.inspection import compute_default_tip
+
+        tip = compute_default_tip(args.robot, args.package_dir)
     robot = load_robot(
         args.robot, tip, args.task, locked=_parse_locks(args.lock), package_dirs=args.package_dir
     )
     print(format_inspection(compute_inspection(robot)))
     return 0
-
-
-def _default_tip(source: str, package_dirs: Sequence[str]) -> str:
-    """The last body frame of the full model: a guess for robots given without --tip."""
-    import pinocchio as pin
-
-    from vffnull.model.robot import resolve_urdf
-    from vffnull.model.urdf_checks import check_urdf, read_urdf_model
-
-    path, dirs = resolve_urdf(source, package_dirs)
-    check_urdf(path, dirs)
-    model = read_urdf_model(path)
-    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
-    if not bodies:
-        raise VffnullError(f"{path}: this URDF has no link to take as the tip; give --tip")
-    return bodies[-1]
 
 
 def _default_out(name: str) -> str:
@@ -161,13 +155,14 @@ def _run_one(
     live: bool,
     quiet: bool,
     interrupts: Interrupts,
+    package_dirs: Sequence[str] = (),
 ) -> tuple[int, dict]:
     from vffnull.app.outputs import OutputFolder
     from vffnull.app.runner import build_run, simulate_run, write_outputs
     from vffnull.app.summary import compute_summary
     from vffnull.scenario import load_scenario
 
-    scenario = load_scenario(path, overrides)
+    scenario = load_scenario(path, overrides).with_package_dirs(package_dirs)
     if duration is not None:
         scenario = scenario.with_duration(duration)
     out_dir = out if out is not None else _default_out(scenario.name)
@@ -226,6 +221,7 @@ def _cmd_run(args: argparse.Namespace, interrupts: Interrupts) -> int:
         args.live,
         args.quiet,
         interrupts,
+        package_dirs=args.package_dir,
     )
     print(format_summary(s))
     report_status(s, interrupts)

@@ -90,7 +90,9 @@ def build_run(
     source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
     try:
         if robot is None:
-            robot = load_robot(source, spec.tip, spec.task, locked=spec.locked)
+            robot = load_robot(
+                source, spec.tip, spec.task, locked=spec.locked, package_dirs=spec.package_dirs
+            )
     except ModelError as exc:
         # name the scenario key at fault: robot.tip, robot.task, robot.locked or the robot itself
         own = "robot.urdf" if spec.urdf is not None else "robot.example_robot"

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, cast
 
 from vffnull.errors import ScenarioError
@@ -100,6 +101,23 @@ class Checker:
         if not isinstance(value, str) or not value.strip():
             raise self.fail(path, f"expected a non-empty string, {found(value)}")
         return value
+
+    def folders(self, value: object, path: str, base_dir: Path) -> list[tuple[str, Path]]:
+        """An array of existing folders, each as written and resolved against ``base_dir``."""
+        if not isinstance(value, list):
+            raise self.fail(path, f"expected an array of folder names, {found(value)}")
+        out = []
+        for k, item in enumerate(value):
+            text = self.string(item, f"{path}[{k}]")
+            folder = (base_dir / Path(text).expanduser()).resolve()
+            if not folder.is_dir():
+                raise self.fail(
+                    f"{path}[{k}]",
+                    f"folder not found: {text!r} (resolved against the scenario's folder to "
+                    f"{str(folder)!r})",
+                )
+            out.append((text, folder))
+        return out
 
     def boolean(self, value: object, path: str) -> bool:
         """``true`` or ``false``."""

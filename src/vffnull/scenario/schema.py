@@ -84,6 +84,7 @@ ROBOT = Table(
         "locked": Map(),
         "gravity": _L,
         "singularity": _V,
+        "package_dirs": _L,
     },
     frozenset({"tip", "task", "q0"}),
 )

@@ -122,6 +122,7 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
     singularity = c.string(
         d.get("singularity", "damp"), "robot.singularity", choices=_SINGULARITY_MODES
     )
+    package_dirs = c.folders(d.get("package_dirs", []), "robot.package_dirs", base_dir)
     spec = RobotSpec(
         urdf=urdf,
         example_robot=example,
@@ -132,11 +133,13 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
         locked=locked,
         gravity=(gravity[0], gravity[1], gravity[2]),
         singularity=cast(Literal["damp", "raise"], singularity),
+        package_dirs=tuple(folder for _, folder in package_dirs),
     )
     raw.update(tip=tip, task=task, q0=list(q0))
     if q_rest is not None:
         raw["q_rest"] = list(q_rest)
     raw.update(locked=dict(locked), gravity=list(gravity), singularity=singularity)
+    raw["package_dirs"] = [text for text, _ in package_dirs]
     return spec, raw
 
 

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -51,6 +53,9 @@ class RobotSpec:
         gravity: The gravity vector in the world frame [m/s^2].
         singularity: What to do when the task Jacobian loses rank: ``"damp"`` (damped least
             squares) or ``"raise"`` (a :class:`~vffnull.errors.SingularityError`).
+        package_dirs: Folders where the URDF's mesh paths (``package://``, relative) are
+            looked up before the default ones, resolved against the scenario file's folder
+            (they exist); ``vffnull run --package-dir`` puts its folders first.
     """
 
     urdf: Path | None
@@ -62,6 +67,7 @@ class RobotSpec:
     locked: dict[str, float] = dataclasses.field(hash=False)
     gravity: tuple[float, float, float]
     singularity: Literal["damp", "raise"]
+    package_dirs: tuple[Path, ...] = ()
 
     @property
     def rest(self) -> tuple[float, ...]:
@@ -316,6 +322,30 @@ class Scenario:
         raw = copy.deepcopy(self.raw)
         raw["duration"] = duration
         return dataclasses.replace(self, duration=duration, raw=raw)
+
+    def with_package_dirs(self, folders: Sequence[str | os.PathLike[str]]) -> Scenario:
+        """A copy whose robot's mesh paths are looked up in ``folders`` first (the
+        ``--package-dir`` option); relative folders are resolved against the current folder.
+
+        Raises:
+            ScenarioError: A folder that does not exist.
+        """
+        added = []
+        for folder in folders:
+            path = Path(folder).expanduser().resolve()
+            if not path.is_dir():
+                raise ScenarioError(
+                    f"--package-dir {os.fspath(folder)!r}: no such folder "
+                    f"(resolved to {str(path)!r})"
+                )
+            added.append(path)
+        if not added:
+            return self
+        dirs = tuple(added) + self.robot.package_dirs
+        raw = copy.deepcopy(self.raw)
+        raw["robot"]["package_dirs"] = [str(d) for d in dirs]
+        robot = dataclasses.replace(self.robot, package_dirs=dirs)
+        return dataclasses.replace(self, robot=robot, raw=raw)
 
     def trajectories(self) -> tuple[tuple[Trajectory, bool], ...]:
         """Every trajectory of time, each with whether its derivatives are read (the reference)."""

@@ -27,11 +27,13 @@ def _short(text: str, limit: int = 120) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def _blame(spec: SweepSpec, point: SweepPoint, error: VffnullError) -> SweepError:
+def _blame(
+    spec: SweepSpec, point: SweepPoint, error: VffnullError, package_dirs: Sequence[str]
+) -> SweepError:
     grid = {key for key, _ in spec.grid}
     for (key, value), override in zip(point.values, point.overrides, strict=True):
         try:
-            load_run(spec.scenario_path, (override,), spec.duration)
+            load_run(spec.scenario_path, (override,), spec.duration, package_dirs)
         except VffnullError as alone:
             table = "grid" if key in grid else "random"
             return SweepError(
@@ -45,6 +47,7 @@ def check_points(
     spec: SweepSpec,
     points: Sequence[SweepPoint],
     on_point: Callable[[int], None] | None = None,
+    package_dirs: Sequence[str] = (),
 ) -> None:
     """Check that every run of a sweep loads and assembles (see the module docstring).
 
@@ -52,18 +55,19 @@ def check_points(
         spec: The sweep.
         points: Its runs.
         on_point: Called with the count of runs checked so far (a progress line).
+        package_dirs: The ``--package-dir`` folders (absolute).
 
     Raises:
         SweepError: One line that names the sweep file and the key (or the run) at fault.
     """
     try:
-        load_run(spec.scenario_path, (), spec.duration)
+        load_run(spec.scenario_path, (), spec.duration, package_dirs)
     except VffnullError as exc:
         raise SweepError(printable(f"{spec.source}: scenario: {exc}")) from None
     for k, point in enumerate(points):
         try:
-            load_run(spec.scenario_path, point.overrides, spec.duration)
+            load_run(spec.scenario_path, point.overrides, spec.duration, package_dirs)
         except VffnullError as exc:
-            raise _blame(spec, point, exc) from None
+            raise _blame(spec, point, exc, package_dirs) from None
         if on_point is not None:
             on_point(k + 1)

@@ -15,7 +15,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Generator
+from collections.abc import Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -79,7 +79,7 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
+def _warm_kernels(spec: SweepSpec, stream: TextIO | None, package_dirs: Sequence[str]) -> None:
     """Load the numba kernels here, compiling them once if numba's cache lacks them or holds
     them for an older source (two ticks of the scenario), so that the workers load them
     instead of each compiling them."""
@@ -90,7 +90,7 @@ def _warm_kernels(spec: SweepSpec, stream: TextIO | None) -> None:
             file=stream,
             flush=True,
         )
-    run = load_run(spec.scenario_path, (), spec.duration)
+    run = load_run(spec.scenario_path, (), spec.duration, package_dirs)
     if simulate_run(run, duration=2 * run.scenario.controller.period).status == "interrupted":
         raise KeyboardInterrupt  # simulate turns Ctrl-C into a status: here it stops the sweep
 
@@ -138,6 +138,7 @@ def run_sweep(
     plots: bool = False,
     replay: bool = False,
     stream: TextIO | None = sys.stderr,
+    package_dirs: Sequence[str | os.PathLike[str]] = (),
 ) -> SweepOutcome:
     """Run a sweep (see the module docstring).
 
@@ -152,6 +153,8 @@ def run_sweep(
         plots: Write each run's figures.
         replay: Write each run's replay.html.
         stream: Where progress and notices go (None: nowhere).
+        package_dirs: Folders where the URDF's mesh paths are looked up first (the
+            ``--package-dir`` option; relative to the current folder).
 
     Raises:
         SweepError: A bad sweep file, key or value, folder, worker count, or no Ray with
@@ -159,6 +162,7 @@ def run_sweep(
     """
     spec = load_sweep(path)
     points = expand(spec)
+    dirs = tuple(str(Path(d).expanduser().resolve()) for d in package_dirs)
     n_workers = default_workers() if workers is None else workers
     if n_workers < 1:
         raise SweepError(f"--workers must be >= 1, got {n_workers}")
@@ -170,7 +174,7 @@ def run_sweep(
     folder.check(force)
     if stream is not None and len(points) >= 200:
         print(f"vffnull: checking the {len(points)} runs", file=stream, flush=True)
-    check_points(spec, points)
+    check_points(spec, points, package_dirs=dirs)
     by_id = {p.run_id: p for p in points}
     rows: dict[str, dict[str, Any]] = {}
     interrupted = False
@@ -187,10 +191,16 @@ def run_sweep(
         progress = SweepProgress(len(points), old_ok, skipped - old_ok, stream is not None, stream)
         try:
             if todo:
-                _warm_kernels(spec, stream)
+                _warm_kernels(spec, stream, dirs)
                 tasks = [
                     RunTask(
-                        p.run_id, str(spec.scenario_path), p.overrides, spec.duration, plots, replay
+                        p.run_id,
+                        str(spec.scenario_path),
+                        p.overrides,
+                        spec.duration,
+                        plots,
+                        replay,
+                        dirs,
                     )
                     for p in todo
                 ]
@@ -284,6 +294,7 @@ def sweep_command(args: Any, interrupts: Interrupts | None = None) -> int:
         plots=args.plots,
         replay=args.replay,
         stream=None if args.quiet else sys.stderr,
+        package_dirs=getattr(args, "package_dir", ()),
     )
     print(format_outcome(outcome))
     if outcome.interrupted:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import signal
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,6 +46,7 @@ class RunTask:
         duration: The sweep's duration [s], or None for the scenario's.
         plots: Write the figures.
         replay: Write replay.html.
+        package_dirs: Folders for the URDF's mesh paths, first (``--package-dir``; absolute).
     """
 
     run_id: str
@@ -53,6 +55,7 @@ class RunTask:
     duration: float | None
     plots: bool = False
     replay: bool = False
+    package_dirs: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -85,17 +88,22 @@ def ignore_sigint() -> None:
 def _robot_key(scenario: Scenario) -> tuple[object, ...]:
     spec = scenario.robot
     source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
-    return (source, spec.tip, spec.task, tuple(sorted(spec.locked.items())))
+    return (source, spec.tip, spec.task, tuple(sorted(spec.locked.items())), spec.package_dirs)
 
 
-def load_run(scenario_file: str | Path, overrides: tuple[str, ...], duration: float | None) -> Run:
-    """The assembled run of a scenario with overrides, as ``vffnull run`` makes it, with the
-    robot loaded at most once per process.
+def load_run(
+    scenario_file: str | Path,
+    overrides: tuple[str, ...],
+    duration: float | None,
+    package_dirs: Sequence[str] = (),
+) -> Run:
+    """The assembled run of a scenario with overrides (and ``--package-dir`` folders), as
+    ``vffnull run`` makes it, with the robot loaded at most once per process.
 
     Raises:
         VffnullError: The scenario, its overrides or its robot are refused.
     """
-    scenario = load_scenario(scenario_file, overrides)
+    scenario = load_scenario(scenario_file, overrides).with_package_dirs(package_dirs)
     if duration is not None:
         scenario = scenario.with_duration(duration)
     key = _robot_key(scenario)
@@ -121,7 +129,7 @@ def execute(task: RunTask) -> RunResult:
     the sweep)."""
     start = time.perf_counter()
     try:
-        run = load_run(task.scenario, task.overrides, task.duration)
+        run = load_run(task.scenario, task.overrides, task.duration, task.package_dirs)
         with tempfile.TemporaryDirectory(prefix="vffnull-run-") as tmp:
             out = run_scenario(run, tmp, plots=task.plots, replay=task.replay)
             files = _read_tree(Path(tmp))
