@@ -4,10 +4,11 @@ The URDF is parsed by yourdfpy (``yourdfpy.URDF.load`` without its scene graph a
 loading meshes: 2 ms for the Panda, 17 ms for Talos's 60 links, against seconds for Pinocchio
 and coal to load the meshes). yourdfpy reads every URDF of example-robot-data that Pinocchio
 reads, gives the joints' types and ``<mimic>`` elements and each link's visual and collision
-meshes, and its ``filename_handler`` hook is where mesh paths are resolved: vffnull gives it
-:func:`resolve_mesh_path`, which follows Pinocchio's rule rather than yourdfpy's own (that one
-also tries the URDF's parent folders and drops the package name, so it finds meshes Pinocchio
-does not). yourdfpy does not refuse malformed XML (it recovers and logs), so
+meshes. Mesh paths are resolved by :func:`resolve_mesh_path`, which follows Pinocchio's rule;
+it is also the parsed URDF's ``filename_handler`` (so that ``validate_filenames`` or meshes
+loaded from it find the same files), in place of yourdfpy's default, which also tries the
+URDF's parent folders and drops the package name, and so finds meshes Pinocchio does not.
+yourdfpy does not refuse malformed XML (it recovers and logs), so
 :func:`~vffnull.model.urdf_checks.check_urdf` parses the XML strictly first.
 
 Pinocchio's rule (``retrieveResourcePath`` with the folders of ``buildGeomFromUrdf``): a
