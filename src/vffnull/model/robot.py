@@ -22,6 +22,7 @@ from vffnull.model.chains import compute_chain, find_frame, mimic_locked_value, 
 from vffnull.model.description import MimicJoint, unique_folders
 from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
+from vffnull.model.meshes import prepare_collision_geometry
 from vffnull.model.state import check_vector
 from vffnull.model.task import Task
 from vffnull.resources import find_shipped_robot
@@ -305,6 +306,7 @@ def _reduce(
             "or fewer task components",
             argument="tip",
         )
+    prepare_collision_geometry(model, collision_r, visual_r, path)
     joints = tuple(describe_joint(model, j) for j in range(1, model.njoints))
     robot = Robot(
         name=model.name or path.stem,
