@@ -20,7 +20,6 @@ from typing import Any
 from vffnull.app.interrupts import Interrupts, caused_by_interrupt
 from vffnull.app.report import (
     EXIT_USER_ERROR,
-    Progress,
     exit_code,
     fmt,
     format_summary,
@@ -158,6 +157,7 @@ def _run_one(
     package_dirs: Sequence[str] = (),
 ) -> tuple[int, dict]:
     from vffnull.app.outputs import OutputFolder
+    from vffnull.app.progress import RunProgress
     from vffnull.app.runner import build_run, simulate_run, write_outputs
     from vffnull.app.summary import compute_summary
     from vffnull.scenario import load_scenario
@@ -170,8 +170,10 @@ def _run_one(
         try:
             _compile_notice()
             run = build_run(scenario)
-            progress = Progress(scenario.name, not quiet)
-            callbacks: list[Callable[[Any], None]] = [interrupts.check, progress]
+            progress = RunProgress(scenario.name, not quiet)
+            callbacks: list[Callable[[Any], None]] = [interrupts.check]
+            if not quiet:
+                callbacks.append(progress)
             viewer = None
             try:
                 if live:

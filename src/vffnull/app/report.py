@@ -1,5 +1,5 @@
-"""What ``vffnull run`` tells the terminal: the progress bar, the summary, the run's status,
-and its exit code.
+"""What ``vffnull run`` tells the terminal: the summary, the run's status, and its exit code
+(the progress bar is :mod:`vffnull.app.progress`).
 
 Every text that comes from the user's files (names, paths, error messages) goes through
 :func:`vffnull.app.terminal.printable`.
@@ -8,7 +8,6 @@ Every text that comes from the user's files (names, paths, error messages) goes 
 from __future__ import annotations
 
 import sys
-import time
 from typing import Any
 
 from vffnull.app.interrupts import Interrupts
@@ -19,7 +18,6 @@ __all__ = [
     "EXIT_DIVERGED",
     "EXIT_OK",
     "EXIT_USER_ERROR",
-    "Progress",
     "exit_code",
     "fmt",
     "format_summary",
@@ -32,40 +30,6 @@ EXIT_USER_ERROR = 2
 EXIT_DIVERGED = 3
 EXIT_CODES = {"ok": EXIT_OK, "diverged": EXIT_DIVERGED, "failed": EXIT_DIVERGED}
 """Exit code of each run status; ``"interrupted"`` exits with 128 + the signal's number."""
-
-
-class Progress:
-    """A progress bar on stderr, shown once a run has lasted about a second."""
-
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.label = printable(label)
-        self.enabled = enabled and sys.stderr is not None
-        self.start = time.perf_counter()
-        self.last = 0.0
-        self.shown = False
-
-    def __call__(self, info: object) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if now - self.last < 0.2 or now - self.start < 1.0:
-            return
-        self.last = now
-        k, n = info.k, max(info.n_ticks, 1)  # type: ignore[attr-defined]
-        frac = k / n
-        bar = "#" * int(30 * frac)
-        eta = (now - self.start) * (1 - frac) / max(frac, 1e-9)
-        sys.stderr.write(
-            f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}%  t = {info.t:6.2f} s  "  # type: ignore[attr-defined]
-            f"eta {eta:5.1f} s"
-        )
-        sys.stderr.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def exit_code(s: dict, interrupts: Interrupts) -> int:
