@@ -52,33 +52,27 @@ def parse(text: str, field: str) -> Node:
         ExpressionError: If the text is too long, not valid syntax, outside the whitelist, or has
             a constant part that is undefined.
     """
-    quoted = quote(text)
+
+    def refused(what: str) -> ExpressionError:
+        return ExpressionError(f"{field}: expression {quote(text)} {what}; {ALLOWED_SUMMARY}")
+
     if len(text) > MAX_LENGTH:
-        raise ExpressionError(
-            f"{field}: expression {quoted} is too long ({len(text)} characters, at most "
-            f"{MAX_LENGTH}); {ALLOWED_SUMMARY}"
-        )
+        raise refused(f"is too long ({len(text)} characters, at most {MAX_LENGTH})")
     try:
         tree = ast.parse(text, mode="eval")
     except SyntaxError as exc:
         where = f", column {exc.offset}" if exc.offset else ""
-        raise ExpressionError(
-            f"{field}: expression {quoted} is not valid syntax ({exc.msg}{where}); "
-            f"{ALLOWED_SUMMARY}"
-        ) from None
+        raise refused(f"is not valid syntax ({exc.msg}{where})") from None
     except (ValueError, RecursionError, MemoryError) as exc:
-        raise ExpressionError(
-            f"{field}: expression {quoted} cannot be parsed ({exc}); {ALLOWED_SUMMARY}"
-        ) from None
+        raise refused(f"cannot be parsed ({exc})") from None
     try:
         return _Compiler().build(tree.body)
     except RefusedError as exc:
-        raise ExpressionError(
-            f"{field}: expression {quoted} is not an allowed function of time: found {exc}; "
-            f"{ALLOWED_SUMMARY}"
-        ) from None
+        raise refused(f"is not an allowed function of time: found {exc}") from None
     except EVALUATION_ERRORS as exc:
-        raise ExpressionError(f"{field}: expression {quoted} is undefined: {reason(exc)}") from None
+        raise ExpressionError(
+            f"{field}: expression {quote(text)} is undefined: {reason(exc)}"
+        ) from None
 
 
 def _fold(node: Node) -> Node:
