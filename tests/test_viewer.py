@@ -37,7 +37,6 @@ from vffnull.viz.viewer import (
     ViewerError,
     ViewerStyle,
     auto_force_scale,
-    capsule_mesh,
     sample_frames,
     show,
 )
@@ -202,11 +201,22 @@ def test_auto_force_scale_is_round() -> None:
     assert auto_force_scale(np.zeros((0, 3)), 4.0) == 0.01
 
 
-def test_capsule_mesh_is_closed() -> None:
-    v, f = capsule_mesh(0.1, 0.4, segments=16, rings=4)
-    assert v.shape[1] == 3 and f.shape[1] == 3 and f.max() < len(v)
-    assert np.all(np.abs(np.linalg.norm(v[:, :2], axis=1)) <= 0.1 + 1e-12)
-    np.testing.assert_allclose([v[:, 2].min(), v[:, 2].max()], [-0.3, 0.3])
+def test_capsule_obstacle_is_pinocchios_closed_mesh() -> None:
+    """A capsule obstacle is Pinocchio's capsule mesh: radius and caps where they belong."""
+    import umsgpack
+
+    from vffnull.viz.viewer.objects import _obstacle_object
+    from vffnull.viz.viewer.recorder import _Ids
+
+    obj = _obstacle_object(_Ids(), ViewerStyle(), ObstacleShape("pill", "capsule", 0.1, 0.4, None))
+    data = obj["geometries"][0]["data"]
+    v = np.frombuffer(data["attributes"]["position"]["array"].data, dtype="<f4").reshape(-1, 3)
+    f = np.frombuffer(data["index"]["array"].data, dtype="<u4")
+    assert isinstance(data["index"]["array"], umsgpack.Ext)
+    assert f.size % 3 == 0 and f.max() < len(v)
+    assert np.all(np.linalg.norm(v[:, :2], axis=1) <= 0.1 + 1e-6)
+    np.testing.assert_allclose([v[:, 2].min(), v[:, 2].max()], [-0.3, 0.3], atol=1e-6)
+    assert obj["object"]["uuid"].startswith("vffnull-obj-")
 
 
 # ------------------------------------------------------------------------------------ replay
@@ -302,6 +312,48 @@ def test_panda_replay_sizes(tmp_path: Path) -> None:
     cc = decode_commands(compact)
     geo = next(c for c in cc if c["type"] == "set_object" and "/robot/" in c["path"])
     assert geo["object"]["geometries"][0]["type"] == "BufferGeometry"
+
+
+def test_command_envelopes_are_meshcats_lowering() -> None:
+    from vffnull.viz.viewer import _import_meshcat
+
+    _import_meshcat()
+    from meshcat.commands import SetProperty, SetTransform
+    from meshcat.path import Path as MeshcatPath
+
+    from vffnull.viz.viewer.commands import _set_property, _set_transform
+
+    m = np.arange(16.0).reshape(4, 4)
+    path = MeshcatPath(("meshcat", "vffnull", "robot"))
+    assert _set_transform("/meshcat/vffnull/robot", m) == SetTransform(m, path).lower()
+    assert _set_property("/meshcat/vffnull/robot", "visible", False) == (
+        SetProperty("visible", False, path).lower()
+    )
+
+
+def test_robot_colour_over_collada_meshes_draws_coals_triangles(tmp_path: Path) -> None:
+    data = panda_replay_data(seconds=0.2)
+    out = save_replay(tmp_path / "blue.html", data, style=ViewerStyle(robot_color=(0, 0, 1, 1)))
+    meshes = [
+        c for c in decode_commands(out) if c["type"] == "set_object" and "/robot/" in c["path"]
+    ]
+    assert len(meshes) == len(data.visual_model.geometryObjects)
+    for c in meshes:
+        assert c["object"]["geometries"][0]["type"] == "BufferGeometry"
+        assert c["object"]["materials"][0]["color"] == 0x0000FF
+
+
+def test_building_a_replay_opens_no_socket(
+    planar: ReplayData, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """meshcat's Visualizer records into a window of ours: no server, no ZMQ, no network."""
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError(f"a socket was opened: {args}")
+
+    monkeypatch.setattr(socket, "socket", refuse)
+    monkeypatch.setattr(subprocess, "Popen", refuse)
+    assert "vff-info" in replay_html(planar, fps=5)
 
 
 def test_a_static_base_below_the_plane_keeps_the_top_view(tmp_path: Path) -> None:

@@ -1,5 +1,10 @@
 """Self-contained HTML replays of a run (no server, no network: opens from ``file://``).
 
+Kept rather than meshcat's ``Visualizer.static_html()``: that asks a running meshcat server
+for its scene over ZMQ (no page without a server), holds only the scene as it stands (no
+animation), and loads nothing until every command is in. The commands themselves are meshcat's
+and Pinocchio's (:mod:`vffnull.viz.viewer.recorder`); this module only packs them.
+
 :func:`save_replay` records the meshcat commands that build the scene and its animation
 (``set_object``, ``set_transform``, ``set_property``, ``set_animation``) without any server,
 packs each with msgpack as meshcat's server does, gzips the lot and embeds it as base64 in a

@@ -15,16 +15,24 @@ The scene lives under ``/meshcat/vffnull`` in meshcat's tree: ``robot/<geometry>
 segments are drawn as thin cylinders between the witness points, forces as arrows starting
 at the link's witness point, ``ViewerStyle.force_scale`` metres long per newton.
 
+The objects and commands come from the libraries: Pinocchio's ``MeshcatVisualizer`` loads the
+robot's visual geometry (primitives, Collada, STL, OBJ, URDF colours) and meshcat's geometry,
+command and animation classes build the rest, all recorded through a ``meshcat.Visualizer``
+whose window is a recorder (no server, no network; :mod:`.recorder`). What no library does is
+kept here: the self-contained page (:mod:`vffnull.viz.replay`), the loopback-only server
+(:mod:`.server`), the witness-segment and force overlays (:mod:`.poses`, :mod:`.scene`), the
+camera framing (:mod:`.framing`, :mod:`vffnull.viz.camera`) and the grid sized to the scene.
+
 Nothing is imported from meshcat (slow: it pulls in zmq, tornado, IPython and PIL) before
 it is needed.
 
 Modules: :mod:`.data` (what a replay holds), :mod:`.overlays` (the field's pairs in it),
 :mod:`.style` (colours, sizes, force scale), :mod:`.commands` (meshcat command dicts and where
-they go), :mod:`.geometry` (three.js meshes),
-:mod:`.objects` (the robot's geometries and the obstacles as three.js objects), :mod:`.poses`
-(transforms, the field's segments and arrows), :mod:`.grid`, :mod:`.scene` (the scene tree and
-one time step's commands), :mod:`.framing` (the camera), :mod:`.animation` (a run as one
-meshcat animation), :mod:`.replay_scene` (all the commands of a replay), :mod:`.live` (the
+they go), :mod:`.recorder` (the recording window, the robot through Pinocchio, deterministic
+uuids), :mod:`.geometry` (meshcat primitives), :mod:`.objects` (the obstacles), :mod:`.poses`
+(the field's segments and arrows), :mod:`.grid`, :mod:`.scene` (the scene tree and one time
+step's commands), :mod:`.framing` (the camera), :mod:`.animation` (a run as one meshcat
+animation), :mod:`.replay_scene` (all the commands of a replay), :mod:`.live` (the
 :class:`LiveViewer`), :mod:`.server` (its loopback-only meshcat server subprocess) and
 :mod:`.show`.
 """
@@ -41,7 +49,6 @@ from vffnull.viz.viewer.data import (
     ShapeKind,
 )
 from vffnull.viz.viewer.data import _as_replay_data as _as_replay_data
-from vffnull.viz.viewer.geometry import capsule_mesh
 from vffnull.viz.viewer.live import LiveViewer
 from vffnull.viz.viewer.replay_scene import _replay_scene as _replay_scene
 from vffnull.viz.viewer.scene import ROOT_PATH
@@ -62,7 +69,6 @@ __all__ = [
     "ViewerError",
     "ViewerStyle",
     "auto_force_scale",
-    "capsule_mesh",
     "format_force_scale",
     "sample_frames",
     "save_replay",

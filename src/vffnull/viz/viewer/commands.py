@@ -1,5 +1,11 @@
 """Low-level meshcat commands: plain dicts, lowered as ``meshcat.commands`` would, and sinks.
 
+The objects inside ``set_object`` come from meshcat and Pinocchio (:mod:`.recorder`); the
+envelopes here (``set_object``, ``set_transform``, ``set_property``) are meshcat's lowering
+written out, one line each (tests/test_viewer.py checks them equal to ``SetTransform`` and
+``SetProperty``), because they wrap objects already lowered and run once per node and frame
+in the live viewer. The live viewer's sink hands them to meshcat's own ``ViewerWindow``.
+
 Nothing is imported from meshcat (slow: it pulls in zmq, tornado, IPython and PIL) before
 :func:`_import_meshcat` is called.
 """

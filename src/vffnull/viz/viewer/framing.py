@@ -1,4 +1,9 @@
-"""Framing a scene: the points it spans over a run, and meshcat's camera commands."""
+"""Framing a scene: the points it spans over a run, and meshcat's camera commands.
+
+Kept: Pinocchio's viewer has fixed camera presets and meshcat none; here the camera frames
+what the run sweeps (geometry corners, joints, obstacles, reference; a planar motion is seen
+from above, see :mod:`vffnull.viz.camera`).
+"""
 
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from vffnull.viz.viewer.commands import _set_object
-from vffnull.viz.viewer.geometry import _Ids, _mesh_object, _packed
+from vffnull.viz.viewer.commands import _import_meshcat, _set_object
+from vffnull.viz.viewer.recorder import _Ids, _lowered
 from vffnull.viz.viewer.style import _color_int
 
 __all__: list[str] = []
@@ -64,6 +64,9 @@ def _grid_commands(
     for y in ys:
         segs = _segments_along(np.array([xs[0], y, z]), np.array([xs[-1], y, z]), len(xs) - 1)
         (axes if abs(y) < 1e-9 else minor).append(segs)
+    _import_meshcat()
+    import meshcat.geometry as mg
+
     cmds = []
     for name, parts, color, opacity in (
         ("minor", minor, (0.45, 0.47, 0.5, 1.0), 0.55),
@@ -74,21 +77,9 @@ def _grid_commands(
             cmds.append({"type": "delete", "path": path})
             continue
         pts = np.concatenate(parts).astype(np.float32)
-        geom = {
-            "uuid": ids("geom"),
-            "type": "BufferGeometry",
-            "data": {"attributes": {"position": _packed(pts.T)}},
-        }
-        mat = {
-            "uuid": ids("mat"),
-            "type": "LineBasicMaterial",
-            "color": _color_int(color),
-            "linewidth": 1.0,
-            "transparent": True,
-            "opacity": opacity,
-            "depthWrite": False,
-        }
-        obj = _mesh_object(ids, geom, mat)
-        obj["object"]["type"] = "LineSegments"
-        cmds.append(_set_object(path, obj))
+        mat = mg.LineBasicMaterial(
+            color=_color_int(color), side=0, transparent=True, opacity=opacity, depthWrite=False
+        )
+        lines = mg.LineSegments(mg.PointsGeometry(pts.T), mat)
+        cmds.append(_set_object(path, _lowered(ids, lines)))
     return cmds

@@ -1,8 +1,12 @@
-"""Rotations, quaternions and 4x4 transforms; the poses of the field's segments and arrows."""
+"""The poses of the field's segments and arrows (no library draws these overlays).
+
+Each pair's witness segment and force arrow are unit objects along +y, turned, scaled and
+moved per frame; the rotations and transforms are Pinocchio's (``Quaternion.FromTwoVectors``,
+``XYZQUATToSE3``).
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,66 +15,18 @@ from numpy.typing import ArrayLike, NDArray
 __all__: list[str] = []
 
 
-def _rot_y_to(d: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation matrices taking +y to the unit vectors ``d`` (shape (..., 3) -> (..., 3, 3))."""
+def _quat_y_to(d: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Quaternions (x, y, z, w) turning +y onto the unit vectors ``d``, (..., 3) -> (..., 4).
+
+    Pinocchio's (Eigen's) ``Quaternion.FromTwoVectors``, which also turns +y onto -y.
+    """
+    import pinocchio as pin
+
     d = np.asarray(d, dtype=float)
-    shape = d.shape[:-1]
-    d = d.reshape(-1, 3)
     y = np.array([0.0, 1.0, 0.0])
-    out = np.empty((d.shape[0], 3, 3))
-    for i, di in enumerate(d):
-        v = np.cross(y, di)
-        c = float(np.dot(y, di))
-        if c < -1.0 + 1e-9:
-            out[i] = np.diag([1.0, -1.0, -1.0])  # half turn about x
-            continue
-        vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-        out[i] = np.eye(3) + vx + vx @ vx / (1.0 + c)
-    return out.reshape(*shape, 3, 3)
-
-
-def _quat_xyzw(rot: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Quaternions (x, y, z, w) of rotation matrices, shape (..., 3, 3) -> (..., 4)."""
-    r = np.asarray(rot, dtype=float)
-    shape = r.shape[:-2]
-    r = r.reshape(-1, 3, 3)
-    out = np.empty((r.shape[0], 4))
-    for i, ri in enumerate(r):
-        tr = ri[0, 0] + ri[1, 1] + ri[2, 2]
-        if tr > 0:
-            s = 2.0 * math.sqrt(tr + 1.0)
-            out[i] = [
-                (ri[2, 1] - ri[1, 2]) / s,
-                (ri[0, 2] - ri[2, 0]) / s,
-                (ri[1, 0] - ri[0, 1]) / s,
-                0.25 * s,
-            ]
-        elif ri[0, 0] > ri[1, 1] and ri[0, 0] > ri[2, 2]:
-            s = 2.0 * math.sqrt(1.0 + ri[0, 0] - ri[1, 1] - ri[2, 2])
-            out[i] = [
-                0.25 * s,
-                (ri[0, 1] + ri[1, 0]) / s,
-                (ri[0, 2] + ri[2, 0]) / s,
-                (ri[2, 1] - ri[1, 2]) / s,
-            ]
-        elif ri[1, 1] > ri[2, 2]:
-            s = 2.0 * math.sqrt(1.0 + ri[1, 1] - ri[0, 0] - ri[2, 2])
-            out[i] = [
-                (ri[0, 1] + ri[1, 0]) / s,
-                0.25 * s,
-                (ri[1, 2] + ri[2, 1]) / s,
-                (ri[0, 2] - ri[2, 0]) / s,
-            ]
-        else:
-            s = 2.0 * math.sqrt(1.0 + ri[2, 2] - ri[0, 0] - ri[1, 1])
-            out[i] = [
-                (ri[0, 2] + ri[2, 0]) / s,
-                (ri[1, 2] + ri[2, 1]) / s,
-                0.25 * s,
-                (ri[1, 0] - ri[0, 1]) / s,
-            ]
-        out[i] /= np.linalg.norm(out[i])
-    return out.reshape(*shape, 4)
+    flat = d.reshape(-1, 3)
+    out = np.array([pin.Quaternion.FromTwoVectors(y, di).coeffs() for di in flat])
+    return out.reshape(*d.shape[:-1], 4)
 
 
 #: Poses of a node: positions (..., 3) [m], quaternions (x, y, z, w) (..., 4), scales (..., 3).
@@ -114,7 +70,7 @@ def _pair_poses(
     seg_dir = np.where(
         seg_len[..., None] > _TINY, seg_vec / np.maximum(seg_len, _TINY)[..., None], [0, 1, 0]
     )
-    seg_q = _quat_xyzw(_rot_y_to(seg_dir))
+    seg_q = _quat_y_to(seg_dir)
     ones = np.ones_like(seg_len)
     seg_scale = np.stack([ones, np.maximum(seg_len, 1e-6), ones], axis=-1)
 
@@ -122,7 +78,7 @@ def _pair_poses(
     a_len = np.linalg.norm(arrow, axis=-1)
     has = a_len > 1e-6
     a_dir = np.where(has[..., None], arrow / np.maximum(a_len, _TINY)[..., None], [0, 1, 0])
-    a_q = _quat_xyzw(_rot_y_to(a_dir))
+    a_q = _quat_y_to(a_dir)
     head_len = _HEAD_LENGTH_FACTOR * arrow_radius
     # Short arrows: shrink the head with the arrow (head at most 40 % of the arrow).
     head_s = np.clip(0.4 * a_len / head_len, 1e-6, 1.0)
@@ -140,17 +96,11 @@ def _pair_poses(
 
 def _trs(pos: ArrayLike, quat: ArrayLike, scale: ArrayLike) -> NDArray[np.float64]:
     """4x4 transform from translation, quaternion (x, y, z, w) and scale."""
-    x, y, z, w = (float(v) for v in np.asarray(quat, dtype=float))
-    r = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    m = np.eye(4)
-    m[:3, :3] = r * np.asarray(scale, dtype=float)[None, :]
-    m[:3, 3] = np.asarray(pos, dtype=float)
+    import pinocchio as pin
+
+    xyzquat = np.concatenate([np.asarray(pos, dtype=float), np.asarray(quat, dtype=float)])
+    m = pin.XYZQUATToSE3(xyzquat).homogeneous
+    m[:3, :3] *= np.asarray(scale, dtype=float)[None, :]
     return m
 
 

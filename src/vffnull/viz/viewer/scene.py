@@ -17,9 +17,9 @@ from numpy.typing import ArrayLike, NDArray
 from vffnull.errors import StateError
 from vffnull.viz.viewer.commands import _set_object, _set_property, _set_transform
 from vffnull.viz.viewer.data import ObstacleShape, OverlayFrame
-from vffnull.viz.viewer.geometry import _cylinder_geom, _Ids, _material, _mesh_object, _sphere_geom
+from vffnull.viz.viewer.geometry import _cylinder_geom, _sphere_geom
 from vffnull.viz.viewer.grid import _grid_commands
-from vffnull.viz.viewer.objects import _geometry_object, _obstacle_object
+from vffnull.viz.viewer.objects import _obstacle_object
 from vffnull.viz.viewer.poses import (
     _HEAD_LENGTH_FACTOR,
     _HEAD_RADIUS_FACTOR,
@@ -27,6 +27,7 @@ from vffnull.viz.viewer.poses import (
     _translation,
     _trs,
 )
+from vffnull.viz.viewer.recorder import _Ids, _lowered, _mesh, _robot_commands, _safe
 from vffnull.viz.viewer.style import ViewerStyle
 
 __all__ = ["ROOT_PATH"]
@@ -34,10 +35,6 @@ __all__ = ["ROOT_PATH"]
 
 #: Root of vffnull's objects in meshcat's scene tree.
 ROOT_PATH = "/meshcat/vffnull"
-
-
-def _safe(name: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name) or "_"
 
 
 class _Scene:
@@ -113,20 +110,10 @@ class _Scene:
         self.data = model.createData()
         self.geom_data = pin.GeometryData(visual_model)
         cmds: list[dict[str, Any]] = [{"type": "delete", "path": self.prefix}]
-        self.geom_paths = []
-        used: set[str] = set()
-        for i, go in enumerate(visual_model.geometryObjects):
-            name = _safe(go.name)
-            while name in used:
-                name += f"_{i}"
-            used.add(name)
-            path = f"{self.robot_path}/{name}"
-            obj = _geometry_object(self.ids, self.style, go)
-            if obj is None:
-                self.geom_paths.append(None)
-                continue
-            self.geom_paths.append(path)
-            cmds.append(_set_object(path, obj))
+        robot, self.geom_paths = _robot_commands(
+            self.ids, self.style, model, visual_model, self.robot_path
+        )
+        cmds.extend(robot)
         self.obstacles = tuple(obstacles)
         self.obstacle_paths = []
         for ob in self.obstacles:
@@ -135,10 +122,8 @@ class _Scene:
             cmds.append(_set_object(path, _obstacle_object(self.ids, self.style, ob)))
         if with_reference:
             # A marker: drawn over everything (it usually sits inside the tip).
-            mat = _material(self.ids, self.style.reference_color)
-            mat["depthTest"] = False
-            geom = _sphere_geom(self.ids, self.style.reference_radius)
-            ref = _mesh_object(self.ids, geom, mat)
+            geom = _sphere_geom(self.style.reference_radius)
+            ref = _lowered(self.ids, _mesh(geom, self.style.reference_color, depthTest=False))
             ref["object"]["renderOrder"] = 10
             cmds.append(_set_object(self.reference_path, ref))
         self.pair_paths = []
@@ -161,24 +146,18 @@ class _Scene:
             self.pair_paths.append(path)
             if i not in wanted:
                 continue
-            seg = _mesh_object(
+            seg = _lowered(
                 self.ids,
-                _cylinder_geom(self.ids, 1.0, st.segment_radius, st.segment_radius, 12),
-                _material(self.ids, st.segment_color),
+                _mesh(
+                    _cylinder_geom(1.0, st.segment_radius, st.segment_radius, 12), st.segment_color
+                ),
                 unit_up,
             )
-            shaft = _mesh_object(
-                self.ids,
-                _cylinder_geom(self.ids, 1.0, r, r, 16),
-                _material(self.ids, st.force_color),
-                unit_up,
+            shaft = _lowered(
+                self.ids, _mesh(_cylinder_geom(1.0, r, r, 16), st.force_color), unit_up
             )
-            head = _mesh_object(
-                self.ids,
-                _cylinder_geom(self.ids, head_len, 0.0, _HEAD_RADIUS_FACTOR * r, 16),
-                _material(self.ids, st.force_color),
-                head_up,
-            )
+            cone = _cylinder_geom(head_len, 0.0, _HEAD_RADIUS_FACTOR * r, 16)
+            head = _lowered(self.ids, _mesh(cone, st.force_color), head_up)
             cmds.append(_set_object(f"{path}/segment", seg))
             cmds.append(_set_object(f"{path}/shaft", shaft))
             cmds.append(_set_object(f"{path}/head", head))

@@ -1,4 +1,9 @@
-"""The meshcat server subprocess: bound to 127.0.0.1, started, read, and stopped with its group."""
+"""The meshcat server subprocess: bound to 127.0.0.1, started, read, and stopped with its group.
+
+Kept rather than ``meshcat.Visualizer()``'s own server: that one (``meshcat-server``) listens
+on every interface, is never stopped with its parent, and prints its URL on our output. This
+one runs meshcat's own ``ZMQWebSocketBridge`` with its web server bound to the loopback address.
+"""
 
 from __future__ import annotations
 
