@@ -1,4 +1,8 @@
-"""Show a run live in meshcat while it is simulated (``vffnull run --live``)."""
+"""Show a run live in meshcat while it is simulated (``vffnull run --live``).
+
+Only vffnull's side: which of a tick's values the viewer shows. The scene is built by meshcat and
+Pinocchio (see :mod:`vffnull.viz.viewer.recorder`).
+"""
 
 from __future__ import annotations
 

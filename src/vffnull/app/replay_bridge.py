@@ -1,4 +1,8 @@
-"""From a finished run to the 3-D view: :class:`~vffnull.viz.viewer.ReplayData` and replay.html."""
+"""From a finished run to the 3-D view: :class:`~vffnull.viz.viewer.ReplayData` and replay.html.
+
+Only vffnull's side: which logged series the replay shows (the reference, the pairs within
+``eta0``). The scene is built by meshcat and Pinocchio (see :mod:`vffnull.viz.viewer.recorder`).
+"""
 
 from __future__ import annotations
 

@@ -8,6 +8,8 @@ A scene whose moving points all lie in one plane (the paper's 4-DOF arm moves in
 *planar*: it is viewed along the plane's normal, from far away with a narrow field of view, so
 that the picture looks like an orthographic top view. Any other scene is viewed in perspective
 from above and to the side, far enough away to frame its bounding sphere.
+
+Kept: neither meshcat nor Pinocchio's viewer frames a scene (Pinocchio has fixed presets).
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
 """Framing a scene: the points it spans over a run, and meshcat's camera commands.
 
-Kept: Pinocchio's viewer has fixed camera presets and meshcat none; here the camera frames
-what the run sweeps (geometry corners, joints, obstacles, reference; a planar motion is seen
-from above, see :mod:`vffnull.viz.camera`).
+Kept: Pinocchio's viewer has fixed camera presets, and its ``setCameraPosition`` and
+``setCameraTarget`` call ``Visualizer.set_cam_pos`` and ``set_cam_target``, which meshcat 0.3.2
+does not have; meshcat has no framing at all. Here the camera frames what the run sweeps
+(geometry corners, joints, obstacles, reference; a planar motion is seen from above, see
+:mod:`vffnull.viz.camera`).
 """
 
 from __future__ import annotations

@@ -1,4 +1,10 @@
-"""A horizontal grid under the scene, spaced to suit its size."""
+"""A horizontal grid under the scene, spaced to suit its size.
+
+Kept: meshcat's own grid is 20 m wide with 0.5 m cells whatever the scene. The lines are
+meshcat's ``LineSegments`` with a ``LineBasicMaterial`` drawn on one side only (meshcat's
+default, both sides, draws the translucent lines twice: 2.8 % of the UR5 replay's pixels came
+out darker).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,9 @@
-"""A meshcat viewer fed step by step while a simulation runs."""
+"""A meshcat viewer fed step by step while a simulation runs.
+
+The scene's commands are built as for a replay (:mod:`.recorder`) and sent through meshcat's own
+``ViewerWindow``; kept here: the loopback-only server (:mod:`.server`), the pacing to real time
+and the throttling to a draw rate, which ``meshcat.Visualizer`` leaves to its caller.
+"""
 
 from __future__ import annotations
 

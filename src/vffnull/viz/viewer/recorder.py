@@ -9,8 +9,11 @@ The robot is loaded by Pinocchio's ``pinocchio.visualize.MeshcatVisualizer`` int
 visualizer (:func:`_robot_commands`): its primitives (boxes, spheres, cylinders, cones,
 capsules, ellipsoids, convex hulls, planes), its mesh files (Collada with its own materials and
 textures as data URLs, STL, OBJ) and its colours from the URDF. Measured against the code it
-replaced (the Panda's 11 Collada meshes): the same ``_meshfile_object`` commands, 10.6 MB of
-scene either way, 55 ms instead of 13 ms to build (the whole replay page takes about 1.8 s).
+replaced (the Panda's 11 Collada meshes, 2 s): the same ``_meshfile_object`` commands and the
+same 6.0 MB page; loading the robot takes 34 ms instead of 8.5 ms, the whole page 0.78 s
+instead of 1.29 s (Pinocchio's quaternions replaced a Python loop). Screenshots of the replays
+differ from the old ones only in tessellation (meshcat's spheres and cylinders have 20 and 50
+sides, the old ones 24 and 32): 0.02 % of the pixels by more than 16 levels.
 
 What vffnull adds, and why:
 
