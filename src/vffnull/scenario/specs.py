@@ -159,6 +159,9 @@ class FieldSpec:
             as printed in the paper (eq. 28), which drops a ``1/eta^2`` factor.
         meshes: ``"exact"`` (distances to the link meshes) or ``"convex_hull"`` (to their
             convex hulls); see :class:`vffnull.field.FieldParams`.
+        geometry: ``"collision"`` (the URDF's collision geometry) or ``"visual"`` (its
+            visual meshes, cleaned as collision meshes are, for links that have no collision
+            geometry); see :mod:`vffnull.model.meshes`.
     """
 
     enabled: bool
@@ -168,6 +171,7 @@ class FieldSpec:
     f_max: float | None
     exact_gradient: bool
     meshes: str = "exact"
+    geometry: str = "collision"
 
 
 @dataclasses.dataclass(frozen=True)
