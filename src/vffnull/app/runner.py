@@ -6,7 +6,7 @@ This module sits outside the data flow and only assembles it.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,7 @@ from vffnull.control.terms import NullSpaceTerm
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.errors import ModelError, ScenarioError, VffnullError
 from vffnull.field import FieldParams, ForceField
+from vffnull.model.meshes import visual_collision_model
 from vffnull.model.robot import Robot, load_robot
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.scenario import Scenario
@@ -132,7 +133,7 @@ def build_run(
         exact_gradient=f.exact_gradient,
         meshes=f.meshes,
     )
-    field = ForceField(robot, obstacles, params)
+    field = ForceField(_field_robot(robot, f.geometry, src), obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
     check_run(scenario, robot, gains, (q0, q_rest), policy)
     controller = Controller(
@@ -146,6 +147,18 @@ def build_run(
         torque_limit=torque_limit_for(scenario, robot),
     )
     return Run(scenario, robot, obstacles, field, controller, q0)
+
+
+def _field_robot(robot: Robot, geometry: str, source: str) -> Robot:
+    """The robot whose collision model the field measures (``field.geometry``): ``robot``
+    itself, or a copy with its visual meshes (cleaned) as collision geometry."""
+    if geometry != "visual":
+        return robot
+    try:
+        visual = visual_collision_model(robot.model, robot.visual_model)
+    except ModelError as exc:
+        raise ModelError(f"{source}: field.geometry: {exc}") from exc
+    return replace(robot, collision_model=visual)
 
 
 def simulate_run(

@@ -13,6 +13,8 @@ import math
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
+from vffnull.model.meshes import links_without_collision
+
 if TYPE_CHECKING:
     from vffnull.app.run import Run
     from vffnull.sim.simulator import SimulationResult
@@ -37,6 +39,13 @@ def _num(x: float | None) -> float | None:
         return None
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+def _links_without_collision(run: Run) -> tuple[str, ...]:
+    """The moving links drawn without the geometry the field measures (none with
+    ``field.geometry = "visual"``)."""
+    robot = run.field.robot
+    return links_without_collision(robot.model, robot.collision_model, robot.visual_model)
 
 
 def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
@@ -82,6 +91,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "error": result.error,
         "field_enabled": run.field.params.enabled,
         "obstacles": [o.name for o in run.obstacles],
+        "links_without_collision": list(_links_without_collision(run)),
         "final_tracking_error_m": tick_figure(m.final_error),
         "max_tracking_error_after_settle_m": (_num(m.max_error_after_settle) if settled else None),
         "settle_time_s": scen.metrics.settle_time,

@@ -112,6 +112,7 @@ FIELD = Table(
         "f_max": _V,
         "exact_gradient": _V,
         "meshes": _V,
+        "geometry": _V,
     },
     frozenset({"gamma", "eta0", "eta_min"}),
 )

@@ -18,6 +18,7 @@ from typing import Any, Literal, cast
 from vffnull.control.gains import Rate
 from vffnull.control.laws import LAWS
 from vffnull.field.params import MESH_MODES
+from vffnull.model.meshes import GEOMETRY_SOURCES
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.gains import Gain, PlainGain, inertial_gain, plain_gain, resolve_gain
@@ -232,12 +233,14 @@ def field(c: Checker, value: object) -> tuple[FieldSpec, Raw]:
         f_max = c.number(d["f_max"], "field.f_max", minimum=0.0, strict=True)
     exact = c.boolean(d.get("exact_gradient", True), "field.exact_gradient")
     meshes = c.string(d.get("meshes", "exact"), "field.meshes", choices=MESH_MODES)
-    spec = FieldSpec(enabled, gamma, eta0, eta_min, f_max, exact, meshes)
+    geometry = c.string(d.get("geometry", "collision"), "field.geometry", choices=GEOMETRY_SOURCES)
+    spec = FieldSpec(enabled, gamma, eta0, eta_min, f_max, exact, meshes, geometry)
     raw: Raw = {"enabled": enabled, "gamma": gamma, "eta0": eta0, "eta_min": eta_min}
     if f_max is not None:
         raw["f_max"] = f_max
     raw["exact_gradient"] = exact
     raw["meshes"] = meshes
+    raw["geometry"] = geometry
     return spec, raw
 
 
