@@ -9,6 +9,10 @@ Without ``REPLAY_HTML``, the paper's case 1 (``scenarios/paper_case1.toml``) is 
 a temporary folder first (``vffnull run ... --no-plots``) and its replay is used. ``OUT_PNG``
 defaults to ``docs/replay_planar.png``. The page is seeked to ``--t`` (simulation time [s])
 through its ``#t=`` fragment, so the picture is the same every time.
+
+``--compare REF_PNG`` then prints how much the picture differs from ``REF_PNG`` (the share of
+pixels that differ at all and by more than 16 levels in a channel, and the largest difference),
+e.g. to check that a change to the viewer leaves ``docs/replay_planar.png`` as it was.
 """
 
 from __future__ import annotations
@@ -72,6 +76,22 @@ def screenshot(page: Path, png: Path, *, t: float, size: tuple[int, int], budget
         sys.exit(f"screenshot_replay: no screenshot:\n{proc.stderr.decode(errors='replace')}")
 
 
+def compare(png: Path, ref: Path) -> str:
+    """How much ``png`` differs from ``ref``, as one line."""
+    import numpy as np
+    from PIL import Image
+
+    a = np.asarray(Image.open(png).convert("RGB"), dtype=int)
+    b = np.asarray(Image.open(ref).convert("RGB"), dtype=int)
+    if a.shape != b.shape:
+        return f"{png} is {a.shape[1]}x{a.shape[0]} px, {ref} is {b.shape[1]}x{b.shape[0]} px"
+    d = np.abs(a - b).max(axis=2)
+    return (
+        f"{png} vs {ref}: {100 * np.mean(d > 0):.3f} % of the pixels differ, "
+        f"{100 * np.mean(d > 16):.3f} % by more than 16 levels, at most {int(d.max())}"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -81,12 +101,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", type=Path, default=ROOT / "scenarios" / "paper_case1.toml")
     parser.add_argument("--size", default="1024x640", help="window WIDTHxHEIGHT [px]")
     parser.add_argument("--budget-ms", type=int, default=4000, help="virtual time [ms]")
+    parser.add_argument("--compare", type=Path, metavar="REF_PNG", help="print the difference")
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.lower().split("x"))
+    if args.compare is not None and not args.compare.is_file():
+        sys.exit(f"screenshot_replay: no such picture: {args.compare}")
     with tempfile.TemporaryDirectory(prefix="vffreplay-") as tmp:
         page = args.replay or simulate(args.scenario, Path(tmp) / "run")
         screenshot(page, args.out, t=args.t, size=(width, height), budget_ms=args.budget_ms)
     print(args.out)
+    if args.compare is not None:
+        print(compare(args.out, args.compare))
     return 0
 
 
