@@ -14,6 +14,9 @@ same 6.0 MB page; loading the robot takes 34 ms instead of 8.5 ms, the whole pag
 instead of 1.29 s (Pinocchio's quaternions replaced a Python loop). Screenshots of the replays
 differ from the old ones only in tessellation (meshcat's spheres and cylinders have 20 and 50
 sides, the old ones 24 and 32): 0.02 % of the pixels by more than 16 levels.
+A Collada file's textures now come inlined as data URLs: ANYmal's page grows from 4.3 MB to
+13.2 MB. That page fails in meshcat's browser Collada loader, before and after ("Cannot set
+properties of null (setting 'material')"), so whether the textures show is not measured.
 
 What vffnull adds, and why:
 
