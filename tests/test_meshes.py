@@ -27,6 +27,7 @@ import pytest
 from robot_meshes import RobotMesh, example_meshes, legacy_hull, sample_distances
 from scipy.spatial import ConvexHull
 
+import vffnull.field.force_field as force_field
 import vffnull.model.robot as robot_module
 from vffnull.app.runner import build_run, simulate_run
 from vffnull.app.summary import compute_summary
@@ -337,6 +338,36 @@ def test_deferred_distances_are_exact_and_never_cross_eta0(
             np.testing.assert_allclose(lazy.tau_e, full.tau_e, rtol=1e-12, atol=1e-12)
     assert bounded > 0
     assert not [r for r in caplog.records if "convex hull" in r.getMessage()]
+
+
+def test_a_failed_hull_bound_is_never_used_again(
+    panda: Robot, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    """With a hull margin that makes every hull 'prove' its mesh beyond eta0, the pairs within
+    eta0 are deferred at the first step (a warning when read, the torque without them); from
+    the next step on those meshes are queried exactly and the torque is the exact one."""
+    field = ForceField(panda, [_ball()], PARAMS)
+    q = panda.neutral()
+    data = panda.model.createData()
+    pin.computeJointJacobians(panda.model, data, q)
+    gd = pin.GeometryData(panda.collision_model)
+    pin.updateGeometryPlacements(panda.model, data, panda.collision_model, gd)
+    link = field.link_names.index("panda_link4")
+    k = panda.link_geometries()["panda_link4"][0]
+    centre = (gd.oMg[k].translation + np.array([0.0, 0.0, 0.2]))[None, :]
+    exact = field.compute(data, centre)
+    assert exact.active[link, 0]
+    monkeypatch.setattr(force_field, "_HULL_MARGIN", -10.0)
+    with caplog.at_level(logging.WARNING, logger="vffnull.field"):
+        first = field.compute(data, centre, q=q)
+        assert not np.allclose(first.tau_e, exact.tau_e)
+        first.arrays()  # the deferred pairs are computed: within eta0
+        assert any("from now on" in r.getMessage() for r in caplog.records)
+        moved = centre + np.array([0.0, 0.01, 0.0])
+        second = field.compute(data, moved, q=q)
+    reference = ForceField(panda, [_ball()], PARAMS).compute(data, moved)
+    np.testing.assert_array_equal(second.tau_e, reference.tau_e)
+    assert second.active[link, 0]
 
 
 # --- item 7: links without collision geometry -----------------------------------------------

@@ -4,14 +4,15 @@ A step defers a mesh's distance when its convex hull's distance, a lower bound, 
 and the witness points of every pair without force. :class:`DeferredQueries` computes them
 later, at the step's configuration and obstacle positions, on Pinocchio and coal data of its
 own: it reads nothing the field's next steps overwrite, so a result gives the same numbers
-whenever it is read.
+whenever it is read. A deferred mesh found within eta0 after all (its hull's bound failed)
+is reported once, and its hull is never used as a bound again (:data:`DISTRUSTED_HULL`).
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import MutableSequence, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -19,9 +20,13 @@ import pinocchio as pin
 from vffnull.field.geometry import geometry_data
 from vffnull.field.pairs import PairRecords
 
-__all__ = ["DeferredQueries"]
+__all__ = ["DISTRUSTED_HULL", "DeferredQueries"]
 
 _LOG = logging.getLogger("vffnull.field")
+
+DISTRUSTED_HULL = -2
+"""The hull pair of a plan entry whose hull's bound failed once: its mesh is queried exactly
+at every step from then on (-1 is a mesh without hull)."""
 
 
 class DeferredQueries:
@@ -31,7 +36,9 @@ class DeferredQueries:
     Args:
         model: The robot's Pinocchio model.
         geometry_model: The field's GeometryModel (links' objects, hulls, obstacles).
-        plan: For each pair g, its coal pairs ``[(exact pair, hull pair or -1), ...]``.
+        plan: For each pair g, its coal pairs ``[(exact pair, hull pair or -1), ...]``,
+            shared with the field: an entry whose hull bound fails is set to
+            ``(exact pair, DISTRUSTED_HULL)``, and the field then queries that mesh exactly.
         obstacle_objects: The obstacles' geometry objects in ``geometry_model``, (O,).
         link_names: The links' names, (L,) (for warnings).
         obstacle_names: The obstacles' names, (O,) (for warnings).
@@ -43,7 +50,7 @@ class DeferredQueries:
         self,
         model: pin.Model,
         geometry_model: pin.GeometryModel,
-        plan: Sequence[Sequence[tuple[int, int]]],
+        plan: Sequence[MutableSequence[tuple[int, int]]],
         obstacle_objects: Sequence[int],
         link_names: Sequence[str],
         obstacle_names: Sequence[str],
@@ -77,7 +84,8 @@ class DeferredQueries:
         caller's own (new lists). A pair that the step
         bounded beyond eta0 but turns out to be within it (its mesh was not inside its convex
         hull) is reported by a warning, once per mesh and obstacle: the step's torque was
-        computed without it.
+        computed without it, and from then on the field queries that mesh exactly (its hull
+        is distrusted): a bound that failed once is never used again.
         """
         gm, gd, data, results = self._gm, self._gd, self._data, self._results
         pin.forwardKinematics(self._model, data, q)
@@ -114,6 +122,10 @@ class DeferredQueries:
         self._warned.clear()
 
     def _warn_inside(self, t: float, g: int, pair: int, eta: float) -> None:
+        plan = self._plan[g]
+        for j, (exact, hull) in enumerate(plan):
+            if exact == pair and hull >= 0:
+                plan[j] = (exact, DISTRUSTED_HULL)
         if pair in self._warned:
             return
         self._warned.add(pair)
@@ -122,7 +134,8 @@ class DeferredQueries:
         _LOG.warning(
             "t = %.3f s: link %s: mesh %s is %.3g m from obstacle %s, within eta0 = %.3g m, "
             "although its convex hull's distance put it beyond eta0; the field's torque at "
-            "that step was computed without this pair (its force is reported as zero)",
+            "that step was computed without this pair (its force is reported as zero); its "
+            "mesh distance is computed exactly from now on",
             t,
             self._link_names[g // O],
             mesh,

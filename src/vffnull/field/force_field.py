@@ -285,7 +285,7 @@ class ForceField:
                     if h > eta0:
                         bound = min(bound, h)
                         continue
-                if hull >= 0:
+                if hull != -1:  # (a hull, or a distrusted one: DISTRUSTED_HULL)
                     pin.computeDistance(gm, gd, exact)
                     queried.append(exact)
                 d = results[exact].min_distance
