@@ -13,6 +13,9 @@ raises an :class:`~vffnull.expressions.EvaluationError` (an
 :class:`~vffnull.errors.ExpressionError`) naming both, the time and what failed:
 ``"scenarios/x.toml: obstacles[0].position[1]: expression '1/(t - 0.1)' cannot be evaluated at
 t = 0.1 s: division by zero"``. :meth:`Trajectory.check_times` samples it before a run.
+
+:meth:`Trajectory.from_callable` builds one from Python functions of time instead
+(:class:`CallableTrajectory`, see :mod:`vffnull.obstacles.functions`).
 """
 
 from __future__ import annotations
@@ -25,8 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from vffnull.errors import ScenarioError
 from vffnull.expressions import EvaluationError, Expression, compile_expression
+from vffnull.obstacles.functions import TimeFunctions
 
-__all__ = ["Trajectory", "TrajectoryPoint"]
+__all__ = ["CallableTrajectory", "Trajectory", "TrajectoryPoint"]
 
 
 class TrajectoryPoint(NamedTuple):
@@ -167,6 +171,31 @@ class Trajectory:
             raise ScenarioError(f"{field}: expected a 1-D list of numbers, got shape {array.shape}")
         return cls.from_spec([float(v) for v in array], field)
 
+    @classmethod
+    def from_callable(
+        cls,
+        position: Callable[[float], ArrayLike],
+        velocity: Callable[[float], ArrayLike] | None = None,
+        acceleration: Callable[[float], ArrayLike] | None = None,
+        *,
+        dim: int,
+        name: str = "trajectory",
+    ) -> Trajectory:
+        """Build a trajectory from Python functions of time, for scripted runs (see
+        :mod:`vffnull.obstacles.callable_trajectory`).
+
+        Args:
+            position: ``position(t)``: ``dim`` numbers [unit] at time ``t`` [s].
+            velocity: Its time derivative [unit/s]; None: central differences (step 1e-4 s).
+            acceleration: Its second derivative [unit/s^2]; None: central differences.
+            dim: The number of coordinates.
+            name: The trajectory's name in error messages (``reference``, an obstacle's name).
+
+        Raises:
+            ScenarioError: A function that is not callable, or ``dim`` not >= 1.
+        """
+        return CallableTrajectory(TimeFunctions(position, velocity, acceleration, dim, name))
+
     @property
     def expressions(self) -> tuple[Expression, ...]:
         """The compiled expressions, one per coordinate."""
@@ -233,9 +262,7 @@ class Trajectory:
             A fresh array of shape ``(dim,)``.
 
         Raises:
-            EvaluationError: If a coordinate is undefined or not finite at ``t``; the message
-                names :attr:`source`, the key path and ``t`` (an
-                :class:`~vffnull.errors.ExpressionError`).
+            EvaluationError: As :meth:`evaluate`, for the values only.
         """
         base = self._base
         if base is None:
@@ -284,3 +311,45 @@ class Trajectory:
 
     def __reduce__(self) -> tuple[type[Trajectory], tuple[tuple[Expression, ...], str, str]]:
         return (Trajectory, (self._expressions, self._field, self._source))
+
+
+class CallableTrajectory(Trajectory):
+    """A trajectory of Python functions of time, from :meth:`Trajectory.from_callable`.
+
+    It has no expressions and is never constant; its :attr:`texts` are ``f(t)[i]``, and it is
+    checked at the first of the times only (see :mod:`vffnull.obstacles.functions`).
+
+    Attributes:
+        functions: The functions, called and checked (a
+            :class:`~vffnull.obstacles.functions.TimeFunctions`).
+    """
+
+    __slots__ = ("functions",)
+
+    def __init__(self, functions: TimeFunctions) -> None:
+        self.functions = functions
+        self._expressions, self._field, self._source = (), functions.name, ""
+        self._dim, self._is_constant, self._base, self._varying = functions.dim, False, None, ()
+
+    @property
+    def paths(self) -> tuple[str, ...]:
+        return tuple(f"{self._field}[{i}]" for i in range(self._dim))
+
+    @property
+    def texts(self) -> tuple[str, ...]:
+        return self.functions.texts
+
+    def evaluate(self, t: float) -> TrajectoryPoint:
+        return TrajectoryPoint(*self.functions.evaluate(t))
+
+    def position_at(self, t: float) -> NDArray[np.float64]:
+        return self.functions.position(t)
+
+    def check_times(self, times: Iterable[float], *, derivatives: bool = False) -> None:
+        self.functions.check_times(times, derivatives=derivatives)
+
+    def __repr__(self) -> str:
+        return f"Trajectory.from_callable({self.functions.names[0]}, dim={self._dim}, ...)"
+
+    def __reduce__(self) -> tuple[type[CallableTrajectory], tuple[TimeFunctions]]:  # type: ignore[override]
+        return (CallableTrajectory, (self.functions,))

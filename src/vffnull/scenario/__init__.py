@@ -75,7 +75,9 @@ The modules, one concept each: :mod:`.specs` (the dataclasses), :mod:`.gains` (s
 per-entry gains), :mod:`.schema` (the valid keys), :mod:`.checks` (value checks and their
 messages), :mod:`.limits` (the bounds and the whole-run checks), :mod:`.sections` (one validator
 per table), :mod:`.obstacle_table` (the ``[[obstacles]]`` validator), :mod:`.overrides`
-(``KEY=VALUE``) and :mod:`.loader` (dictionary or file to :class:`Scenario`).
+(``KEY=VALUE``), :mod:`.loader` (dictionary or file to :class:`Scenario`) and :mod:`.scripted`
+(a reference or an obstacle path replaced from Python: :meth:`Scenario.with_reference`,
+:meth:`Scenario.with_obstacle_path`, which also take Python functions of time).
 """
 
 from __future__ import annotations

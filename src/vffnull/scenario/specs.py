@@ -15,7 +15,7 @@ from typing import Any, Literal
 from vffnull.control.gains import Omega, Rate
 from vffnull.errors import ScenarioError
 from vffnull.obstacles.trajectory import Trajectory
-from vffnull.scenario import limits
+from vffnull.scenario import limits, scripted
 from vffnull.scenario.checks import Checker
 from vffnull.scenario.gains import Gain, resolve_gain
 
@@ -350,6 +350,27 @@ class Scenario:
         raw["robot"]["package_dirs"] = [str(d) for d in dirs]
         robot = dataclasses.replace(self.robot, package_dirs=dirs)
         return dataclasses.replace(self, robot=robot, raw=raw)
+
+    def with_reference(self, reference: scripted.PathLike) -> Scenario:
+        """A copy whose tip reference [m] is ``reference``: a :class:`Trajectory` (e.g.
+        :meth:`Trajectory.from_callable`) or a Python function ``f(t)`` of the task's
+        dimension, whose derivatives are then central differences (see :mod:`.scripted`).
+
+        Raises:
+            ScenarioError: Not a trajectory nor a function, or not of the task's dimension.
+            ExpressionError: It fails at the run's start (or an expression during the run).
+        """
+        return scripted.replace_reference(self, reference)
+
+    def with_obstacle_path(self, name: str, path: scripted.PathLike) -> Scenario:
+        """A copy whose obstacle ``name`` has its centre [m] on ``path`` (as
+        :meth:`with_reference`, 3-dimensional).
+
+        Raises:
+            ScenarioError: No obstacle of that name, or ``path`` not 3-dimensional.
+            ExpressionError: It fails at the run's start (or an expression during the run).
+        """
+        return scripted.replace_obstacle_path(self, name, path)
 
     def trajectories(self) -> tuple[tuple[Trajectory, bool], ...]:
         """Every trajectory of time, each with whether its derivatives are read (the reference)."""
