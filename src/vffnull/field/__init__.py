@@ -46,9 +46,11 @@ How the distances are computed (exactly, and only as far as needed):
   whenever it is read; later calls return the same read-only record. The simulator's
   minimum-clearance metric uses :meth:`FieldResult.fold_clearance`, which computes a link's
   deferred distances only when their lower bound is below the running minimum: exact as well.
-- If a deferred mesh distance turns out to be within eta0 after all (a mesh not inside its
-  hull), a warning names the link and the mesh; the result reports the exact distance and a
-  zero force for that pair: the step's torque was computed without it.
+- The hulls are qhull's, of the mesh's vertices (:mod:`~vffnull.field.geometry`), so this
+  should not happen: if a deferred mesh distance turns out to be within eta0 after all (a
+  mesh not inside its hull), a warning names the link and the mesh; the result reports the
+  exact distance and a zero force for that pair (the step's torque was computed without it),
+  and the mesh is queried exactly at every step from then on.
 - Deferral needs the configuration: ``compute(..., q=q)`` (the controller passes it). Without
   ``q`` everything is computed at once.
 - coal's GJK starts every query from its default guess, not from the one cached by the previous
