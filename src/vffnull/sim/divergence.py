@@ -1,8 +1,10 @@
 """What blew up when a run diverges, and what the gain check says at that state.
 
-:class:`DivergenceWatch` keeps the last :data:`WINDOW` control ticks (references to their
-immutable steps, no copies). When the run stops being finite, :meth:`DivergenceWatch.explain`
-splits the kinetic energy of each recorded tick into its task and null-space parts,
+:class:`DivergenceWatch` keeps, of the last :data:`WINDOW` control ticks, every
+:data:`STRIDE`-th and the last two (references to their immutable steps, no copies: keeping
+every tick's records alive cost about 5 us a tick in the simulator's loop, in memory traffic).
+When the run stops being finite, :meth:`DivergenceWatch.explain` splits the kinetic energy of
+each recorded tick into its task and null-space parts,
 
     1/2 v^T M v = 1/2 dx^T Lambda dx + 1/2 theta^T Xi theta
 
@@ -21,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,10 +33,12 @@ from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition
 from vffnull.errors import VffnullError
 
-__all__ = ["WINDOW", "DivergenceWatch"]
+__all__ = ["STRIDE", "WINDOW", "DivergenceWatch"]
 
-#: the ticks kept
+#: the ticks looked back over
 WINDOW = 250
+#: one tick in this many of the window is kept (with the last two)
+STRIDE = 10
 
 
 class _Tick(NamedTuple):
@@ -66,20 +70,41 @@ class DivergenceWatch:
     def __init__(self, controller: Controller, period: float) -> None:
         self.controller = controller
         self.period = float(period)
-        # plain tuples of _Tick's fields: a record costs a tuple and an append, every tick
-        self._ticks: deque[tuple[Any, ...]] = deque(maxlen=WINDOW)
+        # (t, q, step) of every STRIDE-th tick, and of the last two ticks
+        self._sampled: deque[tuple[float, np.ndarray, ControllerStep]] = deque(
+            maxlen=WINDOW // STRIDE
+        )
+        self._previous: tuple[float, np.ndarray, ControllerStep] | None = None
+        self._last: tuple[float, np.ndarray, ControllerStep] | None = None
+        self._count = STRIDE - 1  # (the first tick is kept)
 
     def record(self, t: float, q: np.ndarray, step: ControllerStep) -> None:
-        """Keep tick (t [s], q (nq,), its step's velocity, decomposition, torque and applied
-        torque)."""
-        self._ticks.append((t, q, step.terms.v, step.decomposition, step.torque, step.tau))
+        """Keep tick (t [s], q (nq,), its step) if it is one the watch keeps (see the module
+        docstring): a tuple and a count, every tick."""
+        tick = (t, q, step)
+        self._previous, self._last = self._last, tick
+        self._count += 1
+        if self._count == STRIDE:
+            self._count = 0
+            self._sampled.append(tick)
+
+    def _ticks(self) -> list[_Tick]:
+        """The kept ticks, oldest first, each once."""
+        kept = list(self._sampled)
+        for tick in (self._previous, self._last):
+            if tick is not None and all(tick is not k for k in kept):
+                kept.append(tick)
+        return [
+            _Tick(t, q, step.terms.v, step.decomposition, step.torque, step.tau)
+            for t, q, step in kept
+        ]
 
     def explain(self) -> str:
         """What blew up, its growth, the fastest joint and the gain figures ('' if fewer than
         two finite ticks were recorded)."""
         ticks = [
             k
-            for k in map(_Tick._make, self._ticks)
+            for k in self._ticks()
             if np.all(np.isfinite(k.dec.packed)) and np.all(np.isfinite(k.tau))
         ]
         if len(ticks) < 2:
