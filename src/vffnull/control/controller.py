@@ -133,6 +133,8 @@ class Controller:
         self.torque_limit = torque_limit
         self._reporting = tuple(isinstance(t, ReportingTerm) for t in self.null_space_terms)
         self.dynamics = TermsComputer(robot)
+        self._data = self.dynamics.data
+        self._tau_in_shape = (len(self.null_space_terms), robot.nv)
         self._basis: NullSpaceBasis | None = None
         m = robot.task.dim
         self._task_shape = (4, m)
@@ -189,8 +191,8 @@ class Controller:
         positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
         if self._basis is None:
             self._basis = NullSpaceBasis(terms.J)
-        ctx = StepContext(t, terms.q, terms.v, terms, positions, self.dynamics.data, not defer)
-        tau_in = np.empty((len(self.null_space_terms), self.robot.nv))
+        ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)
+        tau_in = np.empty(self._tau_in_shape)
         reports: dict[str, Any] = {}
         for k, term in enumerate(self.null_space_terms):
             if self._reporting[k]:

@@ -135,19 +135,8 @@ class TermsComputer:
         J6 = pin.getFrameJacobian(model, data, self._tip, _LWA)
         dJ6 = pin.getFrameJacobianTimeVariation(model, data, self._tip, _LWA)
         rows = self._rows
-        return Terms(
-            q=q,
-            v=v,
-            M=M,
-            Minv=Minv,
-            C=C,
-            g=g,
-            J=J6[rows],
-            dJ=dJ6[rows],
-            J_tip=J6[:3],
-            x=tip[rows],
-            tip_position=tip,
-        )
+        # (positional: the fields' order, q, v, M, Minv, C, g, J, dJ, J_tip, x, tip_position)
+        return Terms(q, v, M, Minv, C, g, J6[rows], dJ6[rows], J6[:3], tip[rows], tip)
 
 
 def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:

@@ -130,12 +130,13 @@ class ForceField:
                     jm = self.model.joints[j]
                     self._support_t[i, jm.idx_v : jm.idx_v + jm.nv] = 1.0
         G = self.n_links * len(self._obstacle_objects)
-        self._scratch = (
-            np.empty(G, dtype=np.int64),
-            np.empty(G, dtype=np.int64),
-            np.empty((G, 3)),
-            np.empty(G),
-        )
+        # scratch: each group's nearest pair, the active groups, their force magnitudes [N]
+        self._scratch = (np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64), np.empty(G))
+        self._n_obstacles, self._n_links, self._n_groups = len(self.obstacles), self.n_links, G
+        self._nv = self.model.nv
+        # select_pairs' mode without and with deferral (q given): 0 reads every group, 1 the
+        # groups with a force, 2 none (a disabled field)
+        self._modes = (0, 2 if not params.enabled else 1)
         # the force law's constants as the compiled law takes them (a private writeable copy:
         # numba's dispatcher takes a slower path for read-only arguments)
         self._consts = np.array(params.constants)
@@ -200,10 +201,8 @@ class ForceField:
             np.isfinite(positions)
         ):
             raise positions_error(obstacle_positions, self._obstacle_names)
-        O = len(self._obstacle_objects)
-        L = self.n_links
-        G = L * O
-        tau_e = np.zeros(self.model.nv)
+        O, L, G = self._n_obstacles, self._n_links, self._n_groups
+        tau_e = np.zeros(self._nv)
         if not O:
             self.last_pairs = ()
             tau_e.setflags(write=False)
@@ -219,40 +218,36 @@ class ForceField:
         results = self._results
         ds = np.array([r.min_distance for r in results])
         best = np.empty(G)  # (best and state go to the result; the rest is scratch)
-        best_k, active, points, mags = self._scratch
         state = np.empty(G, dtype=np.int8)
+        best_k, active, mags = self._scratch
         defer = q is not None
         used = self._cheap_pairs
         if self._bounded:
             used = self._bounded_groups(ds, defer, best, best_k, state)
         self.last_pairs = used
         # the groups read now: those with a force (all of them without q)
-        mode = 2 if not self.params.enabled and defer else int(defer)
         k = select_pairs(
-            ds, self._ptr, self._simple, self._consts, mode, best, best_k, state, active, mags
-        )
+            ds, self._ptr, self._simple, self._consts, self._modes[defer], best, best_k, state,
+            active, mags,
+        )  # fmt: skip
         read = NO_PAIRS_READ
         if k:
-            # the pairs read: groups, magnitudes, witness points (coal's fresh arrays), normals
+            # the pairs read: groups, magnitudes, and coal's witness points and normals copied
+            # into arrays of the result's own (the normals negated in place by field_forces)
             groups: list[int] = active[:k].tolist()
-            magnitudes: list[float] = mags[:k].tolist()
-            p_link: list[np.ndarray] = []
-            p_obs: list[np.ndarray] = []
-            normals = np.empty((k, 3))  # the result's own (negated in place by field_forces)
             nearest = best_k.tolist()
+            p_link, p_obs, normals = np.empty((3, k, 3))
             for j, g in enumerate(groups):
                 res = results[nearest[g]]
                 normals[j] = res.normal
-                p1 = res.getNearestPoint1()
-                points[j] = p1
-                p_link.append(p1)
-                p_obs.append(res.getNearestPoint2())
+                p_link[j] = res.getNearestPoint1()
+                p_obs[j] = res.getNearestPoint2()
+            magnitudes = mags[:k].copy()
             contacts = field_forces(
-                data.J, self._support_t, O, active[:k], best, normals, points[:k], mags[:k],
-                tau_e,
-            )  # fmt: skip
+                data.J, self._support_t, O, active[:k], best, normals, p_link, magnitudes, tau_e
+            )
             if contacts:
-                self._warn_contacts(t, groups, best, magnitudes)
+                self._warn_contacts(t, groups, best, magnitudes.tolist())
             read = (groups, magnitudes, p_link, p_obs, normals)
         tau_e.setflags(write=False)
         qq = None if q is None else np.array(q, dtype=float)

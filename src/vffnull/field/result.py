@@ -28,13 +28,17 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-#: the pairs a step read, in pair order: (groups, magnitudes [N], link witness points [m],
-#: obstacle witness points [m], normals (k, 3)); the points are (3,) arrays
-ReadPairs = tuple[
-    Sequence[int], Sequence[float], Sequence[np.ndarray], Sequence[np.ndarray], np.ndarray
-]
+#: the pairs a step read, in pair order: (groups, magnitudes [N] (k,), link witness points [m]
+#: (k, 3), obstacle witness points [m] (k, 3), normals (k, 3)), the arrays the result's own
+ReadPairs = tuple[Sequence[int], np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 #: a step that read no pair
-NO_PAIRS_READ: ReadPairs = ((), (), (), (), _frozen(np.zeros((0, 3))))
+NO_PAIRS_READ: ReadPairs = (
+    (),
+    _frozen(np.zeros(0)),
+    _frozen(np.zeros((0, 3))),
+    _frozen(np.zeros((0, 3))),
+    _frozen(np.zeros((0, 3))),
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,19 +160,17 @@ class StepPairs:
         G = L * O
         self._resolve(range(G))
         groups, magnitudes, read_link, read_obstacle, read_normal = self._read
-        mags = np.array(magnitudes, dtype=float).reshape(-1, 1)
-        if len(groups) == G:  # every pair read at the step (in pair order): stack them
+        mags = magnitudes.reshape(-1, 1)
+        if len(groups) == G:  # every pair read at the step (in pair order): its own arrays
             eta = self._eta
-            p_link = np.array(read_link, dtype=float).reshape(G, 3)
-            p_obs = np.array(read_obstacle, dtype=float).reshape(G, 3)
-            normal = read_normal
+            p_link, p_obs, normal = read_link, read_obstacle, read_normal
             force = mags * normal
         else:
             eta = self._eta.copy()
             p_link, p_obs, normal, force = (np.zeros((G, 3)) for _ in range(4))
             if groups:
-                p_link[groups] = np.array(read_link, dtype=float)
-                p_obs[groups] = np.array(read_obstacle, dtype=float)
+                p_link[groups] = read_link
+                p_obs[groups] = read_obstacle
                 normal[groups] = read_normal
                 force[groups] = mags * read_normal
             for batch in self._batches:
