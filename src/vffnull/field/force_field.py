@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
+import operator
 from collections.abc import Sequence
 
 import coal
@@ -30,6 +31,7 @@ __all__ = ["ForceField"]
 # the package's logger name (contact warnings are reported as "vffnull.field")
 _LOG = logging.getLogger("vffnull.field")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_MIN_DISTANCE = operator.attrgetter("min_distance")
 # a hull distance above eta0 + this margin [m] proves the mesh distance is beyond eta0
 _HULL_MARGIN = 1e-6
 
@@ -134,6 +136,7 @@ class ForceField:
         self._scratch = (np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64), np.empty(G))
         self._n_obstacles, self._n_links, self._n_groups = len(self.obstacles), self.n_links, G
         self._nv = self.model.nv
+        self._n_pairs = len(self._pairs)
         # select_pairs' mode without and with deferral (q given): 0 reads every group, 1 the
         # groups with a force, 2 none (a disabled field)
         self._modes = (0, 2 if not params.enabled else 1)
@@ -216,7 +219,7 @@ class ForceField:
             placement.translation = positions[o]  # rotation stays the identity
         pin.computeDistances(gm, gd)
         results = self._results
-        ds = np.array([r.min_distance for r in results])
+        ds = np.fromiter(map(_MIN_DISTANCE, results), float, self._n_pairs)
         best = np.empty(G)  # (best and state go to the result; the rest is scratch)
         state = np.empty(G, dtype=np.int8)
         best_k, active, mags = self._scratch
@@ -236,7 +239,9 @@ class ForceField:
             # into arrays of the result's own (the normals negated in place by field_forces)
             groups: list[int] = active[:k].tolist()
             nearest = best_k.tolist()
-            p_link, p_obs, normals = np.empty((3, k, 3))
+            # (by index: unpacking an array ends on an IndexError, whose message costs ~1 us)
+            buf = np.empty((3, k, 3))
+            p_link, p_obs, normals = buf[0], buf[1], buf[2]
             for j, g in enumerate(groups):
                 res = results[nearest[g]]
                 normals[j] = res.normal
