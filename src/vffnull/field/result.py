@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -41,10 +40,10 @@ NO_PAIRS_READ: ReadPairs = (
 )
 
 
-@dataclass(frozen=True, eq=False)
-class FieldArrays:
+class FieldArrays(NamedTuple):
     """Every pair's distance, witness points, normal and force at one step; L links, O
-    obstacles; every array is read-only.
+    obstacles; every array is read-only (a NamedTuple: built in a fraction of a frozen
+    dataclass' time; compare its fields, not the records).
 
     Attributes:
         eta: Distances [m], (L, O) (negative in penetration).
@@ -61,6 +60,14 @@ class FieldArrays:
     normal: np.ndarray
     force: np.ndarray
     clearance: np.ndarray
+
+
+def _clearance(eta: np.ndarray, eta2: np.ndarray, L: int, O: int) -> np.ndarray:
+    """Each link's smallest distance [m], (L,), from eta (G,) and its (L, O) view eta2 (with
+    one obstacle, the distances themselves: numpy's reduction of a small axis is slow)."""
+    if not O:
+        return np.full(L, math.inf)
+    return eta.copy() if O == 1 else eta2.min(axis=1)
 
 
 class StepPairs:
@@ -158,8 +165,9 @@ class StepPairs:
             return self._arrays
         L, O = self.n_links, self.n_obstacles
         G = L * O
-        self._resolve(range(G))
         groups, magnitudes, read_link, read_obstacle, read_normal = self._read
+        if len(groups) != G:
+            self._resolve(range(G))
         mags = magnitudes.reshape(-1, 1)
         if len(groups) == G:  # every pair read at the step (in pair order): its own arrays
             eta = self._eta
@@ -183,7 +191,7 @@ class StepPairs:
                 normal[g] = np.array(batch.normal, dtype=float)
                 force[g] = np.array(batch.magnitude, dtype=float)[:, None] * normal[g]
         eta2 = _frozen(eta).reshape(L, O)  # (views of read-only arrays are read-only)
-        clearance = eta2.min(axis=1) if O else np.full(L, math.inf)
+        clearance = _clearance(eta, eta2, L, O)
         self._arrays = FieldArrays(
             eta=eta2,
             witness_link=_frozen(p_link).reshape(L, O, 3),

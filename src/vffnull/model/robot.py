@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import NamedTuple
 
@@ -115,6 +116,8 @@ class Robot:
 
         Continuous joints' angles are returned in (-pi, pi].
         """
+        if self._q_is_joint_values:
+            return np.array(q, dtype=float)
         out = np.empty(self.nv)
         for k, joint in enumerate(self.joints):
             if joint.kind == "continuous":
@@ -122,6 +125,11 @@ class Robot:
             else:
                 out[k] = q[joint.idx_q]
         return out
+
+    @cached_property
+    def _q_is_joint_values(self) -> bool:
+        """Whether q holds the joint values themselves, in chain order (no continuous joint)."""
+        return all(j.kind != "continuous" and j.idx_q == k for k, j in enumerate(self.joints))
 
     def random_configuration(self, rng: np.random.Generator, spread: float = np.pi) -> np.ndarray:
         """A random configuration inside the joint limits (or within +-spread [rad])."""
