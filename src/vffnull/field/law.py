@@ -7,7 +7,7 @@ For one pair of a link and an obstacle at distance eta [m] (surface to surface):
     |f|    = f_sat                                           eta <= eta_min
     |f|    = 0                                               eta > eta0, or disabled
 
-gamma [N m^2], eta0 the range [m], eta_min the saturation distance [m]. f_sat defaults to the
+gamma [N m^3], eta0 the range [m], eta_min the saturation distance [m]. f_sat defaults to the
 unsaturated force at eta_min, so that |f| is continuous there; at eta0 it falls to zero
 continuously. The paper's printed eq. (28), ``gamma (1/eta - 1/eta0)`` without the 1/eta^2
 factor (gamma then in [N m]), is kept behind ``exact_gradient=False``; it is not -dU/deta.
@@ -42,7 +42,7 @@ def law_constants(
     """The law's parameters as the compiled law takes them, (6,) read-only.
 
     Args:
-        gamma: Intensity gamma [N m^2] (exact gradient) or [N m] (printed law).
+        gamma: Intensity gamma [N m^3] (exact gradient) or [N m] (printed law).
         eta0: Range [m].
         eta_min: Saturation distance [m], 0 < eta_min < eta0.
         f_max: Saturated force [N]; None: the unsaturated force at eta_min.

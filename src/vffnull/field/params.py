@@ -21,7 +21,7 @@ class FieldParams:
     """Parameters of the force field (the law is :mod:`vffnull.field.law`).
 
     Attributes:
-        gamma: Intensity gamma [N m^2] (exact gradient) or [N m] (printed law).
+        gamma: Intensity gamma [N m^3] (exact gradient) or [N m] (printed law).
         eta0: Range eta0 [m]: no force beyond it.
         eta_min: Saturation distance [m]: the force is f_max below it.
         f_max: Saturated force [N]; None: the force at eta_min (continuous field).

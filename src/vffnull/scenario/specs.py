@@ -238,7 +238,7 @@ class SimSpec:
 
     Attributes:
         dt: The integration step [s]; the control period is ``substeps * dt``.
-        log_every: Log one sample every ``log_every`` integration steps (>= 1).
+        log_every: Log one sample every ``log_every`` control ticks (>= 1).
         substeps: The number of integration steps per control period (>= 1).
         joint_dynamics: ``"none"`` or ``"urdf"``: the plant applies the URDF's joint damping
             and (smoothed) Coulomb friction, which the controller does not model.

@@ -7,8 +7,8 @@ A run ends with one of :data:`STATUSES`, and whatever stops it, its log up to th
 - ``"diverged"``: a non-finite state or torque, or a singularity with the ``"raise"`` policy
   (the message says which quantity, where and when, which quantity blew up first and the gain
   check's figures at that state, see :mod:`vffnull.sim.divergence`);
-- ``"failed"``: an expression of the reference or of an obstacle's path could not be
-  evaluated (the message names it and the time);
+- ``"failed"``: an expression, or a Python function, of the reference or of an obstacle's
+  path could not be evaluated (the message names it and the time);
 - ``"interrupted"``: KeyboardInterrupt (Ctrl-C, or a SIGTERM handler that raises it).
 """
 
