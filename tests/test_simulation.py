@@ -174,6 +174,31 @@ def test_absurd_gains_diverge_with_a_partial_series(planar: Robot) -> None:
     assert np.all(np.isfinite(result.series["t"]))
 
 
+def test_a_plant_state_that_is_not_finite_stops_the_run_naming_it(
+    planar: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The plant's output is checked by the next controller step: the run stops there, the
+    message names the plant state and the time, and the log up to then is kept."""
+    step = Plant.step
+
+    def broken(self: Plant, t: float, q: np.ndarray, v: np.ndarray, tau, h: float):
+        q, v = step(self, t, q, v, tau, h)
+        if t >= 0.0495:
+            v = v.copy()
+            v[2] = np.nan
+        return q, v
+
+    monkeypatch.setattr(Plant, "step", broken)
+    q0 = planar.configuration(CASE1_Q0)
+    reference = Trajectory.constant(CASE1_REFERENCE)
+    result = simulate(Controller(planar, gains_of(planar), q0), q0, reference, [], 0.2, log_every=1)
+    assert result.status == "diverged"
+    assert result.error is not None
+    assert result.error.startswith("t = 0.0510 s: the plant state v is not finite"), result.error
+    assert result.series["t"][-1] == pytest.approx(0.050)
+    assert np.all(np.isfinite(result.series["v"]))
+
+
 # --- the plant -------------------------------------------------------------------------------
 
 

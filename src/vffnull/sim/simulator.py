@@ -190,9 +190,12 @@ def simulate(
                 # a logged tick reads every distance and witness point: no deferral then
                 step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
             except StateError as exc:
-                raise DivergenceError(
-                    _diverged(f"t = {t:.4f} s: the state is not finite: {exc}", watch)
-                ) from exc
+                if not all_finite(q, v):  # (the plant's state is checked here, once a tick)
+                    what = "q" if not np.all(np.isfinite(q)) else "v"
+                    message = f"t = {t:.4f} s: the plant state {what} is not finite"
+                else:
+                    message = f"t = {t:.4f} s: the state is not finite: {exc}"
+                raise DivergenceError(_diverged(message, watch)) from exc
             torque = step.torque
             tau = step.tau
             fr = step.field
@@ -243,14 +246,7 @@ def simulate(
                 q, v = sim_plant.step(t + j * h, q, v, tau, h)
             if first_tick_end is None:
                 first_tick_end = time.perf_counter()
-            if not all_finite(q, v):
-                what = "q" if not np.all(np.isfinite(q)) else "v"
-                raise DivergenceError(
-                    _diverged(
-                        f"t = {t + control_period:.4f} s: the plant state {what} is not finite",
-                        watch,
-                    )
-                )
+            # (a non-finite plant state stops the next controller step, which checks q and v)
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
     except ExpressionError as exc:
