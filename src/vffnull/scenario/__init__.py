@@ -78,6 +78,34 @@ per table), :mod:`.obstacle_table` (the ``[[obstacles]]`` validator), :mod:`.ove
 (``KEY=VALUE``), :mod:`.loader` (dictionary or file to :class:`Scenario`) and :mod:`.scripted`
 (a reference or an obstacle path replaced from Python: :meth:`Scenario.with_reference`,
 :meth:`Scenario.with_obstacle_path`, which also take Python functions of time).
+
+Why not pydantic: pydantic v2 models (``extra="forbid"``) were tried on ``[field]``, ``[sim]``,
+``[[obstacles]]`` (one model per shape, built from the shape registry, as a union chosen by
+``shape``) and the top-level keys, on 29 bad inputs, and on ``[controller]``. pydantic reports
+none of them as one line with the file. Its key paths need rewriting
+(``('obstacles', 1, 'box', 'size', 1)`` becomes ``obstacles[1].size[1]``). Its unknown-key
+error does not list the valid keys, and a wrong type does not say the bound
+(``Input should be a valid number``). So messages in today's form need a translation layer
+keyed on pydantic's error types, which took 83 lines. Even with it, only 9 of the 29 inputs
+gave today's message, and 3 more differed only in wording. The other 17 lost the bound, the
+length's meaning (``x, y, z``) or the shape (``a sphere takes 'radius'``), or named the table
+instead of the key (``eta_min < eta0``, ``sim.dt`` against the control period, duplicate
+names). A key that takes a word or an array (``controller.torque_limit``) got one error per
+union member, the wrong one first. Some checks stay custom validators that call this
+package's checks: those that need other tables (lengths from ``robot.task``, ``sim.dt`` from
+the rate, the URDF file against the scenario's folder), the gains and the expressions. The
+expressions need their key path with its index, which a validator inside a list does not
+know. The override and documentation checks would need a walker over the models' annotations
+in place of :mod:`.schema`. Counted in code lines (blank lines, comments and docstrings left
+out), the port of those four parts replaced 294 lines of today's checks with 188 (105 of
+models, 83 of translation). Carried to the whole package, with the missing translation and a
+second pass that builds the trajectories, the estimate is about 90 of the package's 1,270
+code lines removed (7 %). That is not worth a compiled dependency (pydantic and
+pydantic-core, 10 MB installed), 40 to 65 ms to import it and 30 to 45 ms to build the ported
+models at import time, next to the 1.3 to 1.7 s of ``import vffnull.scenario``. Speed does not
+tip the balance either way: ``[field]`` and ``[sim]`` validate in 3 us with pydantic against
+11 us today, and loading ``paper_case1`` takes 1.6 to 3 ms, mostly compiling and checking the
+expressions.
 """
 
 from __future__ import annotations
