@@ -23,11 +23,14 @@ and an absolute path are used as they are.
 from __future__ import annotations
 
 import io
+import logging
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
 import yourdfpy
 
 __all__ = [
@@ -163,6 +166,18 @@ def resolve_mesh_path(filename: str, folders: Sequence[Path]) -> Path | None:
     return None
 
 
+@contextmanager
+def _quiet_yourdfpy() -> Iterator[None]:
+    """yourdfpy's log records dropped for the duration (its logger's level restored after)."""
+    logger = logging.getLogger("yourdfpy")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 def read_description(urdf: Path, content: bytes, folders: Sequence[Path]) -> UrdfDescription:
     """Parse a URDF with yourdfpy and resolve its mesh paths.
 
@@ -180,15 +195,18 @@ def read_description(urdf: Path, content: bytes, folders: Sequence[Path]) -> Urd
         found = resolve_mesh_path(filename, folders)
         return str(found) if found is not None else filename
 
-    parsed = yourdfpy.URDF.load(
-        io.BytesIO(content),
-        build_scene_graph=False,
-        build_collision_scene_graph=False,
-        load_meshes=False,
-        load_collision_meshes=False,
-        filename_handler=handler,
-        mesh_dir=str(urdf.parent),
-    )
+    # yourdfpy logs what its XML parser recovers from and numpy warns about non-finite
+    # origins: Pinocchio's parse, which follows, words the error for the user
+    with _quiet_yourdfpy(), np.errstate(all="ignore"):
+        parsed = yourdfpy.URDF.load(
+            io.BytesIO(content),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            load_collision_meshes=False,
+            filename_handler=handler,
+            mesh_dir=str(urdf.parent),
+        )
     robot = parsed.robot
     mimics = {
         j.name: MimicJoint(
