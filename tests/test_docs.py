@@ -254,7 +254,11 @@ def test_scenario_page_examples_load(tmp_path: Path) -> None:
 
 SUMMARY = DOCS / "summary.md"
 #: summary keys whose sub-keys are names of the run (links, files), shown as a placeholder
-_NAMED = {"min_clearance_per_link_m": "<link>", "manifest": "<file>"}
+_NAMED = {
+    "min_clearance_per_link_m": "<link>",
+    "field_null_space_share_per_link": "<link>",
+    "manifest": "<file>",
+}
 
 
 @pytest.fixture(scope="module")

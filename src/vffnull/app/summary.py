@@ -9,17 +9,21 @@ its first tick.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from vffnull.dynamics.terms import TermsComputer
 from vffnull.model.meshes import links_without_collision
 
 if TYPE_CHECKING:
     from vffnull.app.run import Run
     from vffnull.sim.simulator import SimulationResult
 
-__all__ = ["compute_summary", "package_versions"]
+__all__ = ["compute_null_space_share", "compute_summary", "package_versions"]
 
 
 def package_versions() -> dict[str, str]:
@@ -46,6 +50,67 @@ def _links_without_collision(run: Run) -> tuple[str, ...]:
     ``field.geometry = "visual"``)."""
     robot = run.field.robot
     return links_without_collision(robot.model, robot.collision_model, robot.visual_model)
+
+
+def compute_null_space_share(
+    M_inv: np.ndarray, J: np.ndarray, J_point: np.ndarray, force: np.ndarray
+) -> float | None:
+    """The share of a force's effect on a point that the null space realises.
+
+    With a = J_point^T f the force's joint torque, the unprojected torque gives the point the
+    acceleration J_point M^-1 a, the null-space projected one (J_N#^T J_N^T a, as the field's
+    torque acts) J_point J_N Xi^-1 J_N^T a; their components along f are a^T M^-1 a and
+    a^T (M^-1 - M^-1 J^T Lambda J M^-1) a (= a^T J_N Xi^-1 J_N^T a, whatever the basis).
+
+    Args:
+        M_inv: The inverse mass matrix, (n, n).
+        J: The task Jacobian [m/rad], (m, n).
+        J_point: The point's translational Jacobian [m/rad], (3, n).
+        force: The force [N], (3,).
+
+    Returns:
+        Their ratio, in [0, 1] (dimensionless): 0 when the null space cannot move the point
+        along f at all, 1 when the task takes nothing of it; None when f moves nothing.
+    """
+    a = J_point.T @ force
+    JM = J @ M_inv
+    full = float(a @ M_inv @ a)
+    if not full > 0.0:
+        return None
+    task = np.linalg.lstsq(JM @ J.T, JM @ a, rcond=1e-12)[0]
+    null = full - float((JM @ a) @ task)
+    return min(max(null / full, 0.0), 1.0)
+
+
+def _null_space_shares(run: Run, result: SimulationResult) -> dict[str, float | None]:
+    """Each link's field force-weighted mean of :func:`compute_null_space_share` over the
+    logged ticks with the link within eta0 (with the field off, of the force it would
+    apply); None for a link never within eta0."""
+    field = run.field
+    names = field.link_names
+    series = result.series
+    if not len(names) or not run.obstacles or not len(series.get("t", ())):
+        return dict.fromkeys(names)
+    params = dataclasses.replace(field.params, enabled=True)
+    eta, p_link = series["eta"], series["witness_link"]
+    direction = p_link - series["witness_obstacle"]
+    direction = np.where((eta < 0.0)[..., None], -direction, direction)
+    within = (eta <= params.eta0) & (np.linalg.norm(direction, axis=-1) > 0.0)
+    weight, total = np.zeros(len(names)), np.zeros(len(names))
+    terms = TermsComputer(field.robot)
+    zero_v = np.zeros(field.robot.nv)
+    for k in np.flatnonzero(within.any(axis=(1, 2))):
+        t = terms.compute(series["q"][k], zero_v)
+        for i, o in zip(*np.nonzero(within[k]), strict=True):
+            f = params.force_magnitude(float(eta[k, i, o])) * direction[k, i, o]
+            f = f / np.linalg.norm(direction[k, i, o])
+            Jp = field.point_jacobian(terms.data, int(i), p_link[k, i, o])
+            share = compute_null_space_share(t.Minv, t.J, Jp, f)
+            if share is not None:
+                w = float(np.linalg.norm(f))
+                weight[i] += w
+                total[i] += w * share
+    return {n: (_num(total[i] / weight[i]) if weight[i] > 0 else None) for i, n in enumerate(names)}
 
 
 def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
@@ -98,6 +163,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "rms_tracking_error_m": tick_figure(m.rms_error),
         "min_clearance_m": min(finite) if finite else None,
         "min_clearance_per_link_m": per_link,
+        "field_null_space_share_per_link": _null_space_shares(run, result),
         "max_abs_torque_Nm": tick_figure(m.max_abs_torque),
         "max_abs_field_torque_Nm": tick_figure(m.max_abs_field_torque),
         "max_task_leakage": tick_figure(m.max_leakage),
