@@ -1,4 +1,4 @@
-"""The ``vffnull`` command line: inspect, run, demo, bench, sweep, scenarios.
+"""The ``vffnull`` command line: inspect, run, demo, bench, sweep, survey, scenarios.
 
 User mistakes (a bad file, field, frame or joint, an output folder that cannot be written)
 print one line ``vffnull: error: ...`` on stderr and exit with code 2, with no traceback.
@@ -92,6 +92,17 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="replace another sweep in --out")
     p.add_argument("--plots", action="store_true", help="write each run's figures")
     p.add_argument("--replay", action="store_true", help="write each run's replay.html")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
+
+    p = sub.add_parser("survey", help="every arm chain's avoidance with the field on and off")
+    p.add_argument("--robots", help="robots (names or URDFs, ROBOT:TIP for one chain), a,b,c "
+                   "(default: every robot of example-robot-data)")  # fmt: skip
+    p.add_argument("--duration", type=float, help="simulated time of each run [s] (6)")
+    p.add_argument("--meshes", default="convex_hull", choices=["convex_hull", "exact"])
+    p.add_argument("--arms", default="all", choices=["all", "first"], help="chains per robot")
+    p.add_argument("--jobs", type=int, default=1, help="local processes (1)")
+    p.add_argument("--out", help="write survey.md and survey.json into this folder")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
 
@@ -290,6 +301,12 @@ def _cmd_sweep(args: argparse.Namespace, interrupts: Interrupts) -> int:
     return sweep_command(args, interrupts)
 
 
+def _cmd_survey(args: argparse.Namespace, interrupts: Interrupts) -> int:
+    from vffnull.app.survey.command import survey_command
+
+    return survey_command(args, interrupts)
+
+
 def _cmd_scenarios(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.app.listing import format_shipped
     from vffnull.resources import compute_shipped
@@ -317,6 +334,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "bench": _cmd_bench,
             "sweep": _cmd_sweep,
             "scenarios": _cmd_scenarios,
+            "survey": _cmd_survey,
         }
         return commands[command](args, interrupts)
     except VffnullError as exc:
