@@ -296,8 +296,11 @@ def test_no_false_contact_half_a_metre_from_any_link(name: str) -> None:
 def test_without_the_cleaning_the_check_fails(monkeypatch: pytest.MonkeyPatch) -> None:
     """The meshes as loaded: alex_nub_hands' seven arm links at the neutral configuration (some
     of their zero-area triangles repeat a position), and romeo's wrists and fingers in their
-    own frames, are reported at exactly -radius from a sphere half a metre away."""
+    own frames, are reported at exactly -radius from a sphere half a metre away (the field
+    querying the sphere itself: its centre alone, through which the field queries meshes, is
+    not caught by these triangles)."""
     monkeypatch.setattr(robot_module, "prepare_collision_geometry", lambda *args: None)
+    monkeypatch.setattr(force_field, "_USE_CORES", False)
     alex = load_robot("alex_nub_hands", DEGENERATE["alex_nub_hands"], "xyz")
     rng = np.random.default_rng(zlib.crc32(b"alex_nub_hands"))
     found = _field_distances(alex, alex.neutral(), rng, 4)

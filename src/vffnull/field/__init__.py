@@ -19,7 +19,8 @@ so the field is continuous there. The force law is stated once, the compiled
 The modules, each importing only those above it: :mod:`~vffnull.field.law` (the law),
 :mod:`~vffnull.field.params` (:class:`FieldParams`), :mod:`~vffnull.field.geometry` (coal
 settings, convex hulls), :mod:`~vffnull.field.pairs` (pair states and the
-:class:`~vffnull.field.pairs.PairQueries` protocol), :mod:`~vffnull.field.deferred` (the
+:class:`~vffnull.field.pairs.PairQueries` protocol), :mod:`~vffnull.field.cores` (mesh
+distances to spheres and capsules through their cores), :mod:`~vffnull.field.deferred` (the
 queries of deferred pairs), :mod:`~vffnull.field.positions` (the obstacle-positions check),
 :mod:`~vffnull.field.result` (:class:`FieldResult`, :class:`FieldArrays`) and
 :mod:`~vffnull.field.force_field` (:class:`ForceField`).
@@ -28,7 +29,10 @@ How the distances are computed (exactly, and only as far as needed):
 
 - Every pair is a link's collision object and an obstacle; coal computes its distance
   (``pin.computeDistance`` on the field's own GeometryModel).
-- A mesh (BVH) object costs 10-30 us a distance; a primitive about 1 us. Each mesh object also
+- A mesh (BVH) object costs 10-30 us a distance to a point or a segment, up to 5 ms to a ball
+  of a few cm (coal bounds the ball loosely), so a sphere's or a capsule's mesh distances are
+  queried through its centre or axis, less the radius: the same numbers
+  (:mod:`~vffnull.field.cores`); a primitive costs about 1 us. Each mesh object also
   gets its convex hull, which contains it, so the hull's distance (about 1.5 us) is a lower
   bound of the mesh's. When that bound exceeds eta0 (less a 1e-6 m margin for GJK's tolerance)
   the pair's force is exactly zero and its mesh distance is *deferred*: it is not needed by the

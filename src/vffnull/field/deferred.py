@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import MutableSequence, Sequence
+from collections.abc import Mapping, MutableSequence, Sequence
 
 import numpy as np
 import pinocchio as pin
 
+from vffnull.field.cores import CorePair, MeshDistances
 from vffnull.field.geometry import geometry_data
 from vffnull.field.pairs import PairRecords
 
@@ -36,10 +37,14 @@ class DeferredQueries:
     Args:
         model: The robot's Pinocchio model.
         geometry_model: The field's GeometryModel (links' objects, hulls, obstacles).
-        plan: For each pair g, its coal pairs ``[(exact pair, hull pair or -1), ...]``,
+        plan: For each pair g, its coal pairs ``[(exact pair, hull pair or -1), ...]`` (an
+            exact pair may be a core pair, see :mod:`~vffnull.field.cores`),
             shared with the field: an entry whose hull bound fails is set to
             ``(exact pair, DISTRUSTED_HULL)``, and the field then queries that mesh exactly.
-        obstacle_objects: The obstacles' geometry objects in ``geometry_model``, (O,).
+        placed_objects: The objects placed at each obstacle's position: (obstacle o, object
+            index in ``geometry_model``), the obstacles' and their cores'.
+        cores: The plan's pairs queried through an obstacle's core (see
+            :class:`~vffnull.field.cores.MeshDistances`).
         link_names: The links' names, (L,) (for warnings).
         obstacle_names: The obstacles' names, (O,) (for warnings).
         eta0: The field's range [m] (for the warning on pairs found within it).
@@ -51,7 +56,8 @@ class DeferredQueries:
         model: pin.Model,
         geometry_model: pin.GeometryModel,
         plan: Sequence[MutableSequence[tuple[int, int]]],
-        obstacle_objects: Sequence[int],
+        placed_objects: Sequence[tuple[int, int]],
+        cores: Mapping[int, CorePair],
         link_names: Sequence[str],
         obstacle_names: Sequence[str],
         eta0: float,
@@ -63,14 +69,12 @@ class DeferredQueries:
         # (this GeometryData keeps every pair active: only computeDistance is called on it)
         self._gd = geometry_data(geometry_model)
         self._plan = plan
-        self._placements = [self._gd.oMg[k] for k in obstacle_objects]
+        self._placements = [(o, self._gd.oMg[k]) for o, k in placed_objects]
+        self._meshes = MeshDistances(geometry_model, self._gd, cores)
         self._link_names = tuple(link_names)
         self._obstacle_names = tuple(obstacle_names)
         self._eta0 = float(eta0)
         self._enabled = bool(enabled)
-        self._results = [
-            self._gd.distanceResults[k] for k in range(len(geometry_model.collisionPairs))
-        ]
         self._warned: set[int] = set()
 
     def query(
@@ -87,34 +91,33 @@ class DeferredQueries:
         computed without it, and from then on the field queries that mesh exactly (its hull
         is distrusted): a bound that failed once is never used again.
         """
-        gm, gd, data, results = self._gm, self._gd, self._data, self._results
+        gm, gd, data, meshes = self._gm, self._gd, self._data, self._meshes
         pin.forwardKinematics(self._model, data, q)
         pin.updateGeometryPlacements(self._model, data, gm, gd)
-        for o, placement in enumerate(self._placements):
+        for o, placement in self._placements:
             placement.translation = positions[o]  # rotation stays the identity
         eta: list[float] = []
         p_link: list[np.ndarray] = []
         p_obs: list[np.ndarray] = []
         normal: list[tuple[float, ...]] = []
         for g in groups:
-            best, best_d, best_pair = None, math.inf, -1
+            best_d, best_pair = math.inf, -1
             for exact, _ in self._plan[g]:
-                pin.computeDistance(gm, gd, exact)
-                res = results[exact]
-                d = res.min_distance
-                if best is None or d < best_d:
-                    best, best_d, best_pair = res, d, exact
-            if best is None:
+                d = meshes.distance(exact)
+                if best_pair < 0 or d < best_d:
+                    best_d, best_pair = d, exact
+            if best_pair < 0:
                 raise ValueError(f"pair {g} has no collision objects")
             # (with the field enabled, a queried pair within eta0 can only be one that the
             # step bounded beyond eta0: the step read every pair known to be within it)
             if best_d <= self._eta0 and self._enabled:
                 self._warn_inside(t, g, best_pair, best_d)
             eta.append(best_d)
-            p_link.append(best.getNearestPoint1())  # (fresh arrays)
-            p_obs.append(best.getNearestPoint2())
-            # coal's normal points from the link to the obstacle (and is a view: copied)
-            normal.append(tuple(-x for x in best.normal.tolist()))
+            link_point, obstacle_point, n = meshes.witnesses(best_pair)  # (fresh arrays)
+            p_link.append(link_point)
+            p_obs.append(obstacle_point)
+            # coal's normal points from the link to the obstacle
+            normal.append(tuple(-x for x in n.tolist()))
         return PairRecords(list(groups), eta, p_link, p_obs, normal, [0.0] * len(eta))
 
     def reset_warnings(self) -> None:

@@ -16,6 +16,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from vffnull.field.cores import MeshDistances, add_cores
 from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
 from vffnull.field.pairs import BOUND, EXACT
@@ -34,6 +35,9 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _MIN_DISTANCE = operator.attrgetter("min_distance")
 # a hull distance above eta0 + this margin [m] proves the mesh distance is beyond eta0
 _HULL_MARGIN = 1e-6
+# mesh distances to spheres and capsules through their cores (False: through the obstacles
+# themselves, the same numbers more slowly; for tests)
+_USE_CORES = True
 
 
 class ForceField:
@@ -94,7 +98,8 @@ class ForceField:
             return self._pairs[(a, b)]
 
         # one group per (link i, obstacle o), g = i O + o: [(exact pair, hull pair or -1), ...]
-        # over the link's objects; a group's pairs are consecutive
+        # over the link's objects; a group's pairs are consecutive (the core pairs come after
+        # them all)
         self._plan: list[list[tuple[int, int]]] = []
         ptr = [0]
         for own in self._link_objects:
@@ -103,10 +108,14 @@ class ForceField:
                     [(pair(kl, ko), pair(hulls[kl], ko) if kl in hulls else -1) for kl in own]
                 )
                 ptr.append(len(self._pairs))
+        # spheres and capsules: their hull-bounded meshes' exact pairs become their cores'
+        placed, core_pairs = add_cores(gm, self._obstacle_objects, self._plan, _USE_CORES)
         self.geometry_model = gm
         self.geometry_data = geometry_data(gm)
         # the result of each pair, read in place after each query (the vector is not resized)
-        self._results = [self.geometry_data.distanceResults[k] for k in range(len(self._pairs))]
+        self._results = [
+            self.geometry_data.distanceResults[k] for k in range(len(gm.collisionPairs))
+        ]
         # the obstacles' placements in geometry_data.oMg (the vector is never resized)
         self._obstacle_placements = [self.geometry_data.oMg[ko] for ko in self._obstacle_objects]
         # one computeDistances call covers the cheap pairs: primitives and hulls; a mesh's own
@@ -115,8 +124,16 @@ class ForceField:
             for exact, hull in plan:
                 if hull >= 0:
                     self.geometry_data.deactivateCollisionPair(exact)
+        for core in core_pairs.values():  # (and the obstacles' own pairs of those meshes)
+            self.geometry_data.deactivateCollisionPair(core.pair)
+        self._meshes = MeshDistances(gm, self.geometry_data, core_pairs)
+        self._core_pairs = frozenset(core_pairs)
+        # the cores' placements, (obstacle o, placement), set with the obstacles'
+        self._core_placements = [
+            (o, self.geometry_data.oMg[k]) for o, k in placed[len(obstacles) :]
+        ]
         self._cheap_pairs = tuple(
-            k for k in range(len(self._pairs)) if self.geometry_data.activeCollisionPairs[k]
+            k for k in range(len(gm.collisionPairs)) if self.geometry_data.activeCollisionPairs[k]
         )
         # "simple" groups (no hull-bounded mesh): their minimum is one compiled call
         self._ptr = np.array(ptr, dtype=np.int64)
@@ -136,7 +153,7 @@ class ForceField:
         self._scratch = (np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64), np.empty(G))
         self._n_obstacles, self._n_links, self._n_groups = len(self.obstacles), self.n_links, G
         self._nv = self.model.nv
-        self._n_pairs = len(self._pairs)
+        self._n_pairs = len(gm.collisionPairs)
         # select_pairs' mode without and with deferral (q given): 0 reads every group, 1 the
         # groups with a force, 2 none (a disabled field)
         self._modes = (0, 2 if not params.enabled else 1)
@@ -148,7 +165,8 @@ class ForceField:
             self.model,
             gm,
             self._plan,
-            self._obstacle_objects,
+            placed,
+            core_pairs,
             self.link_names,
             self._obstacle_names,
             params.eta0,
@@ -217,6 +235,8 @@ class ForceField:
         # (by index: iterating an array ends on an IndexError, whose message costs ~1 us)
         for o, placement in enumerate(self._obstacle_placements):
             placement.translation = positions[o]  # rotation stays the identity
+        for o, placement in self._core_placements:
+            placement.translation = positions[o]
         pin.computeDistances(gm, gd)
         results = self._results
         ds = np.fromiter(map(_MIN_DISTANCE, results), float, self._n_pairs)
@@ -242,8 +262,13 @@ class ForceField:
             # (by index: unpacking an array ends on an IndexError, whose message costs ~1 us)
             buf = np.empty((3, k, 3))
             p_link, p_obs, normals = buf[0], buf[1], buf[2]
+            cores = self._core_pairs
             for j, g in enumerate(groups):
-                res = results[nearest[g]]
+                kg = nearest[g]
+                if kg in cores:
+                    p_link[j], p_obs[j], normals[j] = self._meshes.witnesses(kg)
+                    continue
+                res = results[kg]
                 normals[j] = res.normal
                 p_link[j] = res.getNearestPoint1()
                 p_obs[j] = res.getNearestPoint2()
@@ -274,7 +299,7 @@ class ForceField:
         that bound when ``defer``; otherwise its exact distance is queried. Returns the coal
         pairs queried in all (the cheap ones and these).
         """
-        gm, gd, results = self.geometry_model, self.geometry_data, self._results
+        results, meshes = self._results, self._meshes
         eta0 = self.params.eta0
         queried = list(self._cheap_pairs)
         for g, plan in self._bounded:
@@ -285,10 +310,8 @@ class ForceField:
                     if h > eta0:
                         bound = min(bound, h)
                         continue
-                if hull != -1:  # (a hull, or a distrusted one: DISTRUSTED_HULL)
-                    pin.computeDistance(gm, gd, exact)
-                    queried.append(exact)
-                d = results[exact].min_distance
+                # (a hull, or a distrusted one, DISTRUSTED_HULL: queried; -1: a cheap pair)
+                d = results[exact].min_distance if hull == -1 else meshes.distance(exact, queried)
                 if d < d_g:
                     d_g, k_g = d, exact
             if bound < d_g:
