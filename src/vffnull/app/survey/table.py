@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 from vffnull.app.survey.row import TIP_ERROR_TARGET, SurveyOptions, SurveyRow
@@ -19,8 +20,13 @@ def _f(x: float | None, spec: str) -> str:
     return "-" if x is None else format(x, spec)
 
 
-def _cell(text: str) -> str:
-    return printable(text).replace("|", "/") or ""
+#: a path of two or more parts: the table keeps its last (a URDF's or a mesh's file name)
+_PATH = re.compile(r"(?:file://)?(?:/[^\s/:'\"|]+)+/([^\s/:'\"|]+)")
+
+
+def _cell(text: str, limit: int = 200) -> str:
+    short = _PATH.sub(r"\1", printable(text)).replace("|", "/")
+    return short if len(short) <= limit else short[: limit - 3] + "..."
 
 
 def format_table(
@@ -39,7 +45,7 @@ def format_table(
         lines.append(
             f"| {_cell(r.robot)} | {_f(r.n, 'd')} | {_f(r.r, 'd')} | {r.status} "
             f"| {_f(r.tip_error_m, '.1e')} | {_f(r.clearance_on_m, '.3f')} "
-            f"| {_f(r.clearance_off_m, '.3f')} | {r.wall_s:.1f} | {_cell(r.warning)} "
+            f"| {_f(r.clearance_off_m, '.3f')} | {r.wall_s:.1f} | {_cell(r.warning, 90)} "
             f"| {_cell(r.reason)} |"
         )
     ran = [r for r in rows if r.status == "ok"]
