@@ -503,3 +503,15 @@ def test_a_locked_mimic_joint_follows_its_master(tmp_path: Path) -> None:
     path = mimic_urdf(tmp_path, "joint6", "joint5", -0.5, 0.1)
     robot = load_robot(path, "link4", "xyz", locked={"joint5": 0.4})
     assert robot.locked == {"joint5": 0.4, "joint6": pytest.approx(-0.5 * 0.4 + 0.1)}
+
+
+def test_a_locked_joint_named_as_a_link_is_renamed_apart() -> None:
+    """so100's joint "gripper" and link "gripper" share a name: Pinocchio's reduction refuses
+    two frames of one name, so the locked joint is renamed apart in a copy; the tip is the
+    link, and the joint keeps its name in what is reported."""
+    robot = load_robot("so100", "gripper", "xyz")
+    assert robot.nv == 5
+    assert robot.model.frames[robot.tip_id].type == pin.FrameType.BODY
+    assert robot.model.frames[robot.tip_id].name == "gripper"
+    assert "gripper" in robot.locked and "gripper#joint" not in robot.locked
+    assert "gripper" not in robot.joint_names

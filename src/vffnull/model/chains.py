@@ -36,6 +36,22 @@ CLOSE_NAMES = 5
 """Most frame names an unknown-frame message suggests."""
 
 
+# when a link and a joint share a name (so100's "gripper"), the tip is the link's frame
+_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME)
+
+
+def frame_index(model: pin.Model, name: str) -> int:
+    """The index of the frame ``name`` of ``model`` (which has one): when several frames
+    share the name, the body (link) frame, else a fixed-joint or operational frame, else the
+    first (Pinocchio's ``getFrameId`` refuses the ambiguity)."""
+    matches = [k for k, f in enumerate(model.frames) if f.name == name]
+    for kind in _FRAME_PREFERENCE:
+        for k in matches:
+            if model.frames[k].type == kind:
+                return k
+    return matches[0]
+
+
 def find_frame(full: pin.Model, name: str, path: Path, source: str) -> int:
     """The index of frame ``name`` of ``full``.
 
@@ -52,7 +68,7 @@ def find_frame(full: pin.Model, name: str, path: Path, source: str) -> int:
     """
     names = [f.name for f in full.frames][1:]  # not the universe
     if name in names:
-        return int(full.getFrameId(name))
+        return frame_index(full, name)
     close = difflib.get_close_matches(name, names, n=CLOSE_NAMES, cutoff=0.5)
     others = len(names) - len(close)
     if close:

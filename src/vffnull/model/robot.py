@@ -19,7 +19,13 @@ import numpy as np
 import pinocchio as pin
 
 from vffnull.errors import ModelError
-from vffnull.model.chains import compute_chain, find_frame, mimic_locked_value, mimic_on_chain
+from vffnull.model.chains import (
+    compute_chain,
+    find_frame,
+    frame_index,
+    mimic_locked_value,
+    mimic_on_chain,
+)
 from vffnull.model.description import MimicJoint, unique_folders
 from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
@@ -250,6 +256,26 @@ class _Parts(NamedTuple):
     mimics: Mapping[str, MimicJoint]
 
 
+def _joints_renamed_apart(full: pin.Model, to_lock: Sequence[int]) -> pin.Model:
+    """``full``, or a copy in which each joint of ``to_lock`` that has a link's name (so100's
+    "gripper") is named ``NAME#joint``: locking it makes a fixed frame of the joint's name,
+    and Pinocchio's reduction refuses two frames of one name ("Several frames match")."""
+    links = {f.name for f in full.frames if f.type == pin.FrameType.BODY}
+    clashes = [j for j in to_lock if full.names[j] in links]
+    if not clashes:
+        return full
+    model = pin.Model(full)
+    for j in clashes:
+        name = full.names[j]
+        model.names[j] = f"{name}#joint"
+        for k in range(len(model.frames)):
+            frame = model.frames[k]
+            if frame.name == name and frame.type == pin.FrameType.JOINT:
+                frame.name = f"{name}#joint"
+                model.frames[k] = frame
+    return model
+
+
 def _reduce(
     parts: _Parts, tip: str, task: Task, locked_values: dict[str, float], dirs: list[Path]
 ) -> Robot:
@@ -298,9 +324,16 @@ def _reduce(
     locked_report = {full.names[j]: locked_report[full.names[j]] for j in to_lock}
     collision, visual = parts.collision, parts.visual
     if to_lock:
-        model, (collision_r, visual_r) = pin.buildReducedModel(
-            full, [collision, visual], to_lock, q_ref
-        )
+        try:
+            model, (collision_r, visual_r) = pin.buildReducedModel(
+                _joints_renamed_apart(full, to_lock), [collision, visual], to_lock, q_ref
+            )
+        except ValueError as exc:
+            raise ModelError(
+                f"{path}: Pinocchio cannot lock the joints off the chain to {tip!r}: {exc}; "
+                "choose another tip",
+                argument="tip",
+            ) from None
     else:
         model, collision_r, visual_r = full, collision, visual
     if model.nv == 0:
@@ -323,7 +356,7 @@ def _reduce(
         collision_model=collision_r,
         visual_model=visual_r,
         tip=tip,
-        tip_id=int(model.getFrameId(tip)),
+        tip_id=frame_index(model, tip),
         task=task,
         joints=joints,
         locked=locked_report,
