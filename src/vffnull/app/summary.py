@@ -151,6 +151,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "simulated_s": result.sim_time,
         "control_rate_hz": scen.controller.rate_hz,
         "plant_dt_s": scen.sim.dt,
+        "plant": scen.sim.plant,
         "steps": result.ticks,
         "status": result.status,
         "error": result.error,
