@@ -348,3 +348,24 @@ def test_measured_force_is_rejected_unmeasured_gives_the_predicted_offset(planar
     assert measured_max < 1e-6
     np.testing.assert_allclose(offset, predicted, rtol=1e-2)
     assert measured_max < 1e-3 * np.linalg.norm(offset)
+
+
+def test_the_divergence_watch_keeps_its_ticks_in_time_order(planar: Robot) -> None:
+    """The watch keeps every STRIDE-th tick and the last two, oldest first, each once: also
+    when the last tick is one of the sampled ones."""
+    from vffnull.sim.divergence import STRIDE, WINDOW, DivergenceWatch
+
+    q0 = planar.configuration(CASE1_Q0)
+    controller = Controller(planar, gains_of(planar), q0)
+    ref = Trajectory.constant(CASE1_REFERENCE).evaluate(0.0)
+    step = controller.step(q0, np.zeros(planar.nv), *ref)
+    for ticks in (1, 2, STRIDE, STRIDE + 1, 3 * WINDOW + 1):
+        watch = DivergenceWatch(controller, 1e-3)
+        for k in range(ticks):
+            watch.record(k * 1e-3, q0, step)
+        times = [tick.t for tick in watch._ticks()]
+        assert times == sorted(set(times)), (ticks, times)
+        assert times[-1] == pytest.approx((ticks - 1) * 1e-3)
+        if ticks >= 2:
+            assert times[-2] == pytest.approx((ticks - 2) * 1e-3)
+        assert len(times) <= WINDOW // STRIDE + 2

@@ -1,8 +1,8 @@
 """What blew up when a run diverges, and what the gain check says at that state.
 
 :class:`DivergenceWatch` keeps, of the last :data:`WINDOW` control ticks, every
-:data:`STRIDE`-th and the last two (references to their immutable steps, no copies: keeping
-every tick's records alive cost about 5 us a tick in the simulator's loop, in memory traffic).
+:data:`STRIDE`-th and the last two (references to their immutable steps, no copies; keeping
+every tick's records alive slowed the simulator's loop, through memory traffic).
 When the run stops being finite, :meth:`DivergenceWatch.explain` splits the kinetic energy of
 each recorded tick into its task and null-space parts,
 
@@ -94,6 +94,7 @@ class DivergenceWatch:
         for tick in (self._previous, self._last):
             if tick is not None and all(tick is not k for k in kept):
                 kept.append(tick)
+        kept.sort(key=lambda tick: tick[0])  # (the last tick may be a sampled one)
         return [
             _Tick(t, q, step.terms.v, step.decomposition, step.torque, step.tau)
             for t, q, step in kept
