@@ -37,7 +37,12 @@ MISSING_MESH = _chain(
     4, link='<collision><geometry><mesh filename="no.stl"/></geometry></collision>'
 )
 GARBAGE_MESH = _chain(4, link='<visual><geometry><mesh filename="bad.stl"/></geometry></visual>')
-DEEP = '<?xml version="1.0"?><robot name="d">' + "<a>" * 50_000 + "</a>" * 50_000 + "</robot>"
+DEEP = (
+    '<?xml version="1.0"?><robot name="d"><link name="l"/>'
+    + "<a>" * 50_000
+    + "</a>" * 50_000
+    + "</robot>"
+)
 ZERO_INERTIA = (
     '<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>'
     "</inertial>"
@@ -56,6 +61,7 @@ URDF_CASES = [
     ("empty-file", "", "malformed XML"),
     ("binary", "\x00\x01\x02garbage\xff", "malformed XML"),
     ("not-a-robot", '<?xml version="1.0"?><sdf/>', "<robot>"),
+    ("no-links", '<?xml version="1.0"?><robot name="r"><joint name="j"/></robot>', "no link"),
     ("unclosed-tag", GOOD[:-20], "malformed XML"),
     ("missing-parent-link", GOOD.replace('<parent link="l2"/>', '<parent link="nope"/>'), "nope"),
     ("floating-joint", FLOATING, "j1"),

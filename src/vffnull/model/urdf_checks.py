@@ -77,6 +77,11 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> UrdfDescription:
         raise ModelError(f"{urdf}: cannot read: {exc}") from exc
     if root.tag != "robot":
         raise ModelError(f"{urdf}: the root element is <{root.tag}>, a URDF's is <robot>")
+    if root.find("link") is None:
+        raise ModelError(
+            f"{urdf}: the URDF defines no link: there is no robot to load (a URDF generated "
+            "from xacro may have come out empty)"
+        )
     _check_size(urdf, root)
     folders = search_folders(package_dirs)
     try:
