@@ -38,7 +38,7 @@ import numpy as np
 from vffnull.errors import ModelError, ScenarioError
 from vffnull.model.robot import Robot
 from vffnull.sim.mujoco_model import JointMap, compute_mujoco_urdf
-from vffnull.sim.plant import FRICTION_VELOCITY, JOINT_DYNAMICS
+from vffnull.sim.plant import FRICTION_VELOCITY, check_joint_dynamics
 
 __all__ = ["MujocoPlant", "import_mujoco"]
 
@@ -82,11 +82,7 @@ class MujocoPlant:
         joint_dynamics: str = "none",
         friction_velocity: float = FRICTION_VELOCITY,
     ) -> None:
-        if joint_dynamics not in JOINT_DYNAMICS:
-            valid = ", ".join(map(repr, JOINT_DYNAMICS))
-            raise ScenarioError(f"sim.joint_dynamics = {joint_dynamics!r}; valid: {valid}")
-        if not friction_velocity > 0.0:
-            raise ScenarioError(f"friction_velocity must be > 0, got {friction_velocity!r}")
+        check_joint_dynamics(joint_dynamics, friction_velocity)
         mujoco = import_mujoco()
         self._mujoco = mujoco
         try:

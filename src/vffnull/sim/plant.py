@@ -38,7 +38,13 @@ from vffnull.errors import ScenarioError
 from vffnull.kernel import RK4_ROWS, rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
 
-__all__ = ["FRICTION_VELOCITY", "JOINT_DYNAMICS", "Plant", "joint_dynamics_stiffness"]
+__all__ = [
+    "FRICTION_VELOCITY",
+    "JOINT_DYNAMICS",
+    "Plant",
+    "check_joint_dynamics",
+    "joint_dynamics_stiffness",
+]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -46,6 +52,20 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 JOINT_DYNAMICS = ("none", "urdf")
 #: the velocity v_s [rad/s or m/s] over which the Coulomb friction is smoothed (tanh(v / v_s))
 FRICTION_VELOCITY = 0.05
+
+
+def check_joint_dynamics(joint_dynamics: str, friction_velocity: float) -> None:
+    """A plant's ``joint_dynamics`` and ``friction_velocity`` [rad/s or m/s], checked (both
+    plants take them).
+
+    Raises:
+        ScenarioError: An unknown ``joint_dynamics`` or a ``friction_velocity`` not > 0.
+    """
+    if joint_dynamics not in JOINT_DYNAMICS:
+        valid = ", ".join(map(repr, JOINT_DYNAMICS))
+        raise ScenarioError(f"sim.joint_dynamics = {joint_dynamics!r}; valid: {valid}")
+    if not friction_velocity > 0.0:
+        raise ScenarioError(f"friction_velocity must be > 0, got {friction_velocity!r}")
 
 
 def _urdf_joint_dynamics(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -92,11 +112,7 @@ class Plant:
         joint_dynamics: str = "none",
         friction_velocity: float = FRICTION_VELOCITY,
     ) -> None:
-        if joint_dynamics not in JOINT_DYNAMICS:
-            valid = ", ".join(map(repr, JOINT_DYNAMICS))
-            raise ScenarioError(f"sim.joint_dynamics = {joint_dynamics!r}; valid: {valid}")
-        if not friction_velocity > 0.0:
-            raise ScenarioError(f"friction_velocity must be > 0, got {friction_velocity!r}")
+        check_joint_dynamics(joint_dynamics, friction_velocity)
         self.model = robot.model
         self.data = robot.model.createData()
         self.tip_id = robot.tip_id
