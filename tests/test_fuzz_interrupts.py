@@ -204,3 +204,35 @@ def test_caused_by_interrupt_follows_the_chain() -> None:
     except SystemError as err:
         assert caused_by_interrupt(err)
     assert not caused_by_interrupt(SystemError("other"))
+
+
+def test_the_raised_interrupt_keeps_the_exit_code_of_python_m(tmp_path: Path) -> None:
+    """A KeyboardInterrupt that ends a string ``exec`` makes ``python -m`` die by SIGINT at exit
+    even when it was caught; the handler's exception does not, and the command's code stays."""
+    import subprocess
+    import sys
+
+    (tmp_path / "probe.py").write_text(
+        "import sys\n"
+        "from vffnull.app.interrupts import Interrupted, Interrupts\n"
+        "kind = sys.argv[1]\n"
+        "handler = Interrupts()\n"
+        "def raise_it():\n"
+        "    if kind == 'handler':\n"
+        "        handler._handle(15, None)\n"
+        "    raise KeyboardInterrupt\n"
+        "try:\n"
+        "    exec('raise_it()', {'raise_it': raise_it})\n"
+        "except KeyboardInterrupt as exc:\n"
+        "    print(type(exc).__name__)\n"
+        "sys.exit(handler.exit_code() or 7)\n"
+    )
+
+    def code(kind: str) -> tuple[int, str]:
+        proc = subprocess.run(
+            [sys.executable, "-m", "probe", kind], cwd=tmp_path, capture_output=True, text=True
+        )
+        return proc.returncode, proc.stdout.strip()
+
+    assert code("plain") == (-INT, "KeyboardInterrupt")  # CPython's behaviour, the cause
+    assert code("handler") == (143, "Interrupted")  # the handler's: the command's code kept

@@ -15,6 +15,14 @@ Where the exception is raised depends on the phase of the command:
   aborts the writing at once; the writer then removes the files of the unfinished set (see
   :class:`vffnull.app.outputs.OutputFolder`), and later signals are ignored until it is done,
   so that the clean-up itself is never cut short.
+
+The exception raised is :class:`Interrupted`, a subclass of :class:`KeyboardInterrupt` (every
+``except KeyboardInterrupt`` catches it). A plain KeyboardInterrupt that lands while Python
+evaluates a string (``exec`` or ``eval``: ``collections.namedtuple``, ``dataclasses`` and some
+libraries do so) marks the process as ended by an unhandled Ctrl-C, even when the command
+catches it afterwards: under ``python -m vffnull.app.cli`` the process then kills itself with
+SIGINT at exit, whatever exit code the command returned. CPython's check compares the
+exception's type with KeyboardInterrupt itself, so a subclass keeps the command's exit code.
 """
 
 from __future__ import annotations
@@ -27,9 +35,14 @@ from collections.abc import Iterator
 from types import FrameType
 from typing import Any
 
-__all__ = ["Interrupts", "caused_by_interrupt"]
+__all__ = ["Interrupted", "Interrupts", "caused_by_interrupt"]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM received by a command (see the module docstring for why it is not a
+    plain KeyboardInterrupt)."""
 
 
 def caused_by_interrupt(exc: BaseException) -> bool:
@@ -88,13 +101,13 @@ class Interrupts:
                 )
                 return
             self._aborting = True
-        raise KeyboardInterrupt
+        raise Interrupted
 
     def check(self, info: object = None) -> None:
         """Tick callback: raise the KeyboardInterrupt of a signal received during the tick."""
         if self._pending:
             self._pending = False
-            raise KeyboardInterrupt
+            raise Interrupted
 
     @contextlib.contextmanager
     def _in(self, phase: str) -> Iterator[None]:

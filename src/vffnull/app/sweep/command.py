@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from vffnull.app.interrupts import Interrupts
+from vffnull.app.interrupts import Interrupted, Interrupts
 from vffnull.app.runner import simulate_run
 from vffnull.app.sweep.checks import check_points
 from vffnull.app.sweep.expand import SweepPoint, expand
@@ -109,7 +109,7 @@ class _Terminate:
 
     @staticmethod
     def _raise(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
+        raise Interrupted  # (a KeyboardInterrupt: see vffnull.app.interrupts for why a subclass)
 
     def __exit__(self, *exc: object) -> None:
         if self.previous is not None:
