@@ -131,7 +131,12 @@ class Controller:
             raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
         self.term_names = names
         self.torque_limit = torque_limit
-        self._reporting = tuple(isinstance(t, ReportingTerm) for t in self.null_space_terms)
+        # each term's call, resolved once: (name, evaluate for a reporting term else None,
+        # torque)
+        self._calls = tuple(
+            (t.name, t.evaluate if isinstance(t, ReportingTerm) else None, t.torque)
+            for t in self.null_space_terms
+        )
         self.dynamics = TermsComputer(robot)
         self._data = self.dynamics.data
         self._tau_in_shape = (len(self.null_space_terms), robot.nv)
@@ -194,17 +199,17 @@ class Controller:
         ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)
         tau_in = np.empty(self._tau_in_shape)
         reports: dict[str, Any] = {}
-        for k, term in enumerate(self.null_space_terms):
-            if self._reporting[k]:
-                tau_k, reports[term.name] = term.evaluate(ctx)  # type: ignore[attr-defined]
+        for k, (name, evaluate, torque_of) in enumerate(self._calls):
+            if evaluate is not None:
+                tau_k, reports[name] = evaluate(ctx)
             else:
-                tau_k = term.torque(ctx)
+                tau_k = torque_of(ctx)
             try:
                 tau_in[k] = tau_k
             except (ValueError, TypeError):
                 shape = np.shape(tau_k) if not isinstance(tau_k, str) else "a string"
                 raise StateError(
-                    f"null-space term {term.name!r}: its torque must be {self.robot.nv} "
+                    f"null-space term {name!r}: its torque must be {self.robot.nv} "
                     f"numbers [N m] (one per joint), got {shape}"
                 ) from None
         fused = self._fused

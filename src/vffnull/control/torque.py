@@ -52,7 +52,7 @@ class ControlTorque(NamedTuple):
     @property
     def tau(self) -> np.ndarray:
         """Commanded joint torque [N m], (n,)."""
-        return self._part(0)
+        return self.packed[: self.n]  # (the first part: read on every tick, so sliced here)
 
     @property
     def tau_task(self) -> np.ndarray:
@@ -72,7 +72,8 @@ class ControlTorque(NamedTuple):
     @property
     def e(self) -> np.ndarray:
         """Task error x - x_r [m], (m,)."""
-        return self._part(4)
+        start = (3 + len(self.term_names)) * self.n  # (after tau, tau_task, tau_null, tau_terms)
+        return self.packed[start : start + self.m]
 
     @property
     def s(self) -> np.ndarray:

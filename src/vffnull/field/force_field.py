@@ -149,8 +149,8 @@ class ForceField:
                     jm = self.model.joints[j]
                     self._support_t[i, jm.idx_v : jm.idx_v + jm.nv] = 1.0
         G = self.n_links * len(self._obstacle_objects)
-        # scratch: each group's nearest pair, the active groups, their force magnitudes [N]
-        self._scratch = (np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64), np.empty(G))
+        # scratch: each group's nearest pair, the active groups
+        self._scratch = (np.empty(G, dtype=np.int64), np.empty(G, dtype=np.int64))
         self._n_obstacles, self._n_links, self._n_groups = len(self.obstacles), self.n_links, G
         self._nv = self.model.nv
         self._n_pairs = len(gm.collisionPairs)
@@ -240,9 +240,11 @@ class ForceField:
         pin.computeDistances(gm, gd)
         results = self._results
         ds = np.fromiter(map(_MIN_DISTANCE, results), float, self._n_pairs)
-        best = np.empty(G)  # (best and state go to the result; the rest is scratch)
+        # (best, state and the magnitudes [N] go to the result; the rest is scratch)
+        best = np.empty(G)
         state = np.empty(G, dtype=np.int8)
-        best_k, active, mags = self._scratch
+        mags = np.empty(G)
+        best_k, active = self._scratch
         defer = q is not None
         used = self._cheap_pairs
         if self._bounded:
@@ -259,26 +261,28 @@ class ForceField:
             # into arrays of the result's own (the normals negated in place by field_forces)
             groups: list[int] = active[:k].tolist()
             nearest = best_k.tolist()
-            # (by index: unpacking an array ends on an IndexError, whose message costs ~1 us)
-            buf = np.empty((3, k, 3))
-            p_link, p_obs, normals = buf[0], buf[1], buf[2]
+            # coal's vectors gathered in lists and copied by one np.array call (a row
+            # assignment each would cost about three times as much)
+            links, obstacles, normals_read = [], [], []
             cores = self._core_pairs
-            for j, g in enumerate(groups):
+            for g in groups:
                 kg = nearest[g]
                 if kg in cores:
-                    p_link[j], p_obs[j], normals[j] = self._meshes.witnesses(kg)
-                    continue
-                res = results[kg]
-                normals[j] = res.normal
-                p_link[j] = res.getNearestPoint1()
-                p_obs[j] = res.getNearestPoint2()
-            magnitudes = mags[:k].copy()
+                    p1, p2, nrm = self._meshes.witnesses(kg)
+                else:
+                    res = results[kg]
+                    p1, p2, nrm = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+                links.append(p1)
+                obstacles.append(p2)
+                normals_read.append(nrm)
+            witnesses = np.array(links + obstacles + normals_read, dtype=float).reshape(3, k, 3)
             contacts = field_forces(
-                data.J, self._support_t, O, active[:k], best, normals, p_link, magnitudes, tau_e
+                data.J, self._support_t, O, k, active, best, witnesses, mags, tau_e
             )
+            magnitudes = mags[:k]
             if contacts:
                 self._warn_contacts(t, groups, best, magnitudes.tolist())
-            read = (groups, magnitudes, p_link, p_obs, normals)
+            read = (groups, magnitudes, witnesses)
         tau_e.setflags(write=False)
         qq = None if q is None else np.array(q, dtype=float)
         queries = self._queries if defer else None

@@ -27,17 +27,12 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-#: the pairs a step read, in pair order: (groups, magnitudes [N] (k,), link witness points [m]
-#: (k, 3), obstacle witness points [m] (k, 3), normals (k, 3)), the arrays the result's own
-ReadPairs = tuple[Sequence[int], np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+#: the pairs a step read, in pair order: (groups, magnitudes [N] (k,), witnesses (3, k, 3): the
+#: witness points on the links [m], on the obstacles [m] and the unit normals from the obstacle
+#: to the link), the arrays the result's own
+ReadPairs = tuple[Sequence[int], np.ndarray, np.ndarray]
 #: a step that read no pair
-NO_PAIRS_READ: ReadPairs = (
-    (),
-    _frozen(np.zeros(0)),
-    _frozen(np.zeros((0, 3))),
-    _frozen(np.zeros((0, 3))),
-    _frozen(np.zeros((0, 3))),
-)
+NO_PAIRS_READ: ReadPairs = ((), _frozen(np.zeros(0)), _frozen(np.zeros((3, 0, 3))))
 
 
 class FieldArrays(NamedTuple):
@@ -165,7 +160,8 @@ class StepPairs:
             return self._arrays
         L, O = self.n_links, self.n_obstacles
         G = L * O
-        groups, magnitudes, read_link, read_obstacle, read_normal = self._read
+        groups, magnitudes, witnesses = self._read
+        read_link, read_obstacle, read_normal = witnesses[0], witnesses[1], witnesses[2]
         if len(groups) != G:
             self._resolve(range(G))
         mags = magnitudes.reshape(-1, 1)

@@ -24,7 +24,7 @@ polar.py), so after such an edit delete ``src/vffnull/kernel/__pycache__`` (``ma
 """
 
 from vffnull.kernel.cache import cache_present
-from vffnull.kernel.decompose import decompose, decompose_into
+from vffnull.kernel.decompose import decompose, decompose_into, decompose_views
 from vffnull.kernel.field import (
     FIELD_ACTIVE,
     FIELD_BOUND,
@@ -36,7 +36,7 @@ from vffnull.kernel.field import (
     select_pairs,
     unsaturated_magnitude,
 )
-from vffnull.kernel.law import paper_law, paper_law_into
+from vffnull.kernel.law import paper_law, paper_law_into, paper_law_views
 from vffnull.kernel.layout import (
     DECOMPOSITION_PARTS,
     STATUS_BAD_INPUT,
@@ -73,6 +73,7 @@ __all__ = [
     "cache_present",
     "decompose",
     "decompose_into",
+    "decompose_views",
     "decomposition_offsets",
     "decomposition_views",
     "field_forces",
@@ -84,6 +85,7 @@ __all__ = [
     "max_abs",
     "paper_law",
     "paper_law_into",
+    "paper_law_views",
     "paper_step",
     "rk4_combine",
     "rk4_stage",

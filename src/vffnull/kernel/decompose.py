@@ -35,7 +35,7 @@ from vffnull.kernel.linalg import mm, mmt, mtm, mv
 from vffnull.kernel.polar import _polar
 from vffnull.kernel.spd import _cholesky, _cholesky_solve, _sigma_min, _spd_inv
 
-__all__ = ["decompose", "decompose_into"]
+__all__ = ["decompose", "decompose_into", "decompose_views"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,12 +72,29 @@ def decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, out):
         ``STATUS_OK``, or ``STATUS_FAILED`` (a factorisation failed; ``out`` then holds
         sigma_min and lambda^2 only).
     """
+    return decompose_views(
+        M,
+        Minv,
+        C,
+        J,
+        dJ,
+        v,
+        J_N_prev,
+        policy,
+        J_N_next,
+        decomposition_views(out, J.shape[1], J.shape[0]),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def decompose_views(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, views):
+    """:func:`decompose_into`, writing into ``views``, the parts of the packed output as
+    :func:`vffnull.kernel.layout.decomposition_views` returns them (a caller that also
+    computes the law from them unpacks the buffer once)."""
     n = M.shape[0]
     m = J.shape[0]
     r = n - m
-    J_N, dJ_N, Lambda, J_sharp, Xi, J_N_sharp, dJ_N_sharp, mu_e, theta, dx, JMinv, scalars = (
-        decomposition_views(out, n, m)
-    )
+    J_N, dJ_N, Lambda, J_sharp, Xi, J_N_sharp, dJ_N_sharp, mu_e, theta, dx, JMinv, scalars = views
     # scratch
     mm_a = np.empty((m, m))
     mm_b = np.empty((m, m))

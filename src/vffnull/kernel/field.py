@@ -117,19 +117,22 @@ def select_pairs(ds, ptr, simple, params, mode, best, best_k, state, active, mag
 
 
 @njit(cache=True, error_model="numpy")
-def field_forces(Jw, support_t, n_obstacles, active, best, normals, points, mags, tau):
+def field_forces(Jw, support_t, n_obstacles, k, active, best, witnesses, mags, tau):
     """The joint torque tau = sum_j J_j^T f_j of the k active groups' forces (eq. 29).
 
     Args:
         Jw: World-frame joint Jacobian (6, n) (``data.J``).
         support_t: 0/1 masks of the joints that move each link, (L, n).
         n_obstacles: O (group g is link g // O).
-        active: The active groups, (k,) int.
+        k: The number of active groups.
+        active: The active groups (first k entries), (>= k,) int.
         best: Distances of all groups [m], (G,).
-        normals: coal's unit normals (link towards obstacle) of the active groups, (k, 3);
-            negated in place, so that they point from the obstacle to the link.
-        points: Their witness points on the links [m], world frame, (k, 3).
-        mags: Their force magnitudes [N], (k,) (from :func:`select_pairs`).
+        witnesses: For the active groups, in order: their witness points on the links [m]
+            (world frame), on the obstacles, and coal's unit normals (link towards obstacle),
+            (3, k, 3); the normals are negated in place, so that they point from the obstacle
+            to the link.
+        mags: Their force magnitudes [N] (first k entries), (>= k,) (from
+            :func:`select_pairs`).
         tau: Output [N m], (n,), zero on entry.
 
     Returns:
@@ -142,21 +145,21 @@ def field_forces(Jw, support_t, n_obstacles, active, best, normals, points, mags
     wrench = [0.0] * (6 * L)
     used = [False] * L
     contacts = 0
-    for j in range(active.shape[0]):
+    for j in range(k):
         for c in range(3):
-            normals[j, c] = -normals[j, c]
+            witnesses[2, j, c] = -witnesses[2, j, c]
         mag = mags[j]
         if mag == 0.0:
             continue
         g = active[j]
         if best[g] <= 0.0:
             contacts += 1
-        f0 = mag * normals[j, 0]
-        f1 = mag * normals[j, 1]
-        f2 = mag * normals[j, 2]
-        x = points[j, 0]
-        y = points[j, 1]
-        z = points[j, 2]
+        f0 = mag * witnesses[2, j, 0]
+        f1 = mag * witnesses[2, j, 1]
+        f2 = mag * witnesses[2, j, 2]
+        x = witnesses[0, j, 0]
+        y = witnesses[0, j, 1]
+        z = witnesses[0, j, 2]
         i = g // n_obstacles
         b = 6 * i
         used[i] = True

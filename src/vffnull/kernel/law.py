@@ -27,7 +27,7 @@ from numba import njit
 from vffnull.kernel.layout import decomposition_views, torque_offsets
 from vffnull.kernel.linalg import mtv, mv
 
-__all__ = ["paper_law", "paper_law_into"]
+__all__ = ["paper_law", "paper_law_into", "paper_law_views"]
 
 
 @njit(cache=True, error_model="numpy")
@@ -58,11 +58,19 @@ def paper_law_into(g, J, x, dec, task, tau_in, gains, out):
         out: Written with the packed torque (see :func:`vffnull.kernel.layout.torque_offsets`),
             with the leakage |J M^-1 tau_null| [m/s^2].
     """
+    paper_law_views(g, J, x, decomposition_views(dec, g.shape[0], J.shape[0]), task, tau_in,
+                    gains, out)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def paper_law_views(g, J, x, views, task, tau_in, gains, out):
+    """:func:`paper_law_into`, reading the decomposition from ``views``, its parts as
+    :func:`vffnull.kernel.layout.decomposition_views` returns them."""
     n = g.shape[0]
     m = J.shape[0]
     r = n - m
     k = tau_in.shape[0]
-    J_N, _, Lambda, _, Xi, J_N_sharp, _, mu_e, theta, dx, JMinv, _ = decomposition_views(dec, n, m)
+    J_N, _, Lambda, _, Xi, J_N_sharp, _, mu_e, theta, dx, JMinv, _ = views
     Ks = gains[: m * m].reshape((m, m))
     Kp = gains[m * m : 2 * m * m].reshape((m, m))
     K_theta = gains[2 * m * m : 2 * m * m + r * r].reshape((r, r))

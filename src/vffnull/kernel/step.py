@@ -1,9 +1,10 @@
 """The decomposition and the paper's law of one step in one compiled call (the default path).
 
-:func:`paper_step` runs :func:`vffnull.kernel.decompose_into` and then
-:func:`vffnull.kernel.paper_law_into` (the same functions, so the same numbers, as calling
-:func:`vffnull.kernel.decompose` and :func:`vffnull.kernel.paper_law` in turn): a step of the
-paper's law pays one dispatch from Python instead of two. It also checks the task inputs.
+:func:`paper_step` runs the decomposition and then the paper's law on the parts of one
+unpacked buffer (:func:`vffnull.kernel.decompose_views`, :func:`vffnull.kernel.paper_law_views`:
+the functions behind :func:`vffnull.kernel.decompose` and :func:`vffnull.kernel.paper_law`, so
+the same numbers as calling those two in turn): a step of the paper's law pays one dispatch
+from Python instead of two. It also checks the task inputs.
 """
 
 from __future__ import annotations
@@ -11,12 +12,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from vffnull.kernel.decompose import decompose_into
-from vffnull.kernel.law import paper_law_into
+from vffnull.kernel.decompose import decompose_views
+from vffnull.kernel.law import paper_law_views
 from vffnull.kernel.layout import (
     STATUS_BAD_INPUT,
     STATUS_OK,
     decomposition_offsets,
+    decomposition_views,
     torque_offsets,
 )
 
@@ -46,7 +48,8 @@ def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau
             total += task[i, j] * 0.0
     if total != 0.0:  # NaN unless every entry is finite
         return dec, torque, STATUS_BAD_INPUT
-    status = decompose_into(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, dec)
+    views = decomposition_views(dec, n, m)  # (unpacked once, for both)
+    status = decompose_views(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, views)
     if status == STATUS_OK:
-        paper_law_into(g, J, x, dec, task, tau_in, gains, torque)
+        paper_law_views(g, J, x, views, task, tau_in, gains, torque)
     return dec, torque, status
