@@ -542,3 +542,38 @@ def test_show_into_a_plain_meshcat_visualizer(planar: ReplayData) -> None:
             assert show(planar, vis["demo"], fps=5).path.lower() == "/meshcat/demo"
         finally:
             vis.window.zmq_socket.close(linger=0)
+
+
+def test_each_obstacle_is_drawn_in_its_scenario_colour(tmp_path: Path) -> None:
+    """``obstacles.color`` reaches the replay: the obstacle's material and its legend row; an
+    obstacle without one keeps the style's colour."""
+    import html
+
+    from vffnull.app.replay_bridge import replay_data
+    from vffnull.app.runner import build_run, simulate_run
+    from vffnull.resources import shipped_scenarios_folder
+    from vffnull.scenario import load_scenario
+
+    path = shipped_scenarios_folder() / "paper_case1.toml"
+    run = build_run(load_scenario(path, ["obstacles.0.color=[0.0, 0.0, 1.0]"]))
+    result = simulate_run(run, duration=0.05)
+    out = save_replay(tmp_path / "replay.html", replay_data(run, result.series), fps=30)
+    disk = next(
+        c for c in decode_commands(out) if c.get("path") == "/meshcat/vffnull/obstacles/disk"
+    )
+    assert disk["object"]["materials"][0]["color"] == 0x0000FF
+    assert replay_info(out)["obstacle_colors"] == ["#0000ff"]
+    page = html.unescape(out.read_text(encoding="utf-8"))
+    assert 'style="background:#0000ff"></span>obstacle<' in page
+
+    two = [
+        ObstacleShape("a", "sphere", 0.1, None, None, (0.0, 1.0, 0.0)),
+        ObstacleShape("b", "sphere", 0.1, None, None),
+    ]
+    from vffnull.viz.viewer.objects import _obstacle_object
+    from vffnull.viz.viewer.recorder import _Ids
+
+    colours = [_obstacle_object(_Ids(), ViewerStyle(), o)["materials"][0]["color"] for o in two]
+    assert colours == [0x00FF00, (219 << 16) + (20 << 8) + 20]  # the style's (0.86, 0.08, 0.08)
+    with pytest.raises(StateError, match=r"c\.color: each entry must be in \[0, 1\]"):
+        ObstacleShape("c", "sphere", 0.1, None, None, (1.5, 0.0, 0.0))

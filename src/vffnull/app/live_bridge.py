@@ -40,8 +40,8 @@ class LiveBridge:
         self.viewer: LiveViewer = LiveViewer().start()
         try:
             shapes = [
-                ObstacleShape(o.name, o.shape, o.radius, o.length, o.size)  # type: ignore[arg-type]
-                for o in run.obstacles
+                ObstacleShape(o.name, o.shape, o.radius, o.length, o.size, spec.color)  # type: ignore[arg-type]
+                for o, spec in zip(run.obstacles, run.scenario.obstacles, strict=True)
             ]
             self.viewer.load(run.robot.model, run.robot.visual_model, shapes)
         except BaseException:

@@ -49,8 +49,9 @@ def replay_data(run: Run, series: Mapping[str, np.ndarray]) -> ReplayData:
             length=o.length,
             size=o.size,
             positions=series["obstacle_position"][:, k, :],
+            color=spec.color,  # (None unless the scenario gives one: the viewer's own colour)
         )
-        for k, o in enumerate(run.obstacles)
+        for k, (o, spec) in enumerate(zip(run.obstacles, run.scenario.obstacles, strict=True))
     ]
     overlays = None
     n_links, n_obs = run.field.n_links, len(run.obstacles)

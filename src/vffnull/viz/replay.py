@@ -171,8 +171,12 @@ def _legend_rows(info: dict[str, Any], st: ViewerStyle) -> str:
         rows.append(f"<div>{sw}{html.escape(label)}</div>")
 
     row(colors["robot"], "robot" if colors["robot"] else "robot (mesh colours)")
-    if info["obstacles"]:
-        row(colors["obstacle"], "obstacle" + ("s" if len(info["obstacles"]) > 1 else ""))
+    names, shades = info["obstacles"], info["obstacle_colors"]
+    if len(set(shades)) == 1:  # one colour: one row
+        row(shades[0], "obstacle" + ("s" if len(names) > 1 else ""))
+    else:
+        for name, shade in zip(names, shades, strict=True):
+            row(shade, f"obstacle {name}")
     row(colors["reference"], "tip reference")
     if info["n_pairs_drawn"]:
         row(colors["segment"], "closest points (link - obstacle)")

@@ -55,12 +55,14 @@ class ObstacleShape:
         length: Full length along z of a cylinder, or of a capsule's straight part between the
             centres of its two hemispherical caps (coal's convention) [m]; None otherwise.
         size: Full side lengths (x, y, z) of a box [m]; None otherwise.
+        color: Its colour, red, green and blue in [0, 1]; None: the style's obstacle colour.
 
     Raises:
-        StateError: A bad name, an unknown shape, or sizes the shape does not take.
+        StateError: A bad name, an unknown shape, sizes the shape does not take, or a colour
+            that is not three numbers in [0, 1].
     """
 
-    __slots__ = ("_length", "_name", "_radius", "_shape", "_size")
+    __slots__ = ("_color", "_length", "_name", "_radius", "_shape", "_size")
 
     def __init__(
         self,
@@ -69,6 +71,7 @@ class ObstacleShape:
         radius: float | None,
         length: float | None,
         size: tuple[float, float, float] | None,
+        color: Sequence[float] | None = None,
     ) -> None:
         if not name or "/" in name:
             raise StateError(f"obstacle name must be non-empty without '/': {name!r}")
@@ -86,6 +89,12 @@ class ObstacleShape:
         if size is not None:
             sx, sy, sz = (float(s) for s in size)
             self._size = (sx, sy, sz)
+        self._color: tuple[float, float, float] | None = None
+        if color is not None:
+            rgb = _float_array(color, (3,), f"{name}.color")
+            if not np.all((rgb >= 0.0) & (rgb <= 1.0)):
+                raise StateError(f"{name}.color: each entry must be in [0, 1], got {rgb.tolist()}")
+            self._color = (float(rgb[0]), float(rgb[1]), float(rgb[2]))
 
     @property
     def name(self) -> str:
@@ -112,6 +121,11 @@ class ObstacleShape:
         """Full side lengths (x, y, z) of a box [m]; None otherwise."""
         return self._size
 
+    @property
+    def color(self) -> tuple[float, float, float] | None:
+        """Red, green and blue in [0, 1]; None: the style's obstacle colour."""
+        return self._color
+
     def half_extent(self) -> NDArray[np.float64]:
         """Half the axis-aligned extent of the shape, shape (3,) [m]."""
         entry = SHAPES[self.shape]
@@ -129,6 +143,7 @@ class ObstacleTrack(ObstacleShape):
     Args:
         name, shape, radius, length, size: As for :class:`ObstacleShape`.
         positions: Position of the obstacle's centre at each time, shape (T, 3) [m]; finite.
+        color: As for :class:`ObstacleShape`.
 
     Raises:
         StateError: As for :class:`ObstacleShape`, or positions of another shape or not finite.
@@ -144,8 +159,9 @@ class ObstacleTrack(ObstacleShape):
         length: float | None,
         size: tuple[float, float, float] | None,
         positions: ArrayLike,
+        color: Sequence[float] | None = None,
     ) -> None:
-        super().__init__(name, shape, radius, length, size)
+        super().__init__(name, shape, radius, length, size, color)
         self._positions = _float_array(positions, (None, 3), f"{name}.positions")
 
     @property
