@@ -111,6 +111,9 @@ def test_warnings_are_one_printable_line() -> None:
         "vffnull.field", logging.WARNING, __file__, 1, "link %s hit %s", ("l\x1b[2J", "a\nb"), None
     )
     assert OneLineFormatter().format(record) == "vffnull: warning: link l\\x1b[2J hit a\\x0ab"
+    # another package's record names its logger (its words are not vffnull's)
+    other = logging.LogRecord("numba.core", logging.ERROR, __file__, 1, "slow", (), None)
+    assert OneLineFormatter().format(other) == "vffnull: error: numba.core: slow"
 
 
 def test_scenario_path_with_escapes_is_printed_escaped(tmp_path: Path) -> None:

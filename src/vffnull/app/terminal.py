@@ -24,9 +24,14 @@ def printable(text: object) -> str:
 
 class OneLineFormatter(logging.Formatter):
     """``vffnull: warning: <message>`` on one line, the message passed through
-    :func:`printable`."""
+    :func:`printable`; a record of another package's logger names it
+    (``vffnull: warning: numba.core: <message>``), so that its words are not taken for
+    vffnull's."""
 
     def format(self, record: logging.LogRecord) -> str:
         """The record as one printable line."""
         level = "warning" if record.levelno < logging.ERROR else "error"
-        return f"vffnull: {level}: {printable(record.getMessage())}"
+        name = record.name
+        ours = name == "root" or name == "vffnull" or name.startswith("vffnull.")
+        origin = "" if ours else f"{printable(name)}: "
+        return f"vffnull: {level}: {origin}{printable(record.getMessage())}"
