@@ -279,23 +279,30 @@ def _run(scenario: Path, out: Path, *extra: str) -> int:
 
 
 def test_run_takes_package_folders(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
 ) -> None:
     scenario = _mesh_case(tmp_path)
-    assert _run(scenario, tmp_path / "out0") == 2
-    err = capsys.readouterr().err
-    assert "link 'link1': visual mesh 'package://pkg/meshes/link1.stl' not found" in err
+    # a visual mesh not found: the run goes on, drawn without it, and one warning says so
+    assert _run(scenario, tmp_path / "out0") == 0
+    err = caplog.text  # (the command's warning; in this process pytest's log capture takes it)
+    caplog.clear()
+    assert "1 visual mesh(es) not found (link 'link1': 'package://pkg/meshes/link1.stl'" in err
     assert "pass --package-dir (robot.package_dirs in a scenario)" in err
     folders = err.split("searched in: ")[1].split(")")[0].split(", ")
     assert len(folders) == len(set(folders)) and str(tmp_path / "robot") in folders
     # a folder one level too high: searched first, once, and not enough
-    assert _run(scenario, tmp_path / "out1", "--package-dir", str(tmp_path)) == 2
-    folders = capsys.readouterr().err.split("searched in: ")[1].split(")")[0].split(", ")
+    assert _run(scenario, tmp_path / "out1", "--package-dir", str(tmp_path)) == 0
+    folders = caplog.text.split("searched in: ")[1].split(")")[0].split(", ")
+    caplog.clear()
     assert folders[0] == str(tmp_path) and len(folders) == len(set(folders))
-    # --package-dir is repeatable and relative to the current folder
+    # --package-dir is repeatable and relative to the current folder: the mesh is found
     monkeypatch.chdir(tmp_path)
     out = tmp_path / "out2"
     assert _run(scenario, out, "--package-dir", "robot", "--package-dir", "share") == 0
+    assert "not found" not in caplog.text
     assert json.loads((out / "summary.json").read_text())["status"] == "ok"
     assert _run(scenario, tmp_path / "out3", "--package-dir", "nope") == 2
     assert f"--package-dir 'nope': no such folder (resolved to '{tmp_path / 'nope'}')" in (
@@ -326,16 +333,22 @@ def test_scenario_package_dirs_are_relative_to_the_scenario(
         assert message in capsys.readouterr().err
 
 
-def test_sweep_takes_package_folders(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_sweep_takes_package_folders(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], caplog: pytest.LogCaptureFixture
+) -> None:
     _mesh_case(tmp_path)
     sweep = tmp_path / "scenario" / "sweep.toml"
     sweep.write_text('scenario = "case.toml"\nduration = 0.05\n[grid]\n"field.gamma" = [0.05]\n')
     out = tmp_path / "sweep"
-    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 2
-    assert "visual mesh 'package://pkg/meshes/link1.stl' not found" in capsys.readouterr().err
     args = ["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]
-    assert main([*args, "--package-dir", str(tmp_path / "share")]) == 0
-    assert "1 ok" in capsys.readouterr().out
+    assert main(args) == 0
+    assert "visual mesh(es) not found (link 'link1'" in caplog.text
+    caplog.clear()
+    assert (
+        main([*args, "--out", str(tmp_path / "sweep2"), "--package-dir", str(tmp_path / "share")])
+        == 0
+    )
+    assert "1 ok" in capsys.readouterr().out and "not found" not in caplog.text
 
 
 def test_inspect_without_tip_takes_the_longest_moving_chain(

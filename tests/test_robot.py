@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import os
 import struct
 from pathlib import Path
@@ -383,7 +384,7 @@ def test_package_paths_resolve_as_pinocchio_resolves_them(tmp_path: Path, filena
     # without the folder: refused by vffnull's check, as Pinocchio would refuse it
     with pytest.raises(ModelError) as info:
         load_robot(urdf, "ee", "xy")
-    check_message(info, "'link2'", f"visual mesh {filename!r} not found")
+    check_message(info, "'link2'", f"collision mesh {filename!r} not found")
 
 
 def test_mesh_path_rules(tmp_path: Path) -> None:
@@ -515,3 +516,45 @@ def test_a_locked_joint_named_as_a_link_is_renamed_apart() -> None:
     assert robot.model.frames[robot.tip_id].name == "gripper"
     assert "gripper" in robot.locked and "gripper#joint" not in robot.locked
     assert "gripper" not in robot.joint_names
+
+
+def test_missing_visual_meshes_only_draw_less(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A visual mesh that cannot be found is left out with one warning (the robot loads: control
+    and the field use the collision geometry); the other visuals keep their meshes, found as
+    before; a missing collision mesh is still refused."""
+    mesh = one_triangle_stl(tmp_path / "sub" / "meshes" / "ok.stl")
+    text = (ROOT / "robots" / "planar_4dof.urdf").read_text(encoding="utf-8")
+    link2 = '<cylinder radius="0.05" length="1"/>'
+    visuals = text.split('<visual name="link2_visual">')
+    assert len(visuals) == 2
+    head, tail = visuals
+    tail = tail.replace(link2, '<mesh filename="meshes/gone.stl"/>', 1)
+    text = head + '<visual name="link2_visual">' + tail
+    visuals = text.split('<visual name="link3_visual">')
+    text = (
+        visuals[0]
+        + '<visual name="link3_visual">'
+        + visuals[1].replace(link2, '<mesh filename="meshes/ok.stl"/>', 1)
+    )
+    urdf = write(tmp_path / "sub", "partial.urdf", text)
+    with caplog.at_level(logging.WARNING, logger="vffnull"):
+        robot = load_robot(urdf, "ee", "xy", package_dirs=[tmp_path / "sub"])
+    warnings = [r.getMessage() for r in caplog.records if r.name.startswith("vffnull")]
+    assert len(warnings) == 1
+    assert "1 visual mesh(es) not found (link 'link2': 'meshes/gone.stl'" in warnings[0]
+    assert "the links are drawn without them" in warnings[0]
+    drawn = {o.name: o.meshPath for o in robot.visual_model.geometryObjects}  # (link_k names)
+    assert set(drawn) == {"base_0", "link1_0", "link3_0", "link4_0"}  # link2's left out
+    assert os.path.normpath(drawn["link3_0"]) == str(mesh)  # link3's mesh, as before
+    assert len(robot.collision_model.geometryObjects) == 4  # the field's links are all there
+    # the same mesh missing as a collision mesh: refused, naming it
+    head, tail = text.split('<collision name="link2_collision">')
+    tail = tail.replace(link2, '<mesh filename="meshes/gone.stl"/>', 1)
+    broken = write(
+        tmp_path / "sub", "broken.urdf", head + '<collision name="link2_collision">' + tail
+    )
+    with pytest.raises(ModelError) as info:
+        load_robot(broken, "ee", "xy", package_dirs=[tmp_path / "sub"])
+    check_message(info, "'link2'", "collision mesh 'meshes/gone.stl' not found")

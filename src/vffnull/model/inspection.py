@@ -317,7 +317,7 @@ def compute_default_tip(
     from vffnull.model.urdf_checks import check_urdf, read_urdf_model
 
     path, dirs = resolve_urdf(source, package_dirs)
-    description = check_urdf(path, dirs)
+    description = check_urdf(path, dirs, warn=False)  # (load_robot warns)
     tip = default_tip(read_urdf_model(path), description.mimics)
     if tip is None:
         raise ModelError(f"{path}: no link of this URDF moves; there is no chain to control")

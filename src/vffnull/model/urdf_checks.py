@@ -15,6 +15,7 @@ naming the link, the mesh and the cause.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import sys
 import tempfile
@@ -27,6 +28,9 @@ import pinocchio as pin
 
 from vffnull.errors import ModelError
 from vffnull.model.description import UrdfDescription, read_description, search_folders
+from vffnull.model.visuals import missing_visuals_message, visual_geometry
+
+_LOG = logging.getLogger("vffnull.model")
 
 __all__ = [
     "MAX_LINKS",
@@ -50,13 +54,16 @@ MAX_MOVING_JOINTS = 200
 _SOURCE_LINES = ("From file:", "in function:", "at line:", "at line ")
 
 
-def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> UrdfDescription:
+def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -> UrdfDescription:
     """Validate what vffnull needs of a URDF before Pinocchio parses it.
 
     Args:
         urdf: The URDF file.
         package_dirs: Folders where mesh paths are looked up (Pinocchio's, see
             :mod:`vffnull.model.description`).
+        warn: Log a warning for the visual meshes that cannot be found (the robot loads
+            without them, see :mod:`vffnull.model.visuals`); False for a check that precedes
+            the loading.
 
     Returns:
         What yourdfpy read of the file: joints, mimic joints, meshes and the folders searched.
@@ -64,7 +71,7 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> UrdfDescription:
     Raises:
         ModelError: The file is missing or unreadable, is not well-formed XML, has no
             ``<robot>`` root, has a floating or planar joint (vffnull controls fixed-base arms),
-            a joint type vffnull does not control, or a mesh that cannot be found.
+            a joint type vffnull does not control, or a collision mesh that cannot be found.
     """
     if not urdf.is_file():
         raise ModelError(f"{urdf}: no such URDF file")
@@ -108,14 +115,17 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path]) -> UrdfDescription:
                 f"{urdf}: joint {name!r} has type {kind!r}; "
                 f"valid types are {', '.join(_SUPPORTED_JOINTS)}"
             )
-    for mesh in description.meshes:
-        if mesh.path is None:
+    missing = [mesh for mesh in description.meshes if mesh.path is None]
+    for mesh in missing:
+        if mesh.kind == "collision":  # (a missing visual mesh only draws less: a warning)
             where = ", ".join(str(p) for p in folders) or "none"
             raise ModelError(
                 f"{urdf}: link {mesh.link!r}: {mesh.kind} mesh {mesh.filename!r} not found "
                 f"(searched in: {where}); pass --package-dir (robot.package_dirs in a scenario) "
                 "or fix the path"
             )
+    if missing and warn:
+        _LOG.warning("%s", missing_visuals_message(urdf, missing, folders))
     return description
 
 
@@ -198,10 +208,17 @@ def read_urdf(
     """
     dirs = [str(d) for d in package_dirs]
     model = _quietly(urdf, lambda: pin.buildModelFromUrdf(str(urdf)))
+    # visuals whose mesh is missing are left out (check_urdf warned of them)
+    partial = description is not None and any(
+        m.path is None and m.kind == "visual" for m in description.meshes
+    )
     geometry = []
     for kind, word in ((pin.COLLISION, "collision"), (pin.VISUAL, "visual")):
 
         def build(kind: pin.GeometryType = kind) -> pin.GeometryModel:
+            if kind == pin.VISUAL and partial:
+                folders = search_folders(package_dirs)
+                return visual_geometry(model, urdf.read_bytes(), folders, dirs)
             return pin.buildGeomFromUrdf(model, str(urdf), kind, package_dirs=dirs)
 
         geometry.append(_quietly(urdf, build, _MeshNamer(urdf, description, word)))
