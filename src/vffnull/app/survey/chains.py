@@ -106,7 +106,7 @@ def compute_arm_chains(
         ModelError: Unknown robot, or a URDF its checks refuse.
     """
     path, dirs = resolve_urdf(source, package_dirs)
-    mimics = check_urdf(path, dirs).mimics
+    mimics = check_urdf(path, dirs, warn=False).mimics  # (load_robot warns)
     full = read_urdf_model(path)
     children = _children(full)
     chains: list[tuple[int, ...]] = []
