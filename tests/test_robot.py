@@ -7,6 +7,7 @@ import os
 import struct
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -544,10 +545,14 @@ def test_missing_visual_meshes_only_draw_less(
     warnings = [r.getMessage() for r in caplog.records if r.name.startswith("vffnull")]
     assert len(warnings) == 1
     assert "1 visual mesh(es) not found (link 'link2': 'meshes/gone.stl'" in warnings[0]
-    assert "the links are drawn without them" in warnings[0]
-    drawn = {o.name: o.meshPath for o in robot.visual_model.geometryObjects}  # (link_k names)
-    assert set(drawn) == {"base_0", "link1_0", "link3_0", "link4_0"}  # link2's left out
-    assert os.path.normpath(drawn["link3_0"]) == str(mesh)  # link3's mesh, as before
+    assert (
+        "drawn without them, its links that have no visual left by their collision" in warnings[0]
+    )
+    drawn = {o.name: o for o in robot.visual_model.geometryObjects}  # (link_k names)
+    assert set(drawn) == {"base_0", "link1_0", "link2_0", "link3_0", "link4_0"}
+    # link2, left with no visual, is drawn by its collision cylinder; link3 by its mesh
+    assert isinstance(drawn["link2_0"].geometry, coal.Cylinder)
+    assert os.path.normpath(drawn["link3_0"].meshPath) == str(mesh)
     assert len(robot.collision_model.geometryObjects) == 4  # the field's links are all there
     # the same mesh missing as a collision mesh: refused, naming it
     head, tail = text.split('<collision name="link2_collision">')

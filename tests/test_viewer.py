@@ -577,3 +577,24 @@ def test_each_obstacle_is_drawn_in_its_scenario_colour(tmp_path: Path) -> None:
     assert colours == [0x00FF00, (219 << 16) + (20 << 8) + 20]  # the style's (0.86, 0.08, 0.08)
     with pytest.raises(StateError, match=r"c\.color: each entry must be in \[0, 1\]"):
         ObstacleShape("c", "sphere", 0.1, None, None, (1.5, 0.0, 0.0))
+
+
+def test_replay_of_a_robot_without_visual_geometry(tmp_path: Path) -> None:
+    """A robot with nothing to draw (every visual mesh missing, no collision stand-in) still
+    gets a replay framed on its obstacle and reference."""
+    import pinocchio as pin
+
+    from vffnull.model.robot import load_robot
+    from vffnull.resources import shipped_robots_folder
+
+    robot = load_robot(shipped_robots_folder() / "planar_4dof.urdf", "ee", "xy")
+    n = 5
+    q = np.linspace(0.0, 0.5, n)[:, None] * np.ones((1, robot.nq))
+    disk = ObstacleTrack("disk", "sphere", 0.1, None, None, np.tile([1.5, 1.0, 0.0], (n, 1)))
+    data = ReplayData(robot.model, pin.GeometryModel(), np.linspace(0, 1, n), q, [disk])
+    out = save_replay(tmp_path / "replay.html", data, fps=10)
+    info = replay_info(out)
+    assert math.isclose(info["duration"], 1.0) and len(info["camera_target"]) == 3
+    paths = {c["path"] for c in decode_commands(out) if c["type"] == "set_object"}
+    assert "/meshcat/vffnull/obstacles/disk" in paths
+    assert not any(p.startswith("/meshcat/vffnull/robot/") for p in paths)

@@ -137,13 +137,15 @@ def _moving_points(tracks: Sequence[NDArray[np.float64]], tol: float = 1e-6) -> 
     moving, every = [], []
     for tr in tracks:
         a = np.asarray(tr, dtype=float)
+        if a.size == 0:  # (a robot drawn with no geometry at all)
+            continue
         pts = a.reshape(-1, 3)
         every.append(pts)
         span = np.max(np.ptp(a, axis=0), axis=-1) if a.shape[0] > 1 else np.zeros(a.shape[1])
         sel = span > tol
         if np.any(sel):
             moving.append(a[:, sel, :].reshape(-1, 3))
-    return np.concatenate(moving if moving else every)
+    return np.concatenate(moving or every or [np.zeros((1, 3))])
 
 
 def _subsample(n: int, k: int) -> NDArray[np.intp]:
