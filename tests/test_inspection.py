@@ -167,3 +167,15 @@ def test_default_tip_of_a_robot_that_does_not_move(tmp_path) -> None:
     )
     with pytest.raises(ModelError, match="no link of this URDF moves"):
         compute_default_tip(urdf)
+
+
+def test_default_tip_leaves_out_chains_that_end_in_no_mass() -> None:
+    """romeo_laas_small's longest chains end at massless grippers (a singular mass matrix):
+    the default tip ends the longest chain whose last joint moves some mass, and loads."""
+    with pytest.raises(ModelError, match="mass matrix of the chain to 'r_gripper' is singular"):
+        load_robot("romeo_laas_small", "r_gripper", "xyz")
+    tip = compute_default_tip("romeo_laas_small")
+    assert tip != "r_gripper"
+    robot = load_robot("romeo_laas_small", tip, "xyz")  # (refused if M were singular)
+    M = pin.crba(robot.model, robot.model.createData(), robot.neutral())
+    assert robot.nv >= 7 and min(abs(M[i, i]) for i in range(robot.nv)) > 0.0

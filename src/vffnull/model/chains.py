@@ -102,12 +102,16 @@ def default_tip(full: pin.Model, mimics: Mapping[str, MimicJoint]) -> str | None
     """The link at the end of the longest moving chain: a tip for a robot given without one.
 
     The chain's length is its number of moving joints; chains through a mimic joint are left
-    out (they are refused, see :func:`mimic_on_chain`). Of equally long chains, the last link
-    in the URDF's order is taken.
+    out (they are refused, see :func:`mimic_on_chain`), and so are chains whose last moving
+    joint moves no mass (romeo_laas_small's massless grippers: their mass matrix is singular,
+    see :func:`vffnull.model.robot.load_robot`). Of equally long chains, the last link in the
+    URDF's order is taken.
 
     Returns:
         The body frame's name, or None when no link moves.
     """
+    data = full.createData()
+    pin.crba(full, data, pin.neutral(full))  # (data.Ycrb: each joint's subtree inertia)
     best: tuple[int, str] | None = None
     for k, frame in enumerate(full.frames):
         if frame.type != pin.FrameType.BODY:
@@ -115,9 +119,11 @@ def default_tip(full: pin.Model, mimics: Mapping[str, MimicJoint]) -> str | None
         chain = compute_chain(full, k)
         if any(full.names[j] in mimics for j in chain):
             continue
-        moving = sum(1 for j in chain if full.joints[j].nv > 0)
-        if moving > 0 and (best is None or moving >= best[0]):
-            best = (moving, frame.name)
+        moving = [j for j in chain if full.joints[j].nv > 0]
+        if not moving or not data.Ycrb[moving[-1]].mass > 0.0:
+            continue
+        if best is None or len(moving) >= best[0]:
+            best = (len(moving), frame.name)
     return None if best is None else best[1]
 
 
