@@ -46,7 +46,8 @@ def floor_calls(
 
     They are: the six algorithms and two Jacobian reads of the per-step terms
     (:mod:`vffnull.dynamics.terms`), ``pin.difference`` for q_err, and for the field
-    ``updateGeometryPlacements``, the obstacles' placements, the one ``computeDistances`` over
+    ``updateGeometryPlacements``, the obstacles' (and their cores') placements, the one
+    ``computeDistances`` over
     the cheap pairs (primitives and mesh hulls) and one ``computeDistance`` per mesh pair the
     step queried at that state (the second argument, from ``ForceField.last_pairs``). With
     ``reads``, also the binding calls that read the results: every pair's ``min_distance``,
@@ -60,7 +61,7 @@ def floor_calls(
     field = controller.field
     gm = field.geometry_model if field is not None else None
     gd = field.geometry_data if field is not None else None
-    placements = [gd.oMg[k] for k in field._obstacle_objects] if field and gd else []
+    placements = list(field._placements) if field is not None else []  # (cores' too)
     results = list(field._results) if field is not None else []
     cheap = set(field._cheap_pairs) if field is not None else set()
 
@@ -77,8 +78,8 @@ def floor_calls(
         pin.difference(model, q_rest, q)
         if gm is not None and gd is not None and placements:
             pin.updateGeometryPlacements(model, data, gm, gd)
-            for placement, position in zip(placements, state.positions, strict=True):
-                placement.translation = position
+            for o, placement in placements:
+                placement.translation = state.positions[o]
             pin.computeDistances(gm, gd)
             for k in pairs:
                 if k not in cheap:

@@ -116,8 +116,9 @@ class ForceField:
         self._results = [
             self.geometry_data.distanceResults[k] for k in range(len(gm.collisionPairs))
         ]
-        # the obstacles' placements in geometry_data.oMg (the vector is never resized)
-        self._obstacle_placements = [self.geometry_data.oMg[ko] for ko in self._obstacle_objects]
+        # the placements set at each obstacle's position in geometry_data.oMg, (obstacle o,
+        # placement): the obstacles' and their cores' (the vector is never resized)
+        self._placements = [(o, self.geometry_data.oMg[k]) for o, k in placed]
         # one computeDistances call covers the cheap pairs: primitives and hulls; a mesh's own
         # pair is queried alone, when its hull does not prove it beyond eta0
         for plan in self._plan:
@@ -128,10 +129,6 @@ class ForceField:
             self.geometry_data.deactivateCollisionPair(core.pair)
         self._meshes = MeshDistances(gm, self.geometry_data, core_pairs)
         self._core_pairs = frozenset(core_pairs)
-        # the cores' placements, (obstacle o, placement), set with the obstacles'
-        self._core_placements = [
-            (o, self.geometry_data.oMg[k]) for o, k in placed[len(obstacles) :]
-        ]
         self._cheap_pairs = tuple(
             k for k in range(len(gm.collisionPairs)) if self.geometry_data.activeCollisionPairs[k]
         )
@@ -233,10 +230,8 @@ class ForceField:
         gm, gd = self.geometry_model, self.geometry_data
         pin.updateGeometryPlacements(self.model, data, gm, gd)
         # (by index: iterating an array ends on an IndexError, whose message costs ~1 us)
-        for o, placement in enumerate(self._obstacle_placements):
+        for o, placement in self._placements:
             placement.translation = positions[o]  # rotation stays the identity
-        for o, placement in self._core_placements:
-            placement.translation = positions[o]
         pin.computeDistances(gm, gd)
         results = self._results
         ds = np.fromiter(map(_MIN_DISTANCE, results), float, self._n_pairs)

@@ -208,17 +208,20 @@ def read_urdf(
     """
     dirs = [str(d) for d in package_dirs]
     model = _quietly(urdf, lambda: pin.buildModelFromUrdf(str(urdf)))
-    # visuals whose mesh is missing are left out (check_urdf warned of them)
-    partial = description is not None and any(
-        m.path is None and m.kind == "visual" for m in description.meshes
+    # visuals whose mesh is missing are left out (check_urdf warned of them): the folders it
+    # searched, when some are
+    partial = (
+        description.folders
+        if description is not None
+        and any(m.path is None and m.kind == "visual" for m in description.meshes)
+        else None
     )
     geometry = []
     for kind, word in ((pin.COLLISION, "collision"), (pin.VISUAL, "visual")):
 
         def build(kind: pin.GeometryType = kind) -> pin.GeometryModel:
-            if kind == pin.VISUAL and partial:
-                folders = search_folders(package_dirs)
-                return visual_geometry(model, urdf.read_bytes(), folders, dirs)
+            if kind == pin.VISUAL and partial is not None:
+                return visual_geometry(model, urdf.read_bytes(), partial, dirs)
             return pin.buildGeomFromUrdf(model, str(urdf), kind, package_dirs=dirs)
 
         geometry.append(_quietly(urdf, build, _MeshNamer(urdf, description, word)))

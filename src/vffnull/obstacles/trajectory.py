@@ -182,7 +182,7 @@ class Trajectory:
         name: str = "trajectory",
     ) -> Trajectory:
         """Build a trajectory from Python functions of time, for scripted runs (see
-        :mod:`vffnull.obstacles.callable_trajectory`).
+        :mod:`vffnull.obstacles.functions`).
 
         Args:
             position: ``position(t)``: ``dim`` numbers [unit] at time ``t`` [s].

@@ -5,7 +5,7 @@
 :class:`~vffnull.obstacles.trajectory.Trajectory` (expressions, or
 :meth:`~vffnull.obstacles.trajectory.Trajectory.from_callable`) or a bare Python function
 ``f(t)``, which becomes ``Trajectory.from_callable(f, dim=..., name=<the key path>)`` (its
-derivatives by central differences, see :mod:`vffnull.obstacles.callable_trajectory`).
+derivatives by central differences, see :mod:`vffnull.obstacles.functions`).
 
 The new trajectory is checked as the file's would be: its dimension (the task's for the
 reference, 3 for an obstacle) and its values over the run (:func:`.limits.check_expressions`;

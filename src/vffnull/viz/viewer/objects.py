@@ -38,8 +38,7 @@ def _obstacle_object(ids: _Ids, style: ViewerStyle, ob: ObstacleShape) -> dict[s
         raise StateError(f"obstacle {ob.name!r}: {exc}") from None
     geometry = entry.viewer_geometry(sizes)
     kind = geometry.get("kind")
-    # the obstacle's own colour (the style's opacity), else the style's
-    color = style.obstacle_color if ob.color is None else (*ob.color, style.obstacle_color[3])
+    color = style.obstacle_rgba(ob.color)
     if kind == "sphere":
         return _lowered(ids, _mesh(_sphere_geom(float(geometry["radius"])), color))
     if kind == "box":

@@ -84,10 +84,7 @@ def _replay_scene(
         "bounds": [[float(v) for v in bounds[0]], [float(v) for v in bounds[1]]],
         "obstacles": [o.name for o in data.obstacles],
         # each obstacle's CSS colour, in the order of "obstacles"
-        "obstacle_colors": [
-            _hex(style.obstacle_color if o.color is None else (*o.color, 1.0))
-            for o in data.obstacles
-        ],
+        "obstacle_colors": [_hex(style.obstacle_rgba(o.color)) for o in data.obstacles],
         "n_pairs_drawn": len(pairs),
         "colors": {
             "robot": _hex(style.robot_color),

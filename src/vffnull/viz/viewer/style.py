@@ -58,6 +58,13 @@ class ViewerStyle:
         default=((250, 250, 250), (190, 196, 204))
     )
 
+    def obstacle_rgba(self, rgb: Sequence[float] | None) -> RGBA:
+        """An obstacle's colour: its own ``rgb`` with this style's opacity, or (None) this
+        style's obstacle colour."""
+        if rgb is None:
+            return self.obstacle_color
+        return (float(rgb[0]), float(rgb[1]), float(rgb[2]), self.obstacle_color[3])
+
 
 def auto_force_scale(forces: ArrayLike, scene_size: float) -> float:
     """A round force scale that draws the largest force about 30 % of the scene's size.
