@@ -198,5 +198,5 @@ def test_a_term_of_the_wrong_shape_is_named(case1) -> None:
 
     c = case1.controller
     own = vffnull.Controller(c.robot, c.gains, c.q_rest, c.field, c.policy, extra_terms=[Bad()])
-    with pytest.raises(StateError, match=r"null-space term 'bad'.*4 numbers.*\(3,\)"):
+    with pytest.raises(StateError, match=r"null-space term 'bad'.*4 finite numbers.*\(3,\)"):
         own.step(case1.q0, np.zeros(4), [3.0, 1.0], [0.0, 0.0], [0.0, 0.0], [[1.8, 2.1, 0.0]])

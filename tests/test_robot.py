@@ -294,7 +294,7 @@ def test_singular_mass_matrix() -> None:
         (np.full(7, np.nan), np.zeros(7), ("q:", "non-finite", "indices [0, 1")),
         (np.zeros(7), np.array([0, 0, np.inf, 0, 0, 0, 0.0]), ("v:", "indices [2]", "inf")),
         (np.zeros((7, 1)), np.zeros(7), ("q:", "(7, 1)")),
-        ("abc", np.zeros(7), ("q:", "not a vector of numbers")),
+        ("abc", np.zeros(7), ("q:", "expected real numbers, got strings")),
     ],
 )
 def test_bad_state(panda: Robot, q: object, v: object, fragments: tuple[str, ...]) -> None:

@@ -29,6 +29,7 @@ from vffnull.errors import (
     ScenarioError,
     SingularityError,
     StateError,
+    TermError,
     VffnullError,
 )
 
@@ -94,6 +95,7 @@ __all__ = [
     "StateError",
     "StepContext",
     "Task",
+    "TermError",
     "Terms",
     "TermsComputer",
     "Trajectory",

@@ -13,6 +13,7 @@ __all__ = [
     "ScenarioError",
     "SingularityError",
     "StateError",
+    "TermError",
     "VffnullError",
 ]
 
@@ -48,6 +49,11 @@ class ScenarioError(VffnullError):
 
 class ExpressionError(ScenarioError):
     """A trajectory expression that is not an allowed function of time ``t``."""
+
+
+class TermError(StateError):
+    """A null-space term of the user's that raised, or returned something that is not one
+    finite joint torque per joint (the message names the term)."""
 
 
 class DivergenceError(VffnullError):

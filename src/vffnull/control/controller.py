@@ -27,8 +27,15 @@ from vffnull.control.context import StepContext
 from vffnull.control.gains import Gains
 from vffnull.control.laws import Law, make_law
 from vffnull.control.limits import Saturation, TorqueLimit
-from vffnull.control.terms import FieldTerm, ImpedanceTerm, NullSpaceTerm, ReportingTerm
-from vffnull.control.torque import ControlTorque
+from vffnull.control.terms import (
+    FieldTerm,
+    ImpedanceTerm,
+    JointLimitTerm,
+    NullSpaceTerm,
+    ReportingTerm,
+)
+from vffnull.control.torque import ControlTorque, not_finite_torque
+from vffnull.control.user_terms import read_only_context, user_torque
 from vffnull.dynamics import (
     Decomposition,
     NullSpaceBasis,
@@ -41,11 +48,15 @@ from vffnull.errors import ScenarioError, StateError
 from vffnull.field import FieldResult, ForceField
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
-from vffnull.model.state import check_vector
+from vffnull.model.state import check_configuration, check_vector
 
 __all__ = ["Controller", "ControllerStep"]
 
 _F64 = np.dtype(np.float64)
+#: vffnull's own terms: their torques are (n,) finite arrays by construction, and they do not
+#: write into the step's arrays (a user's term gets a read-only context, and its torque is
+#: checked: see vffnull.control.user_terms)
+_OWN_TERMS = (ImpedanceTerm, FieldTerm, JointLimitTerm)
 
 
 class ControllerStep(NamedTuple):
@@ -97,7 +108,8 @@ class Controller:
         torque_limit: Saturates the law's torque per joint (None: no limit).
 
     Raises:
-        ScenarioError: An unknown law, or two terms with one name.
+        ScenarioError: Gains that do not fit the robot's task and joints, an unknown law, or
+            two terms with one name.
     """
 
     def __init__(
@@ -114,8 +126,9 @@ class Controller:
         torque_limit: TorqueLimit | None = None,
     ) -> None:
         self.robot = robot
+        gains.check_for(robot.task.dim, robot.nv)
         self.gains = gains
-        self.q_rest = check_vector(q_rest, robot.nq, "q_rest", "a configuration")
+        self.q_rest = check_configuration(robot.model, q_rest, "q_rest")
         self.field = field
         self.policy = policy or SingularityPolicy()
         self.law = make_law(law)
@@ -131,12 +144,26 @@ class Controller:
             raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
         self.term_names = names
         self.torque_limit = torque_limit
+        for term in self.null_space_terms:
+            if not callable(getattr(term, "torque", None)) or not isinstance(
+                getattr(term, "name", None), str
+            ):
+                raise ScenarioError(
+                    f"a null-space term needs a str 'name' and a 'torque(ctx)' method, got "
+                    f"{type(term).__name__} (pass terms as a list: extra_terms=[term])"
+                )
         # each term's call, resolved once: (name, evaluate for a reporting term else None,
-        # torque)
+        # torque, whether it is one of vffnull's own, whose outputs are trusted)
         self._calls = tuple(
-            (t.name, t.evaluate if isinstance(t, ReportingTerm) else None, t.torque)
+            (
+                t.name,
+                t.evaluate if isinstance(t, ReportingTerm) else None,
+                t.torque,
+                isinstance(t, _OWN_TERMS),
+            )
             for t in self.null_space_terms
         )
+        self._user_terms = not all(own for *_, own in self._calls)
         self.dynamics = TermsComputer(robot)
         self._data = self.dynamics.data
         self._tau_in_shape = (len(self.null_space_terms), robot.nv)
@@ -199,19 +226,15 @@ class Controller:
         ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)
         tau_in = np.empty(self._tau_in_shape)
         reports: dict[str, Any] = {}
-        for k, (name, evaluate, torque_of) in enumerate(self._calls):
-            if evaluate is not None:
-                tau_k, reports[name] = evaluate(ctx)
+        user_ctx = read_only_context(ctx) if self._user_terms else ctx
+        for k, (name, evaluate, torque_of, own) in enumerate(self._calls):
+            if own:
+                if evaluate is not None:
+                    tau_in[k], reports[name] = evaluate(ctx)
+                else:
+                    tau_in[k] = torque_of(ctx)
             else:
-                tau_k = torque_of(ctx)
-            try:
-                tau_in[k] = tau_k
-            except (ValueError, TypeError):
-                shape = np.shape(tau_k) if not isinstance(tau_k, str) else "a string"
-                raise StateError(
-                    f"null-space term {name!r}: its torque must be {self.robot.nv} "
-                    f"numbers [N m] (one per joint), got {shape}"
-                ) from None
+                tau_in[k] = user_torque(name, evaluate, torque_of, user_ctx, reports, self.robot.nv)
         fused = self._fused
         if fused is not None:
             try:
@@ -225,6 +248,8 @@ class Controller:
             self._checked_task_input(x_r, dx_r, ddx_r, f_hat)
             dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
             torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
+            if not all_finite(torque.tau, torque.tau):
+                raise StateError(not_finite_torque(terms))
         limit = self.torque_limit
         saturation = None if limit is None else limit.apply(torque, dec)
         self._basis.commit()

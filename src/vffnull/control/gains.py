@@ -31,7 +31,16 @@ import numpy as np
 from vffnull.dynamics import Decomposition
 from vffnull.errors import ScenarioError
 
-__all__ = ["Gains", "Omega", "Rate"]
+__all__ = ["GAIN_MAX", "OMEGA_MAX", "RATE_MAX", "Gains", "Omega", "Rate"]
+
+#: the largest entry of a constant gain (Ks [1/s], Kp [kg/s], K_theta, Kv [N m/rad]): far
+#: beyond any gain a sampled loop holds at 100 kHz, and small enough that the law's products
+#: stay within floating point
+GAIN_MAX = 1e12
+#: the largest rate [1/s] of an inertia-scaled gain
+RATE_MAX = 1e9
+#: the largest omega [rad/s] of ``Kv = { omega }`` (omega^2 M stays within GAIN_MAX scales)
+OMEGA_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -45,8 +54,11 @@ class Rate:
     rate: float
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.rate, int | float) and math.isfinite(self.rate) and self.rate > 0):
-            raise ScenarioError(f"a gain's rate must be a finite number > 0, got {self.rate!r}")
+        ok = isinstance(self.rate, int | float) and math.isfinite(self.rate)
+        if not ok or not 0 < self.rate <= RATE_MAX:
+            raise ScenarioError(
+                f"a gain's rate must be a number > 0 and <= {RATE_MAX:g} [1/s], got {self.rate!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -61,8 +73,11 @@ class Omega:
 
     def __post_init__(self) -> None:
         ok = isinstance(self.omega, int | float) and math.isfinite(self.omega)
-        if not ok or self.omega <= 0:
-            raise ScenarioError(f"a gain's omega must be a finite number > 0, got {self.omega!r}")
+        if not ok or not 0 < self.omega <= OMEGA_MAX:
+            raise ScenarioError(
+                f"a gain's omega must be a number > 0 and <= {OMEGA_MAX:g} [rad/s], got "
+                f"{self.omega!r}"
+            )
 
 
 def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) -> np.ndarray:
@@ -76,6 +91,11 @@ def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) ->
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or (strict and np.any(arr == 0)):
         bound = "> 0" if strict else ">= 0"
         raise ScenarioError(f"controller.{name}: every gain must be {bound}, got {arr.tolist()}")
+    if np.any(arr > GAIN_MAX):
+        raise ScenarioError(
+            f"controller.{name}: every gain must be <= {GAIN_MAX:g} (beyond what any control "
+            f"rate can hold), got {arr.tolist()}"
+        )
     return _frozen(np.diag(arr))
 
 
@@ -114,6 +134,31 @@ class Gains:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ScenarioError(f"Gains.{name} must be a finite number >= 0, got {value!r}")
+
+    def check_for(self, m: int, n: int) -> None:
+        """Check that these gains fit a task of dimension m on n joints.
+
+        Raises:
+            ScenarioError: A gain matrix of another shape than Ks, Kp (m, m), K_theta (r, r)
+                with r = n - m, Kv (n, n), or with an entry that is not a finite number (the
+                message names the gain, the shape found and the one expected).
+        """
+        r = n - m
+        for name, shape in (("Ks", (m, m)), ("Kp", (m, m)), ("K_theta", (r, r)), ("Kv", (n, n))):
+            value = getattr(self, name)
+            found = np.shape(value)
+            if found != shape:
+                hint = " (gains built for another task or robot?)" if len(found) == 2 else ""
+                raise ScenarioError(
+                    f"Gains.{name}: expected shape {shape} for a task of {m} axes on {n} joints, "
+                    f"got {found}{hint}"
+                )
+            try:
+                finite = bool(np.all(np.isfinite(np.asarray(value, dtype=float))))
+            except (TypeError, ValueError):
+                finite = False
+            if not finite:
+                raise ScenarioError(f"Gains.{name}: every entry must be a finite number")
 
     @cached_property
     def packed(self) -> np.ndarray:

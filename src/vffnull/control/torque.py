@@ -6,9 +6,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from vffnull.dynamics import Terms
 from vffnull.dynamics.packed import freeze, part, torque_slices
 
-__all__ = ["ControlTorque"]
+__all__ = ["ControlTorque", "not_finite_torque"]
 
 
 class ControlTorque(NamedTuple):
@@ -105,3 +106,18 @@ class ControlTorque(NamedTuple):
     def tau_field(self) -> np.ndarray:
         """The force field's share of tau_null [N m], (n,) (zeros without a field term)."""
         return self.term_torque("field")
+
+
+def not_finite_torque(terms: Terms) -> str:
+    """The message of a step whose inputs are finite but whose torque is not (an overflow):
+    the largest input magnitudes, to say which one is out of range."""
+    sizes = {
+        "|q|": float(np.max(np.abs(terms.q))),
+        "|v|": float(np.max(np.abs(terms.v))),
+        "|x|": float(np.max(np.abs(terms.x))) if terms.x.size else 0.0,
+    }
+    figures = ", ".join(f"max {k} = {v:.3g}" for k, v in sizes.items())
+    return (
+        f"the torque is not finite although every input is ({figures}): an input or a gain "
+        "is too large for floating point"
+    )

@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
-from vffnull.model.state import check_vector
+from vffnull.model.state import check_configuration, check_vector
 
 __all__ = ["Terms", "TermsComputer"]
 
@@ -102,6 +102,7 @@ class TermsComputer:
         )
         self._tip = robot.tip_id
         self._symmetrise = not _returns_full_matrices(robot)
+        self._continuous = robot.model.nq != robot.model.nv  # (cos, sin) pairs to check
 
     def compute(self, q: np.ndarray, v: np.ndarray, *, check: bool = True) -> Terms:
         """Run the algorithms listed in the module docstring at (q, v).
@@ -112,7 +113,8 @@ class TermsComputer:
             check: Validate the shapes and finiteness of q and v.
 
         Raises:
-            StateError: q or v has the wrong length or non-finite entries.
+            StateError: q or v has the wrong length or non-finite entries, or a continuous
+                joint's (cos, sin) pair in q is off the unit circle.
         """
         model, data = self.model, self.data
         if check and _finite_pair(q, v, model.nq, model.nv):
@@ -123,6 +125,8 @@ class TermsComputer:
                 v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
             q = np.array(q, dtype=float)
             v = np.array(v, dtype=float)
+        if check and self._continuous:
+            check_configuration(model, q)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         tip = pin.updateFramePlacement(model, data, self._tip).translation
         M = pin.crba(model, data, q)

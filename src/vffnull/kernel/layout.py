@@ -15,6 +15,7 @@ __all__ = [
     "DECOMPOSITION_PARTS",
     "STATUS_BAD_INPUT",
     "STATUS_FAILED",
+    "STATUS_NOT_FINITE",
     "STATUS_OK",
     "TORQUE_PARTS",
     "decomposition_offsets",
@@ -25,6 +26,7 @@ __all__ = [
 STATUS_OK = 0
 STATUS_FAILED = 1  # a factorisation failed (J J^T, the task inertia or Xi not positive definite)
 STATUS_BAD_INPUT = 2  # an input the kernel checks is not finite
+STATUS_NOT_FINITE = 3  # the inputs are finite, the torque is not (an overflow)
 
 #: the parts of a packed decomposition, in buffer order (shapes in decomposition_offsets)
 DECOMPOSITION_PARTS = (

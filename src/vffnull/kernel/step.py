@@ -16,6 +16,7 @@ from vffnull.kernel.decompose import decompose_views
 from vffnull.kernel.law import paper_law_views
 from vffnull.kernel.layout import (
     STATUS_BAD_INPUT,
+    STATUS_NOT_FINITE,
     STATUS_OK,
     decomposition_offsets,
     decomposition_views,
@@ -36,7 +37,8 @@ def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau
     Returns:
         (dec, torque, status): the packed decomposition and torque, and ``STATUS_OK``,
         ``STATUS_FAILED`` (a factorisation failed; ``torque`` is not written) or
-        ``STATUS_BAD_INPUT`` (``task`` has a non-finite entry; nothing is written).
+        ``STATUS_BAD_INPUT`` (``task`` has a non-finite entry; nothing is written) or
+        ``STATUS_NOT_FINITE`` (the torque overflowed: an entry is not finite).
     """
     n = M.shape[0]
     m = J.shape[0]
@@ -52,4 +54,9 @@ def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau
     status = decompose_views(M, Minv, C, J, dJ, v, J_N_prev, policy, J_N_next, views)
     if status == STATUS_OK:
         paper_law_views(g, J, x, views, task, tau_in, gains, torque)
+        check = 0.0
+        for i in range(torque.shape[0]):
+            check += torque[i] * 0.0
+        if check != 0.0:  # NaN unless every entry is finite
+            status = STATUS_NOT_FINITE
     return dec, torque, status

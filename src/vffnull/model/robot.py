@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from vffnull.errors import ModelError
+from vffnull.errors import ModelError, StateError
 from vffnull.model.chains import (
     compute_chain,
     find_frame,
@@ -121,7 +121,12 @@ class Robot:
         """The inverse of :meth:`configuration`: one angle or length per joint, shape (n,).
 
         Continuous joints' angles are returned in (-pi, pi].
+
+        Raises:
+            StateError: q is not of shape (nq,).
         """
+        if np.shape(q) != (self.nq,):
+            raise StateError(f"q must have nq = {self.nq} entries, got shape {np.shape(q)}")
         if self._q_is_joint_values:
             return np.array(q, dtype=float)
         out = np.empty(self.nv)

@@ -5,10 +5,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from vffnull.errors import StateError
 
-__all__ = ["check_vector"]
+__all__ = ["check_configuration", "check_vector", "off_circle"]
+
+#: how far from 1 the norm of a continuous joint's (cos, sin) pair may be
+UNIT_TOLERANCE = 1e-6
 
 
 def check_vector(
@@ -25,6 +29,13 @@ def check_vector(
     Raises:
         StateError: Wrong shape or non-finite entries.
     """
+    if isinstance(values, np.ma.MaskedArray):
+        raise StateError(f"{what}: a masked array; give plain numbers (fill the masked entries)")
+    kind = np.asarray(values).dtype.kind if not isinstance(values, str) else "U"
+    if kind not in "fiu":
+        what_it_is = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes"}
+        found = what_it_is.get(kind, f"entries of dtype {np.asarray(values).dtype}")
+        raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
     try:
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -36,3 +47,37 @@ def check_vector(
         bad = [int(i) for i in np.flatnonzero(~np.isfinite(arr))]
         raise StateError(f"{what}: non-finite entries at indices {bad}: {arr[bad].tolist()}")
     return arr
+
+
+def off_circle(model: pin.Model, q: np.ndarray) -> list[str]:
+    """The continuous joints of ``model`` whose (cos, sin) pair in ``q`` (nq,) is not on the
+    unit circle, each as ``"name (norm 2.0)"`` (empty when nq == nv: no such joint)."""
+    if model.nq == model.nv or pin.isNormalized(model, q, UNIT_TOLERANCE):
+        return []
+    out = []
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == 2 and joint.nv == 1:
+            norm = float(np.hypot(q[joint.idx_q], q[joint.idx_q + 1]))
+            if abs(norm - 1.0) > UNIT_TOLERANCE:
+                out.append(f"{model.names[j]} (norm {norm:.6g})")
+    return out
+
+
+def check_configuration(model: pin.Model, values: object, what: str = "q") -> np.ndarray:
+    """``values`` as a configuration of ``model``: ``check_vector`` of length nq, and each
+    continuous joint's (cos, sin) pair on the unit circle.
+
+    Raises:
+        StateError: Wrong shape, non-finite entries, or a pair off the circle (the message
+            names the joints and says how to make the pair).
+    """
+    q = check_vector(values, model.nq, what, "the configuration")  # type: ignore[arg-type]
+    bad = off_circle(model, q)
+    if bad:
+        raise StateError(
+            f"{what}: a continuous joint takes (cos a, sin a), on the unit circle; off it: "
+            f"{', '.join(bad)} (normalise the pair, or build q from angles with "
+            "Robot.configuration)"
+        )
+    return q

@@ -23,10 +23,18 @@ import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
 from vffnull.control.limits import JointLimits, urdf_efforts
-from vffnull.errors import DivergenceError, ExpressionError, SingularityError, StateError
+from vffnull.errors import (
+    DivergenceError,
+    ExpressionError,
+    SingularityError,
+    StateError,
+    TermError,
+    VffnullError,
+)
 from vffnull.kernel import all_finite
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
+from vffnull.sim.arguments import check_simulation
 from vffnull.sim.divergence import DivergenceWatch
 from vffnull.sim.log import RunLog
 from vffnull.sim.metrics import RunMetrics, RunningMetrics
@@ -136,7 +144,16 @@ def simulate(
 
     Returns:
         The result, with what was logged until the run ended (see :data:`STATUSES`).
+
+    Raises:
+        StateError: q0 is not a configuration of the robot.
+        ScenarioError: Another argument out of its range or of the wrong kind (see
+            :func:`vffnull.sim.arguments.check_simulation`).
     """
+    q = check_simulation(
+        controller, q0, reference, obstacles, duration, control_period, substeps, log_every,
+        settle_time, force,
+    )  # fmt: skip
     robot = controller.robot
     rows = robot.task.rows
     sim_plant = make_plant(
@@ -157,7 +174,6 @@ def simulate(
         period=control_period,
     )
     watch = DivergenceWatch(controller, control_period)
-    q = np.array(q0, dtype=float)
     v = np.zeros(robot.nv)
     status, error, k = "ok", None, 0
     start = time.perf_counter()
@@ -189,12 +205,14 @@ def simulate(
             try:
                 # a logged tick reads every distance and witness point: no deferral then
                 step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
+            except TermError:
+                raise  # the user's term: the run fails (below), it does not diverge
             except StateError as exc:
                 if not all_finite(q, v):  # (the plant's state is checked here, once a tick)
                     what = "q" if not np.all(np.isfinite(q)) else "v"
                     message = f"t = {t:.4f} s: the plant state {what} is not finite"
                 else:
-                    message = f"t = {t:.4f} s: the state is not finite: {exc}"
+                    message = f"t = {t:.4f} s: {exc}"
                 raise DivergenceError(_diverged(message, watch)) from exc
             torque = step.torque
             tau = step.tau
@@ -239,7 +257,13 @@ def simulate(
                 info = TickInfo(
                     t, k, n_ticks, q.copy(), ref.position.copy(), positions.copy(), step
                 )
-                on_tick(info)
+                try:
+                    on_tick(info)
+                except Exception as exc:
+                    name = getattr(on_tick, "__qualname__", type(on_tick).__name__)
+                    raise _CallbackError(
+                        f"the tick callback {name!r} raised {type(exc).__name__}: {exc}"
+                    ) from exc
             if k == n_ticks:
                 break
             for j in range(substeps):
@@ -249,7 +273,7 @@ def simulate(
             # (a non-finite plant state stops the next controller step, which checks q and v)
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
-    except ExpressionError as exc:
+    except (ExpressionError, TermError, _CallbackError) as exc:
         status, error = "failed", f"t = {t:.4f} s: {exc}"
     except KeyboardInterrupt:
         status, error = "interrupted", f"interrupted at t = {t:.4f} s"
@@ -266,6 +290,10 @@ def simulate(
         first_tick_time=first,
         timed_sim_time=max(t - control_period, 0.0) if first_tick_end is not None else 0.0,
     )
+
+
+class _CallbackError(VffnullError):
+    """The tick callback raised (the run ends ``"failed"``)."""
 
 
 def _diverged(message: str, watch: DivergenceWatch) -> str:

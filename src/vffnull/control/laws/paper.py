@@ -21,12 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from vffnull.control.gains import Gains
-from vffnull.control.torque import ControlTorque
+from vffnull.control.torque import ControlTorque, not_finite_torque
 from vffnull.dynamics import Decomposition, NullSpaceBasis, SingularityPolicy, Terms
 from vffnull.dynamics.decomposition import decomposition_record
 from vffnull.dynamics.packed import freeze
 from vffnull.errors import StateError
-from vffnull.kernel import STATUS_BAD_INPUT, paper_law, paper_step
+from vffnull.kernel import STATUS_BAD_INPUT, STATUS_NOT_FINITE, paper_law, paper_step
 
 __all__ = ["PaperLaw"]
 
@@ -65,7 +65,7 @@ class PaperLaw:
 
         Raises:
             SingularityError: As :func:`~vffnull.dynamics.compute_decomposition`.
-            StateError: ``task`` has a non-finite entry.
+            StateError: ``task`` has a non-finite entry, or the torque is not finite.
         """
         m, n = terms.J.shape
         dec_packed, torque_packed, status = paper_step(
@@ -86,5 +86,7 @@ class PaperLaw:
         )
         if status == STATUS_BAD_INPUT:
             raise StateError("the reference or f_hat has a non-finite entry")
+        if status == STATUS_NOT_FINITE:
+            raise StateError(not_finite_torque(terms))
         dec = decomposition_record(dec_packed, status, terms, policy)
         return dec, ControlTorque(freeze(torque_packed), n, m, term_names)

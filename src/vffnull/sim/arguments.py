@@ -1,0 +1,95 @@
+"""The checks of :func:`vffnull.sim.simulate`'s arguments, made before the first tick, so that a
+mistake is a :class:`~vffnull.errors.ScenarioError` or :class:`~vffnull.errors.StateError`
+that names the argument, rather than a run that "diverges" at t = 0 or an exception from
+deep inside.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from vffnull.control.controller import Controller
+from vffnull.errors import ScenarioError
+from vffnull.model.state import check_configuration
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.trajectory import Trajectory
+
+__all__ = ["check_simulation"]
+
+
+def _number(value: object, name: str, condition: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise ScenarioError(f"simulate: {name} must be a number {condition}, got {value!r}")
+    x = float(value)
+    ok = math.isfinite(x) and (x > 0 if condition == "> 0" else x >= 0)
+    if not ok:
+        raise ScenarioError(f"simulate: {name} must be a finite number {condition}, got {value!r}")
+    return x
+
+
+def _count(value: object, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ScenarioError(f"simulate: {name} must be a whole number >= 1, got {value!r}")
+    return int(value)
+
+
+def _trajectory(value: object, name: str, dim: int) -> None:
+    if not isinstance(value, Trajectory):
+        raise ScenarioError(
+            f"simulate: {name} must be a Trajectory (Trajectory.constant, Trajectory.from_spec "
+            f"or Trajectory.from_callable), got {type(value).__name__}"
+        )
+    if value.dim != dim:
+        raise ScenarioError(f"simulate: {name} has {value.dim} coordinates, expected {dim}")
+
+
+def check_simulation(
+    controller: Controller,
+    q0: object,
+    reference: object,
+    obstacles: Sequence[Obstacle],
+    duration: object,
+    control_period: object,
+    substeps: object,
+    log_every: object,
+    settle_time: object,
+    force: object,
+) -> np.ndarray:
+    """Check :func:`~vffnull.sim.simulate`'s arguments; returns q0 as a new float array.
+
+    Raises:
+        StateError: q0 is not a configuration of the robot (shape, finiteness, a continuous
+            joint's pair off the unit circle).
+        ScenarioError: Any other argument out of its range or of the wrong kind; obstacles
+            that are not the controller's field's.
+    """
+    robot = controller.robot
+    q = check_configuration(robot.model, q0, "simulate: q0")
+    _number(duration, "duration [s]", ">= 0")
+    _number(control_period, "control_period [s]", "> 0")
+    _count(substeps, "substeps")
+    _count(log_every, "log_every")
+    _number(settle_time, "settle_time [s]", ">= 0")
+    _trajectory(reference, "reference", robot.task.dim)
+    if force is not None:
+        _trajectory(force, "force", 3)
+    if isinstance(obstacles, Obstacle) or not isinstance(obstacles, Sequence):
+        raise ScenarioError(
+            f"simulate: obstacles must be a list of Obstacle, got {type(obstacles).__name__}"
+        )
+    for i, o in enumerate(obstacles):
+        if not isinstance(o, Obstacle):
+            raise ScenarioError(
+                f"simulate: obstacles[{i}] is a {type(o).__name__}, not an Obstacle"
+            )
+    field = controller.field
+    if field is not None and len(obstacles) != len(field.obstacles):
+        names = [o.name for o in field.obstacles]
+        raise ScenarioError(
+            f"simulate: {len(obstacles)} obstacle(s) given, but the controller's field was "
+            f"built for {len(field.obstacles)}: {names} (pass run.obstacles)"
+        )
+    return np.array(q, dtype=float)

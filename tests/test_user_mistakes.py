@@ -1,0 +1,214 @@
+"""Mistakes a user of the Python API makes, and the errors they get.
+
+Each case is one a hostile-input session found: gains built for another task, a null-space
+term that writes into the step's arrays, returns something that is not n finite numbers or
+raises, a continuous joint's (cos, sin) pair off the unit circle, an overflowing torque from
+finite inputs, and ``simulate`` arguments out of range. Each must raise a vffnull error that
+names what is wrong (or, inside a run, end it with that message and keep its log).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vffnull
+from vffnull.control.gains import Gains
+from vffnull.errors import ScenarioError, StateError, TermError
+from vffnull.model.state import check_vector
+
+ROOT = Path(__file__).resolve().parent.parent
+REF = (np.array([3.0, 1.0]), np.zeros(2), np.zeros(2))
+DISK = np.array([[1.8, 2.1, 0.0]])
+
+
+@pytest.fixture()
+def case1():
+    return vffnull.build_run(vffnull.load_scenario(ROOT / "scenarios" / "paper_case1.toml"))
+
+
+def with_term(run, term):
+    c = run.controller
+    return vffnull.Controller(c.robot, c.gains, c.q_rest, c.field, c.policy, extra_terms=[term])
+
+
+class Term:
+    """A term whose torque is ``fn(ctx)``."""
+
+    name = "mine"
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def torque(self, ctx):
+        return self.fn(ctx)
+
+
+@pytest.mark.parametrize("m", [1, 3, 5])
+def test_gains_of_another_task_dimension_are_refused(case1, m) -> None:
+    c = case1.controller
+    gains = Gains.from_values(m, 4 if m < 4 else 7, Ks=8, Kp=30, K_theta=10, Kv=2)
+    with pytest.raises(ScenarioError, match=r"Gains\.\w+: expected shape \(\d, \d\)"):
+        vffnull.Controller(c.robot, gains, c.q_rest, c.field)
+
+
+def test_a_gain_that_is_not_finite_is_refused(case1) -> None:
+    c = case1.controller
+    bad = Gains(np.full((2, 2), np.nan), c.gains.Kp, c.gains.K_theta, c.gains.Kv)
+    with pytest.raises(ScenarioError, match=r"Gains\.Ks: every entry must be a finite number"):
+        vffnull.Controller(c.robot, bad, c.q_rest, c.field)
+
+
+def test_a_term_cannot_write_into_the_step(case1) -> None:
+    def damping(ctx):
+        tau = ctx.v
+        tau *= -20.0  # the usual numpy way: it would scale the step's own v in place
+        return tau
+
+    def moves_x(ctx):
+        ctx.terms.x[0] = 0.0
+        return np.zeros(4)
+
+    for fn in (damping, moves_x):
+        c = with_term(case1, Term(fn))
+        with pytest.raises(TermError, match=r"null-space term 'mine' raised ValueError.*read-only"):
+            c.step(case1.q0, np.ones(4), *REF, DISK)
+
+
+def test_a_term_reading_the_step_gives_the_same_torque_as_a_built_in_one(case1) -> None:
+    # a read-only context changes nothing for a term that only reads: the same torque as the
+    # controller without the term, plus the term's own (zero here)
+    plain = case1.controller
+    mine = with_term(case1, Term(lambda ctx: 0.0 * ctx.v))
+    a = plain.step(case1.q0, np.ones(4), *REF, DISK).tau
+    b = mine.step(case1.q0, np.ones(4), *REF, DISK).tau
+    np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize(
+    ("value", "found"),
+    [
+        (5.0, r"shape \(\)"),
+        ([5.0], r"shape \(1,\)"),
+        (np.zeros((1, 4)), r"shape \(1, 4\)"),
+        (None, "NoneType"),
+        ("1.5", "str"),
+        (np.ones(4, dtype=bool), "dtype bool"),
+        (np.ones(4, dtype=complex), "dtype complex128"),
+        ([0.0, np.nan, 0.0, np.inf], r"non-finite entries at joints \[1, 3\]"),
+    ],
+)
+def test_a_term_must_return_n_finite_numbers(case1, value, found) -> None:
+    c = with_term(case1, Term(lambda ctx: value))
+    with pytest.raises(TermError, match=rf"null-space term 'mine': .*4 finite numbers.*{found}"):
+        c.step(case1.q0, np.zeros(4), *REF, DISK)
+
+
+def test_a_term_that_raises_fails_the_run_and_keeps_its_log(case1) -> None:
+    def late(ctx):
+        if ctx.t >= 0.05:
+            raise ZeroDivisionError("division by zero")
+        return np.zeros(4)
+
+    run = case1
+    c = with_term(run, Term(late))
+    sc = run.scenario
+    result = vffnull.simulate(c, run.q0, sc.reference, run.obstacles, 0.2, log_every=10)
+    assert result.status == "failed"
+    assert result.error is not None
+    assert "t = 0.0500 s" in result.error
+    assert "null-space term 'mine' raised ZeroDivisionError: division by zero" in result.error
+    assert result.series["t"].tolist() == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04])
+
+
+def test_a_tick_callback_that_raises_fails_the_run_and_keeps_its_log(case1) -> None:
+    def callback(info):
+        if info.k == 30:
+            raise RuntimeError("viewer gone")
+
+    sc = case1.scenario
+    c = case1.controller
+    result = vffnull.simulate(c, case1.q0, sc.reference, case1.obstacles, 0.2, on_tick=callback)
+    assert result.status == "failed"
+    assert "tick callback" in result.error and "RuntimeError: viewer gone" in result.error
+    assert result.series["t"][-1] == pytest.approx(0.03)
+
+
+def test_a_continuous_joint_off_the_unit_circle_is_refused(spatial) -> None:
+    model = spatial.model
+    q = spatial.random_configuration(np.random.default_rng(0))
+    j = next(j for j in range(1, model.njoints) if model.joints[j].nq == 2)
+    i, name = model.joints[j].idx_q, model.names[j]
+    bad = q.copy()
+    bad[i : i + 2] *= 2.0
+    gains = Gains.from_values(3, spatial.nv, Ks=8, Kp=30, K_theta=10, Kv=2)
+    with pytest.raises(StateError, match=rf"q_rest: .*unit circle.*{name} \(norm 2\)"):
+        vffnull.Controller(spatial, gains, bad)
+    c = vffnull.Controller(spatial, gains, q)
+    zero3 = np.zeros(3)
+    c.step(q, np.zeros(spatial.nv), zero3, zero3, zero3)  # on the circle: accepted
+    with pytest.raises(StateError, match=rf"^q: .*unit circle.*{name} \(norm 2\)"):
+        c.step(bad, np.zeros(spatial.nv), zero3, zero3, zero3)
+    reference = vffnull.Trajectory.constant([0.0, 0.0, 0.0])
+    with pytest.raises(StateError, match=r"simulate: q0: .*unit circle"):
+        vffnull.simulate(c, bad, reference, [], 0.01)
+
+
+def test_an_overflowing_torque_is_an_error(case1) -> None:
+    c = case1.controller
+    with pytest.raises(StateError, match=r"the torque is not finite although every input is"):
+        c.step(case1.q0, np.full(4, 1e200), *REF, DISK)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"duration": float("nan")}, r"duration \[s\] must be a finite number >= 0"),
+        ({"duration": -1.0}, r"duration \[s\] must be a finite number >= 0"),
+        ({"control_period": 0.0}, r"control_period \[s\] must be a finite number > 0"),
+        ({"substeps": 0}, r"substeps must be a whole number >= 1"),
+        ({"substeps": -1}, r"substeps must be a whole number >= 1"),
+        ({"log_every": 0}, r"log_every must be a whole number >= 1"),
+        ({"reference": [3.0, 1.0]}, r"reference must be a Trajectory"),
+        ({"force": 3.0}, r"force must be a Trajectory"),
+        ({"obstacles": []}, r"0 obstacle\(s\) given, but the controller's field was built for 1"),
+        ({"q0": np.zeros(3)}, r"q0: expected 4 entries"),
+    ],
+)
+def test_simulate_names_its_bad_arguments(case1, arguments, message) -> None:
+    sc = case1.scenario
+    kwargs = {
+        "q0": case1.q0,
+        "reference": sc.reference,
+        "obstacles": case1.obstacles,
+        "duration": 0.01,
+    }
+    kwargs.update(arguments)
+    with pytest.raises((ScenarioError, StateError), match=message):
+        vffnull.simulate(case1.controller, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("value", "found"),
+    [
+        (np.array([1.0, 2.0], dtype=complex), "complex numbers"),
+        (np.array([True, False]), "booleans"),
+        (["0", "1"], "strings"),
+    ],
+)
+def test_vectors_of_something_else_than_real_numbers_are_refused(value, found) -> None:
+    with pytest.raises(StateError, match=rf"q: expected real numbers, got {found}"):
+        check_vector(value, 2, "q")
+
+
+def test_a_masked_array_is_refused() -> None:
+    with pytest.raises(StateError, match="masked array"):
+        check_vector(np.ma.masked_array([1.0, 2.0], mask=[0, 1]), 2, "q")
+
+
+def test_joint_values_names_a_vector_of_the_wrong_length(spatial) -> None:
+    found = rf"q must have nq = {spatial.nq} entries, got shape \({spatial.nv},\)"
+    with pytest.raises(StateError, match=found):
+        spatial.joint_values(np.zeros(spatial.nv))
