@@ -221,9 +221,15 @@ def test_non_finite_obstacle_positions_are_refused(planar: Robot) -> None:
         positions = np.array([[1.0, 1.0, 0.0], [2.0, bad, 0.0]])
         with pytest.raises(StateError, match=r"obstacle_positions is not finite .* b:"):
             field.compute(data, positions)
-    # finite entries whose sum overflows are accepted
-    huge = np.array([[1e308, 1e308, 0.0], [3.0, 3.0, 0.0]])
-    assert np.isfinite(field.compute(data, huge).tau_e).all()
+    # finite entries beyond POSITION_MAX are refused (coal's squared distances overflow from
+    # about 1e150 m, and every link would seem in contact), naming the obstacle
+    for far in (1e308, 2e6):
+        huge = np.array([[far, far, 0.0], [3.0, 3.0, 0.0]])
+        with pytest.raises(StateError, match=r"beyond 1e\+06 m of the origin for obstacle\(s\) a:"):
+            field.compute(data, huge)
+    # within it, however far from the links
+    clear = field.compute(data, np.array([[9e5, -9e5, 0.0], [3.0, 3.0, 0.0]]))
+    assert np.isfinite(clear.tau_e).all() and clear.eta[0, 0] > 1e5
     # no obstacle: (0, 3) is the expected shape
     alone = ForceField(planar, [], PARAMS)
     assert not np.any(alone.compute(data, np.zeros((0, 3))).tau_e)

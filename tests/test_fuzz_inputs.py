@@ -81,6 +81,21 @@ OVERRIDE_CASES = [
     ("path-into-a-number", "duration.x=1", "duration"),
 ]
 
+# values a float holds but no controller can use: refused at load, naming the key
+RANGE_CASES = [
+    ("huge-Kp", "controller.Kp=1e308", "controller.Kp"),
+    ("huge-Ks", "controller.Ks=1e308", "controller.Ks"),
+    ("huge-K_theta", "controller.K_theta=1e308", "controller.K_theta"),
+    ("huge-Kv", "controller.Kv=1e308", "controller.Kv"),
+    ("huge-rate", "controller.Kp={rate=1e308}", "rate"),
+    ("huge-omega", "controller.Kv={omega=1e200}", "omega"),
+    ("gain-beyond-any-rate", "controller.Kp=1e11", "no allowed rate_hz (at most 100000 Hz)"),
+    ("far-obstacle", "obstacles.0.position=[1e200, 1e200, 0.0]", "beyond 1e+06 m"),
+    ("tiny-eta-min", "field.eta_min=1e-300", "saturated force at eta_min is not finite"),
+    ("huge-gamma", "field.gamma=1e308", "saturated force at eta_min is not finite"),
+    ("urdf-is-a-folder", 'robot.urdf="."', "is a folder, not a URDF file"),
+]
+
 BOUND_CASES = [
     ("too-many-ticks", ["duration=2e4"], "ticks"),
     ("far-too-many-ticks", ["duration=1e9"], "ticks"),
@@ -120,6 +135,8 @@ def _cases() -> dict[str, tuple[str | bytes | None, list[str], str]]:
         cases[f"expression-{name}"] = (None, [*args, *short_run_args(duration="10")], fragment)
     for name, override, fragment in OVERRIDE_CASES:
         cases[f"override-{name}"] = (None, ["--out", "out", "--set", override, *quick], fragment)
+    for name, override, fragment in RANGE_CASES:
+        cases[f"range-{name}"] = (None, ["--out", "out", "--set", override, *quick], fragment)
     for name, overrides, fragment in BOUND_CASES:
         sets = [arg for o in overrides for arg in ("--set", o)]
         cases[f"bound-{name}"] = (None, ["--out", "out", *sets, "--quiet"], fragment)
@@ -200,3 +217,12 @@ def test_fuzz_description_with_escapes_is_never_printed_raw(tmp_path: Path) -> N
     assert "\x1b" not in proc.stdout + proc.stderr
     summary = check_outputs(tmp_path / "out")
     assert summary is not None and summary["description"].startswith("\x1b]0;pwned")
+
+
+def test_fuzz_a_scenario_file_with_a_byte_order_mark_runs(tmp_path: Path) -> None:
+    """Some Windows editors start a UTF-8 file with a byte-order mark: read as nothing."""
+    path = tmp_path / "case.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + write_case1(tmp_path).read_bytes())
+    proc = run("run", str(path), "--out", "out", *short_run_args(), cwd=tmp_path)
+    assert_no_traceback(proc)
+    assert proc.returncode == 0, proc.stderr

@@ -9,6 +9,7 @@ aborts it, leaving no set and no half-written file. The exit code is 130 (SIGINT
 
 from __future__ import annotations
 
+import contextlib
 import re
 import signal
 import time
@@ -191,6 +192,39 @@ def test_handler_phases() -> None:
             writing._handle(TERM, None)  # abort them
         writing._handle(INT, None)  # the clean-up is not interrupted
     assert writing.exit_code() == 130 and len(writing.received) == 3
+
+
+def test_a_signal_swallowed_while_loading_stops_the_simulation_before_its_first_tick() -> None:
+    """A signal during loading whose exception a library swallowed (raised inside an import, it
+    can come out as a RuntimeError that the library catches) stops the command when the
+    simulation starts, instead of being forgotten."""
+    from vffnull.app.interrupts import Interrupts
+
+    loading = Interrupts()
+    with contextlib.suppress(KeyboardInterrupt):  # raised, and swallowed
+        loading._handle(INT, None)
+    ticks_started = False
+    with pytest.raises(KeyboardInterrupt), loading.at_ticks():
+        ticks_started = True
+    assert not ticks_started and loading.exit_code() == 130
+
+
+def test_an_exception_after_a_signal_is_reported_as_the_interrupt(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A RuntimeError that a signal caused without chaining to it (numba's compiler called
+    back during a Ctrl-C) ends the command as interrupted: exit 130, one line, no traceback."""
+    import vffnull.app.cli as cli
+    from vffnull.app.interrupts import Interrupts
+
+    def interrupted_compile(args, interrupts: Interrupts) -> int:
+        interrupts.received.append(INT)
+        raise RuntimeError("no compiled object yet for <Library 'paper_step'>")
+
+    monkeypatch.setattr(cli, "_cmd_run", interrupted_compile)
+    assert cli.main(["run", "paper_case1"]) == 130
+    err = capsys.readouterr().err
+    assert "vffnull: interrupted (SIGINT)" in err and "Traceback" not in err
 
 
 def test_caused_by_interrupt_follows_the_chain() -> None:

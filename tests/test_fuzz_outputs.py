@@ -189,7 +189,11 @@ def test_previous_set_of_an_older_version_is_removed(tmp_path: Path) -> None:
     (folder / "figures").mkdir(parents=True)
     (folder / "figures" / "old.png").write_bytes(b"png")
     (folder / "replay.html").write_text("<html></html>")
-    old = {"status": "ok", "files": ["summary.json", "figures/old.png", "replay.html"]}
+    old = {
+        "status": "ok",
+        "versions": {"vffnull": "0.1.0"},  # (an older version: no manifest)
+        "files": ["summary.json", "figures/old.png", "replay.html"],
+    }
     (folder / "summary.json").write_text(json.dumps(old))
     _run_ok(tmp_path, "o", "--no-replay", "--no-plots")
     assert not (folder / "figures").exists() and not (folder / "replay.html").exists()
@@ -200,7 +204,8 @@ def test_previous_summary_cannot_reach_outside_the_folder(tmp_path: Path) -> Non
     folder = tmp_path / "o"
     folder.mkdir()
     listed = ["summary.json", "../precious.txt", "/etc/hosts"]
-    (folder / "summary.json").write_text(json.dumps({"status": "ok", "files": listed}))
+    old = {"status": "ok", "versions": {"vffnull": "0.1.0"}, "files": listed}
+    (folder / "summary.json").write_text(json.dumps(old))
     _run_ok(tmp_path, "o", "--no-replay", "--no-plots")
     assert (tmp_path / "precious.txt").read_text() == "keep\n"
     assert Path("/etc/hosts").exists()
@@ -297,13 +302,40 @@ def test_abandon_removes_the_unfinished_set(tmp_path: Path) -> None:
 def test_listed_files_reads_a_summary() -> None:
     from vffnull.app.outputs import listed_files
 
-    assert listed_files({"status": "ok", "files": ["summary.json", "a.png"]}) == [
-        "summary.json",
-        "a.png",
-    ]
+    ours = {"status": "ok", "versions": {"vffnull": "0.2.0"}}
+    files = ["summary.json", "a.png"]
+    manifest = {"a.png": {"bytes": 1, "sha256": "00"}}
+    assert listed_files({**ours, "files": files, "manifest": manifest}) == files
+    assert listed_files({**ours, "files": files}) == files  # an older version: no manifest
+    assert listed_files({**ours, "files": files, "manifest": {}}) is None  # a.png unlisted
+    assert listed_files({"status": "passed", "files": files}) is None  # another tool's
     assert listed_files({"files": []}) is None
     assert listed_files([1, 2]) is None
-    assert listed_files({"status": "ok", "files": [3]}) is None
+    assert listed_files({**ours, "files": [3]}) is None
+
+
+def test_a_summary_of_another_tool_is_refused_and_nothing_removed(tmp_path: Path) -> None:
+    folder = tmp_path / "o"
+    (folder / "results").mkdir(parents=True)
+    (folder / "notes.md").write_text("mine\n")
+    (folder / "results" / "data.csv").write_text("1,2\n")
+    theirs = {"status": "passed", "files": ["summary.json", "results/data.csv", "notes.md"]}
+    (folder / "summary.json").write_text(json.dumps(theirs))
+    proc = run("run", str(write_case1(tmp_path)), "--out", "o", *short_run_args(), cwd=tmp_path)
+    assert_user_error(proc, "summary.json that vffnull did not write")
+    assert (folder / "notes.md").read_text() == "mine\n"
+    assert (folder / "results" / "data.csv").read_text() == "1,2\n"
+
+
+def test_a_file_of_the_previous_set_edited_since_is_kept(tmp_path: Path) -> None:
+    _run_ok(tmp_path, "o", "--no-plots")
+    replay = tmp_path / "o" / "replay.html"
+    replay.write_text(replay.read_text() + "<!-- my notes -->\n")
+    edited = replay.read_text()
+    proc = run("run", str(write_case1(tmp_path)), "--out", "o", *short_run_args(), cwd=tmp_path)
+    assert_user_error(proc, "replay.html changed since vffnull wrote it")
+    assert replay.read_text() == edited
+    assert (tmp_path / "o" / "summary.json").exists()  # the old set is left whole
 
 
 def test_a_file_that_cannot_be_written_is_named_and_the_set_removed(

@@ -127,6 +127,11 @@ def _cmd_inspect(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.model.example_robots import example_robot_names
 
     if args.list:
+        if args.robot:
+            raise VffnullError(
+                f"inspect: --list lists every robot and takes no robot ({args.robot!r}): drop "
+                "one of them"
+            )
         print("\n".join(example_robot_names()))
         return 0
     if not args.robot:
@@ -319,6 +324,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``vffnull`` command."""
     interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
     shown = warnings.showwarning
+    unraisable = sys.unraisablehook
+
+    def quiet_after_signals(info: Any) -> None:
+        # an exception Python cannot raise (in a ctypes callback of numba's compiler, a
+        # __del__) after a signal is the signal's echo: the one-line message says it all
+        if not interrupts.received:
+            unraisable(info)
+
+    sys.unraisablehook = quiet_after_signals
     command = None
     try:
         handler = logging.StreamHandler()
@@ -340,8 +354,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except VffnullError as exc:
         print(f"vffnull: error: {printable(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
-    except (KeyboardInterrupt, SystemError) as exc:
-        if not caused_by_interrupt(exc):
+    except (KeyboardInterrupt, SystemError, RuntimeError) as exc:
+        # (a signal that lands in an import or in numba's compiler can surface as a
+        # RuntimeError or SystemError that no longer chains to the KeyboardInterrupt)
+        if not caused_by_interrupt(exc) and not interrupts.received:
             raise
         what = f" ({interrupts.signal_name})" if interrupts.signal_name else ""
         lost = " before its outputs were written" if command in ("run", "demo") else ""
@@ -352,6 +368,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     finally:
         warnings.showwarning = shown
+        sys.unraisablehook = unraisable
         interrupts.restore()
 
 

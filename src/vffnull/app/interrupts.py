@@ -118,9 +118,18 @@ class Interrupts:
             self._phase = before
             self._pending = False
 
-    def at_ticks(self) -> contextlib.AbstractContextManager[None]:
-        """While simulating: a first signal stops the run at the end of its current tick."""
-        return self._in("ticks")
+    @contextlib.contextmanager
+    def at_ticks(self) -> Iterator[None]:
+        """While simulating: a first signal stops the run at the end of its current tick.
+
+        A signal received before (while loading) whose exception did not stop the command
+        (raised inside an import, it can come out as another exception that a library
+        catches) stops it here, before the first tick.
+        """
+        if self.received:
+            raise Interrupted
+        with self._in("ticks"):
+            yield
 
     def deferred(self) -> contextlib.AbstractContextManager[None]:
         """While the outputs are written: a first signal waits for the end of the block."""

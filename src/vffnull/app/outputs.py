@@ -14,7 +14,9 @@ SHA-256 of each other file (``manifest``). A folder holds a complete set exactly
   file, and never through a symlink that sits in the folder (the link itself is replaced);
 * a second run into the same folder first removes exactly the files that the previous
   summary lists (the summary first, so the folder never looks like a complete old set), then
-  writes its own; other files in the folder are left alone;
+  writes its own; other files in the folder are left alone. A ``summary.json`` that vffnull
+  did not write (no ``versions.vffnull``), or a listed file edited since (not its manifest's
+  size and hash), makes the folder refused: nothing is removed;
 * a folder is written by one run at a time (an advisory lock on the folder);
 * if the writing fails or is aborted, the files of the new set written so far are removed:
   the folder then holds no set at all rather than a partial one.
@@ -25,6 +27,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
+import hashlib
 import json
 import os
 import tempfile
@@ -72,13 +75,49 @@ def _reason(exc: OSError) -> str:
 
 def listed_files(summary: Any) -> list[str] | None:
     """The files a vffnull summary lists in its ``files`` key (relative paths, ``summary.json``
-    included), or None if it is not a vffnull summary."""
+    included), or None if it is not a vffnull summary: one has a ``status``, the vffnull
+    version that wrote it (``versions.vffnull``), ``files`` and, if it has a ``manifest``
+    (every version since it was added), an entry there for each listed file."""
     if not isinstance(summary, dict) or "status" not in summary:
+        return None
+    versions, manifest = summary.get("versions"), summary.get("manifest", {})
+    if not isinstance(versions, dict) or not isinstance(versions.get("vffnull"), str):
         return None
     files = summary.get("files")
     if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
         return None
+    if not isinstance(manifest, dict) or (
+        "manifest" in summary
+        and any(not isinstance(manifest.get(n), dict) for n in files if n != SUMMARY_NAME)
+    ):
+        return None
     return list(files)
+
+
+def changed_files(folder: Path, summary: dict[str, Any], names: list[str]) -> list[str]:
+    """Of ``names`` (files of the set ``summary`` lists), those that are in ``folder`` but no
+    longer have the size and SHA-256 of its manifest: edited since vffnull wrote them."""
+    changed = []
+    manifest = summary.get("manifest", {})
+    for name in names:
+        entry = folder / name
+        if entry.is_symlink() or not entry.is_file() or name not in manifest:
+            continue  # gone, a link (replaced, never read through), or no hash to check
+        expected = manifest[name]
+        try:
+            if entry.stat().st_size != expected.get("bytes"):
+                changed.append(name)
+                continue
+            digest = hashlib.sha256()
+            with entry.open("rb") as f:
+                for block in iter(lambda: f.read(1 << 20), b""):
+                    digest.update(block)
+        except OSError:
+            changed.append(name)
+            continue
+        if digest.hexdigest() != expected.get("sha256"):
+            changed.append(name)
+    return changed
 
 
 def _is_ours(name: str) -> bool:
@@ -186,7 +225,17 @@ class OutputFolder:
                 f"it holds a {SUMMARY_NAME} that vffnull did not write; choose another folder "
                 "or remove that file"
             )
-        return [n for n in names if _inside(n) and n != SUMMARY_NAME]
+        names = [n for n in names if _inside(n) and n != SUMMARY_NAME]
+        changed = changed_files(self.path, data, names)
+        if changed:
+            raise self._fail(
+                f"the previous run's {', '.join(changed)} changed since vffnull wrote "
+                f"{'it' if len(changed) == 1 else 'them'} (not the size and SHA-256 of "
+                f"{SUMMARY_NAME}'s manifest); a new run would replace the set: move "
+                f"{'that file' if len(changed) == 1 else 'those files'} away or choose another "
+                "folder"
+            )
+        return names
 
     def _check_entries(self) -> None:
         for name in _OUTPUT_DIRS:

@@ -258,7 +258,8 @@ def write_outputs(
     the files its summary lists), and ``summary["files"]`` lists the new set's files with
     their sizes and hashes (see :mod:`vffnull.app.outputs`). Figures or a replay that cannot
     be made from the run's data leave ``summary["figures_error"]`` / ``["replay_error"]``
-    (else None) and the rest of the set is written.
+    (else None) and the rest of the set is written; so does a run that stopped before it
+    logged two samples (nothing to draw).
 
     Returns:
         The files written, summary.json last.
@@ -279,6 +280,13 @@ def write_outputs(
     drawable = len(series["t"]) > 1
     summary["figures_error"] = None
     summary["replay_error"] = None
+    if not drawable and result.status != "ok":
+        why = (
+            f"not drawn: the run logged {len(series['t'])} sample(s) (it stopped at "
+            f"t = {result.sim_time:.4f} s); a figure or a replay needs two"
+        )
+        summary["figures_error"] = why if plots else None
+        summary["replay_error"] = why if replay else None
     try:
         folder.clear_previous()
         folder.write("timeseries.npz", lambda f: np.savez_compressed(f, **series))  # type: ignore[arg-type]

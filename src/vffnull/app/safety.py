@@ -25,7 +25,7 @@ from vffnull.control.terms import JointLimitTerm, NullSpaceTerm
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.errors import ScenarioError
 from vffnull.model.robot import Robot
-from vffnull.scenario import Scenario
+from vffnull.scenario import MAX_RATE_HZ, Scenario
 from vffnull.scenario.gains import gain_text
 from vffnull.sim.plant import joint_dynamics_stiffness
 
@@ -60,6 +60,7 @@ def check_run(
         written={k: gain_text(v) for k, v in written.items()},
         policy=policy,
         source=scenario.source,
+        max_rate_hz=MAX_RATE_HZ,
     )
     if scenario.sim.joint_dynamics == "urdf":
         rate = joint_dynamics_stiffness(robot, configurations[0])

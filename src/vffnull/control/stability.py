@@ -196,7 +196,11 @@ def _worst(estimates: Sequence[StabilityEstimate]) -> _Problem | None:
 
 
 def _gain_message(
-    problem: _Problem, gains: Gains, written: Mapping[str, str], rate_hz: float
+    problem: _Problem,
+    gains: Gains,
+    written: Mapping[str, str],
+    rate_hz: float,
+    max_rate_hz: float = math.inf,
 ) -> str:
     key, figure, est = problem
     shrink = BOUND / figure  # the factor that brings the figure to the bound
@@ -214,10 +218,14 @@ def _gain_message(
         suggested = min(_floor2(slowest), _floor2(0.25 * BOUND / est.period))
         use += f", or {{ rate = {_num(max(suggested, 1.0))} }}"
     needed = _ceil2(rate_hz * figure / BOUND)
+    faster = (
+        f"or a higher rate_hz (>= {_num(needed)} Hz)"
+        if needed <= max_rate_hz
+        else f"no allowed rate_hz (at most {max_rate_hz:g} Hz) holds it"
+    )
     return (
         f"controller.{key} = {written.get(key, '?')}: unstable at {rate_hz:g} Hz on this robot "
-        f"({LABELS[key]} = {figure:.2g} > {BOUND:g}); {use}, or a higher rate_hz "
-        f"(>= {_num(needed)} Hz)"
+        f"({LABELS[key]} = {figure:.2g} > {BOUND:g}); {use}, {faster}"
     )
 
 
@@ -230,6 +238,7 @@ def check_gains(
     written: Mapping[str, str] | None = None,
     policy: SingularityPolicy | None = None,
     source: str = "",
+    max_rate_hz: float = math.inf,
 ) -> list[StabilityEstimate]:
     """Refuse gains that the sampled loop cannot hold (module docstring), before a run.
 
@@ -242,6 +251,7 @@ def check_gains(
         written: Each gain as the scenario writes it (``{"K_theta": "5"}``), for messages.
         policy: The controller's singularity policy.
         source: The scenario file, prefixed to messages.
+        max_rate_hz: The highest rate a message may suggest [Hz] (the scenario's bound).
 
     Returns:
         The estimates at the configurations.
@@ -264,7 +274,7 @@ def check_gains(
     prefix = f"{source}: " if source else ""
     problem = _worst(estimates)
     if problem is not None:
-        raise ScenarioError(prefix + _gain_message(problem, gains, shown, rate_hz))
+        raise ScenarioError(prefix + _gain_message(problem, gains, shown, rate_hz, max_rate_hz))
     task = max(e.task_radius for e in estimates)
     if task > 1.0 + _RADIUS_TOLERANCE:
         raise ScenarioError(

@@ -21,7 +21,7 @@ from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
 from vffnull.field.pairs import BOUND, EXACT
 from vffnull.field.params import FieldParams
-from vffnull.field.positions import positions_error
+from vffnull.field.positions import POSITION_MAX, positions_error
 from vffnull.field.result import NO_PAIRS_READ, FieldResult, StepPairs
 from vffnull.kernel import field_forces, select_pairs
 from vffnull.model.robot import Robot
@@ -206,7 +206,8 @@ class ForceField:
                 distance is computed now.
 
         Raises:
-            StateError: ``obstacle_positions`` is not of shape (O, 3) or not finite.
+            StateError: ``obstacle_positions`` is not of shape (O, 3), not finite, or beyond
+                :data:`~vffnull.field.positions.POSITION_MAX` of the origin.
         """
         try:
             positions = np.array(obstacle_positions, dtype=float)  # (the result's own copy)
@@ -214,9 +215,10 @@ class ForceField:
             raise positions_error(obstacle_positions, self._obstacle_names) from None
         if positions.shape != self._positions_shape:
             raise positions_error(obstacle_positions, self._obstacle_names)
-        # (a sum is finite if every entry is, and cheap; an overflow falls to the full check)
-        if not math.isfinite(sum(positions.ravel().tolist())) and not np.all(
-            np.isfinite(positions)
+        # (a sum is finite if every entry is, and cheap; then every entry within the bound)
+        flat = positions.ravel().tolist()
+        if flat and not (
+            math.isfinite(sum(flat)) and max(flat) <= POSITION_MAX and min(flat) >= -POSITION_MAX
         ):
             raise positions_error(obstacle_positions, self._obstacle_names)
         O, L, G = self._n_obstacles, self._n_links, self._n_groups

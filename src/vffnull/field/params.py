@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -53,6 +54,11 @@ class FieldParams:
         if self.meshes not in MESH_MODES:
             valid = ", ".join(repr(m) for m in MESH_MODES)
             raise ScenarioError(f"field.meshes must be one of {valid}, got {self.meshes!r}")
+        if not math.isfinite(self.saturation):
+            raise ScenarioError(
+                f"field: the saturated force at eta_min is not finite (gamma = {self.gamma:g}, "
+                f"eta_min = {self.eta_min:g}): raise eta_min, lower gamma, or set field.f_max"
+            )
 
     @cached_property
     def constants(self) -> np.ndarray:

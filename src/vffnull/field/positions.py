@@ -7,12 +7,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from vffnull.errors import StateError
+from vffnull.obstacles.obstacle import POSITION_MAX
 
-__all__ = ["positions_error"]
+__all__ = ["POSITION_MAX", "positions_error"]
 
 
 def positions_error(obstacle_positions: object, names: Sequence[str]) -> StateError:
-    """The error for ``obstacle_positions`` that are not finite numbers of shape (O, 3).
+    """The error for ``obstacle_positions`` that are not numbers of shape (O, 3), finite and
+    within :data:`POSITION_MAX` of the origin.
 
     Args:
         obstacle_positions: What the caller passed.
@@ -35,6 +37,13 @@ def positions_error(obstacle_positions: object, names: Sequence[str]) -> StateEr
             f"obstacle_positions has shape {positions.shape}, expected {expected} ({rows})"
         )
     bad = [names[int(o)] for o in np.flatnonzero(~np.all(np.isfinite(positions), axis=1))]
+    if bad:
+        return StateError(
+            f"obstacle_positions is not finite for obstacle(s) {', '.join(bad)}: "
+            f"{positions.tolist()}"
+        )
+    far = [names[int(o)] for o in np.flatnonzero(np.any(np.abs(positions) > POSITION_MAX, axis=1))]
     return StateError(
-        f"obstacle_positions is not finite for obstacle(s) {', '.join(bad)}: {positions.tolist()}"
+        f"obstacle_positions beyond {POSITION_MAX:g} m of the origin for obstacle(s) "
+        f"{', '.join(far)}: {positions.tolist()} (coal's distances overflow out there)"
     )

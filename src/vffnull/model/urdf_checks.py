@@ -54,6 +54,23 @@ MAX_MOVING_JOINTS = 200
 _SOURCE_LINES = ("From file:", "in function:", "at line:", "at line ")
 
 
+def _check_unique_names(urdf: Path, root: ET.Element) -> None:
+    """Refuse two links or two joints of one name (parsers keep one of them, and their messages
+    then blame another element)."""
+    for tag in ("link", "joint"):
+        seen: set[str] = set()
+        for element in root.findall(tag):
+            name = element.get("name")
+            if name is None:
+                continue
+            if name in seen:
+                raise ModelError(
+                    f"{urdf}: two <{tag}> elements are named {name!r}; each {tag} needs a name "
+                    "of its own"
+                )
+            seen.add(name)
+
+
 def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -> UrdfDescription:
     """Validate what vffnull needs of a URDF before Pinocchio parses it.
 
@@ -70,8 +87,9 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -
 
     Raises:
         ModelError: The file is missing or unreadable, is not well-formed XML, has no
-            ``<robot>`` root, has a floating or planar joint (vffnull controls fixed-base arms),
-            a joint type vffnull does not control, or a collision mesh that cannot be found.
+            ``<robot>`` root, names two links or two joints alike, has a floating or planar
+            joint (vffnull controls fixed-base arms), a joint type vffnull does not control,
+            or a collision mesh that cannot be found.
     """
     if not urdf.is_file():
         raise ModelError(f"{urdf}: no such URDF file")
@@ -90,6 +108,7 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -
             "from xacro may have come out empty)"
         )
     _check_size(urdf, root)
+    _check_unique_names(urdf, root)
     folders = search_folders(package_dirs)
     try:
         description = read_description(urdf, content, folders)

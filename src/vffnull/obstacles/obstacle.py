@@ -12,7 +12,11 @@ from vffnull.obstacles.names import NAME_RULE, name_problem
 from vffnull.obstacles.shapes import SHAPES, SIZE_KEYS, SizeValue, shape_names
 from vffnull.obstacles.trajectory import Trajectory
 
-__all__ = ["Obstacle"]
+__all__ = ["POSITION_MAX", "Obstacle"]
+
+#: the largest coordinate [m] of an obstacle's centre (far beyond any workspace; beyond about
+#: 1e150 m coal's squared distances overflow and every link would seem in contact)
+POSITION_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -37,7 +41,8 @@ class Obstacle:
 
     Raises:
         ScenarioError: An invalid name, an unknown shape, a missing or invalid size, a size the
-            shape does not take, or a trajectory that is not 3-dimensional.
+            shape does not take, a trajectory that is not 3-dimensional, or a fixed position
+            beyond :data:`POSITION_MAX` of the origin.
     """
 
     name: str
@@ -60,6 +65,13 @@ class Obstacle:
             )
         if self.trajectory.dim != 3:
             raise ScenarioError(f"{where}: position needs 3 components, got {self.trajectory.dim}")
+        if self.trajectory.is_constant:
+            at = self.trajectory.position_at(0.0)
+            if np.max(np.abs(at)) > POSITION_MAX:
+                raise ScenarioError(
+                    f"{where}: position {at.tolist()} is beyond {POSITION_MAX:g} m of the "
+                    "origin (the field's distances are not reliable out there)"
+                )
         why = entry.size_problem(self._given_sizes())
         if why is not None:
             raise ScenarioError(f"{where}: {why}")

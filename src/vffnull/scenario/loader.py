@@ -146,7 +146,8 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
             f"{limits.MAX_FILE_BYTES:,} bytes"
         )
     try:
-        text = content.decode("utf-8")
+        # ("utf-8-sig": a byte-order mark, as some Windows editors write, is read as nothing)
+        text = content.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{printable(source)}: cannot read the scenario file: {exc}") from exc
     data = _parse_toml(text, source)

@@ -84,6 +84,12 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
     if has_urdf:
         text = c.string(d["urdf"], "robot.urdf")
         urdf = (base_dir / Path(text).expanduser()).resolve()
+        if urdf.is_dir():
+            raise c.fail(
+                "robot.urdf",
+                f"{text!r} is a folder, not a URDF file (resolved to {str(urdf)!r}); name the "
+                ".urdf file in it",
+            )
         if not urdf.is_file():
             raise c.fail(
                 "robot.urdf",

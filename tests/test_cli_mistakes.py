@@ -1,0 +1,46 @@
+"""Command-line mistakes a hostile-input session found, each refused in one line (exit 2), and
+the outputs of a run that stops before it could draw anything.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from fuzz import assert_user_error, run, write_case1
+
+from vffnull.errors import ModelError
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_inspect_list_takes_no_robot(tmp_path: Path) -> None:
+    proc = run("inspect", "--list", "extra", cwd=tmp_path)
+    assert_user_error(proc, "--list lists every robot and takes no robot ('extra')")
+
+
+def test_a_urdf_with_two_links_of_one_name_is_refused_naming_it(tmp_path: Path) -> None:
+    import pytest
+
+    from vffnull.model.robot import load_robot
+
+    text = (ROOT / "robots" / "planar_4dof.urdf").read_text()
+    twice = text.replace('<link name="link2">', '<link name="link1">', 1)
+    assert twice != text
+    urdf = tmp_path / "twice.urdf"
+    urdf.write_text(twice)
+    with pytest.raises(ModelError, match=r"two <link> elements are named 'link1'"):
+        load_robot(urdf, "ee", "xy")
+
+
+def test_a_run_stopped_at_its_first_tick_says_why_it_has_no_figures(tmp_path: Path) -> None:
+    case = write_case1(tmp_path)
+    text = case.read_text().replace("position = [3.2, 1.8]", "position = [1e308, 1.8]")
+    case.write_text(text)
+    proc = run("run", str(case), "--out", "o", "--duration", "0.05", "--quiet", cwd=tmp_path)
+    assert proc.returncode == 3, proc.stderr
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["status"] == "diverged"
+    for key in ("figures_error", "replay_error"):
+        assert "not drawn: the run logged 0 sample(s) (it stopped at t = 0.0000 s)" in summary[key]
+    assert sorted(summary["files"]) == ["summary.json", "timeseries.npz"]
