@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import vffnull
+from vffnull.app.runner import simulate_run
 from vffnull.control.gains import Gains
 from vffnull.errors import ScenarioError, StateError, TermError
 from vffnull.model.state import check_vector
@@ -120,7 +121,8 @@ def test_a_term_that_raises_fails_the_run_and_keeps_its_log(case1) -> None:
     assert result.error is not None
     assert "t = 0.0500 s" in result.error
     assert "null-space term 'mine' raised ZeroDivisionError: division by zero" in result.error
-    assert result.series["t"].tolist() == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04])
+    # every 10th tick, and the last one computed
+    assert result.series["t"].tolist() == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.049])
 
 
 def test_a_tick_callback_that_raises_fails_the_run_and_keeps_its_log(case1) -> None:
@@ -158,7 +160,7 @@ def test_a_continuous_joint_off_the_unit_circle_is_refused(spatial) -> None:
 
 def test_an_overflowing_torque_is_an_error(case1) -> None:
     c = case1.controller
-    with pytest.raises(StateError, match=r"the torque is not finite although every input is"):
+    with pytest.raises(StateError, match=r"the torque is not finite at joints \[.*\] \(indices\)"):
         c.step(case1.q0, np.full(4, 1e200), *REF, DISK)
 
 
@@ -212,3 +214,88 @@ def test_joint_values_names_a_vector_of_the_wrong_length(spatial) -> None:
     found = rf"q must have nq = {spatial.nq} entries, got shape \({spatial.nv},\)"
     with pytest.raises(StateError, match=found):
         spatial.joint_values(np.zeros(spatial.nv))
+
+
+def test_a_diverged_run_logs_its_last_finite_tick(case1) -> None:
+    """The series end with the last tick whose torque was finite, as a completed run's end
+    with its last tick (here the blow-up comes within a few ticks, before the next logged one)."""
+    sc = vffnull.load_scenario(
+        ROOT / "scenarios" / "paper_case1.toml",
+        ["controller.K_theta=1e6", "controller.check_gains=false"],
+    )
+    run = vffnull.build_run(sc)
+    result = simulate_run(run, duration=1.0)
+    assert result.status == "diverged"
+    t = result.series["t"]
+    assert t[0] == 0.0 and len(t) == 2
+    assert 0.0 < t[-1] < result.sim_time  # the tick before the one that blew up
+    assert t[-1] == pytest.approx(result.sim_time - 1e-3)
+    for name, values in result.series.items():
+        assert values.shape[0] == 2, name
+    assert np.all(np.isfinite(result.series["tau"]))
+
+
+def test_the_plant_names_its_bad_inputs(case1) -> None:
+    from vffnull.sim.plant import Plant
+
+    plant = Plant(case1.robot)
+    q, v, tau = case1.q0, np.zeros(4), np.zeros(4)
+    q1, _ = plant.step(0.0, q, v, list(tau), 1e-3)  # a list is numbers: accepted
+    assert np.all(np.isfinite(q1))
+    for args, message in (
+        ((q, v, np.zeros(3), 1e-3), r"plant: tau: expected 4 entries"),
+        ((q, v, np.zeros((1, 4)), 1e-3), r"plant: tau: expected 4 entries .* got shape \(1, 4\)"),
+        ((q, v, [0.0, np.nan, 0.0, 0.0], 1e-3), r"plant: tau: non-finite entries at indices \[1\]"),
+        ((q, np.zeros(5), tau, 1e-3), r"plant: v: expected 4 entries"),
+        ((q, v, tau, 0.0), r"plant: h must be a finite number of seconds > 0"),
+        ((q, v, tau, float("nan")), r"plant: h must be a finite number of seconds > 0"),
+    ):
+        with pytest.raises(StateError, match=message):
+            plant.step(0.0, *args)
+
+
+def test_the_step_time_must_be_a_finite_number(case1) -> None:
+    c = case1.controller
+    c.step(case1.q0, np.zeros(4), *REF, DISK, None, np.float64(0.5))  # numpy floats: fine
+    for t in ("abc", None, float("nan")):
+        with pytest.raises(StateError, match=r"Controller.step: t must be"):
+            c.step(case1.q0, np.zeros(4), *REF, DISK, None, t)
+
+
+def test_loading_names_arguments_of_the_wrong_kind() -> None:
+    from vffnull.errors import ModelError
+
+    with pytest.raises(ModelError, match=r"load_robot: tip must be a frame name"):
+        vffnull.load_robot(ROOT / "robots" / "planar_4dof.urdf", None, "xy")
+    with pytest.raises(ModelError, match=r"load_robot: source must be a URDF path"):
+        vffnull.load_robot(None, "ee", "xy")
+    with pytest.raises(ModelError, match=r"load_robot: locked must map joint names"):
+        vffnull.load_robot(ROOT / "robots" / "planar_4dof.urdf", "ee", "xy", locked=["joint1"])
+    with pytest.raises(ScenarioError, match=r"load_scenario: path must be a file"):
+        vffnull.load_scenario(None)
+    with pytest.raises(ScenarioError, match=r"overrides must be a list of 'KEY=VALUE' strings"):
+        vffnull.load_scenario("paper_case1", "field.gamma=0.1")
+
+
+def test_a_null_space_basis_needs_a_finite_wide_jacobian() -> None:
+    from vffnull.dynamics import NullSpaceBasis
+
+    with pytest.raises(StateError, match=r"finite \(m, n\) matrix with m < n.*non-finite"):
+        NullSpaceBasis(np.array([[1.0, np.nan, 0.0]]))
+    with pytest.raises(StateError, match=r"got shape \(3, 3\)"):
+        NullSpaceBasis(np.eye(3))
+
+
+def test_the_field_refuses_data_of_another_model(case1, panda) -> None:
+    field = case1.field
+    with pytest.raises(StateError, match=r"data is not Pinocchio data of this field's model"):
+        field.compute(panda.model.createData(), DISK)
+
+
+def test_a_task_out_of_xyz_order_is_refused() -> None:
+    from vffnull.errors import ModelError
+    from vffnull.model.task import Task
+
+    assert Task.parse("xz").rows == (0, 2)
+    with pytest.raises(ModelError, match=r"task 'zx': write the components in x, y, z order, 'xz'"):
+        Task.parse("zx")

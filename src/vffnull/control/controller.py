@@ -17,6 +17,7 @@ read-only, so what a caller does with a result cannot change the next step.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, NamedTuple
@@ -89,6 +90,19 @@ class ControllerStep(NamedTuple):
         torque limit."""
         sat = self.saturation
         return self.torque.tau if sat is None else sat.tau
+
+
+def _time(t: object) -> float:
+    """``t`` [s] as a finite float.
+
+    Raises:
+        StateError: ``t`` is not a real number or not finite.
+    """
+    if isinstance(t, bool) or not isinstance(t, int | float | np.integer | np.floating):
+        raise StateError(f"Controller.step: t must be a time in seconds (a number), got {t!r}")
+    if not math.isfinite(float(t)):
+        raise StateError(f"Controller.step: t must be finite, got {t!r}")
+    return float(t)
 
 
 class Controller:
@@ -218,6 +232,8 @@ class Controller:
                 message names it, with the shape found and the one expected).
             SingularityError: Near a singularity with the ``"raise"`` policy.
         """
+        if type(t) is not float or not math.isfinite(t):  # (ints and numpy floats: converted)
+            t = _time(t)
         terms = self.dynamics.compute(q, v)
         task = self._task_input(x_r, dx_r, ddx_r, f_hat)
         positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
@@ -249,7 +265,7 @@ class Controller:
             dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
             torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
             if not all_finite(torque.tau, torque.tau):
-                raise StateError(not_finite_torque(terms))
+                raise StateError(not_finite_torque(terms, torque.tau))
         limit = self.torque_limit
         saturation = None if limit is None else limit.apply(torque, dec)
         self._basis.commit()

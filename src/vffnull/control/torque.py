@@ -108,9 +108,11 @@ class ControlTorque(NamedTuple):
         return self.term_torque("field")
 
 
-def not_finite_torque(terms: Terms) -> str:
-    """The message of a step whose inputs are finite but whose torque is not (an overflow):
-    the largest input magnitudes, to say which one is out of range."""
+def not_finite_torque(terms: Terms, tau: np.ndarray) -> str:
+    """The message of a step whose inputs are finite but whose torque tau (n,) is not (an
+    overflow): the joints, and the largest input magnitudes, to say which one is out of
+    range."""
+    joints = [int(i) for i in np.flatnonzero(~np.isfinite(tau))]
     sizes = {
         "|q|": float(np.max(np.abs(terms.q))),
         "|v|": float(np.max(np.abs(terms.v))),
@@ -118,6 +120,6 @@ def not_finite_torque(terms: Terms) -> str:
     }
     figures = ", ".join(f"max {k} = {v:.3g}" for k, v in sizes.items())
     return (
-        f"the torque is not finite although every input is ({figures}): an input or a gain "
-        "is too large for floating point"
+        f"the torque is not finite at joints {joints} (indices) although every input is "
+        f"({figures}): an input or a gain is too large for floating point"
     )

@@ -64,6 +64,12 @@ class NullSpaceBasis:
     """
 
     def __init__(self, J: np.ndarray, J_N: np.ndarray | None = None) -> None:
+        J = np.asarray(J, dtype=float)
+        if J.ndim != 2 or J.shape[0] >= J.shape[1] or not np.all(np.isfinite(J)):
+            raise StateError(
+                f"NullSpaceBasis: J must be a finite (m, n) matrix with m < n, got shape "
+                f"{J.shape}" + ("" if np.all(np.isfinite(J)) else " with non-finite entries")
+            )
         self.m, self.n = J.shape
         self.r = self.n - self.m
         if J_N is None:

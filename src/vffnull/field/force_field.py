@@ -16,6 +16,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from vffnull.errors import StateError
 from vffnull.field.cores import MeshDistances, add_cores
 from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
@@ -171,6 +172,7 @@ class ForceField:
         )
         self._positions_shape = (len(self.obstacles), 3)
         self._warned: set[tuple[int, int]] = set()
+        self._checked_data: pin.Data | None = None  # the last data found to fit the model
         self.last_pairs: tuple[int, ...] = ()
         """The coal pairs (indices in ``geometry_model.collisionPairs``) of the last compute."""
 
@@ -207,7 +209,8 @@ class ForceField:
 
         Raises:
             StateError: ``obstacle_positions`` is not of shape (O, 3), not finite, or beyond
-                :data:`~vffnull.field.positions.POSITION_MAX` of the origin.
+                :data:`~vffnull.field.positions.POSITION_MAX` of the origin; ``data`` is not
+                of this field's model.
         """
         try:
             positions = np.array(obstacle_positions, dtype=float)  # (the result's own copy)
@@ -221,6 +224,8 @@ class ForceField:
             math.isfinite(sum(flat)) and max(flat) <= POSITION_MAX and min(flat) >= -POSITION_MAX
         ):
             raise positions_error(obstacle_positions, self._obstacle_names)
+        if data is not self._checked_data:
+            self._check_data(data)
         O, L, G = self._n_obstacles, self._n_links, self._n_groups
         tau_e = np.zeros(self._nv)
         if not O:
@@ -285,6 +290,23 @@ class ForceField:
         queries = self._queries if defer else None
         step = StepPairs(L, O, best, state, read, qq, positions, t, queries)
         return FieldResult(tau_e, step)
+
+    def _check_data(self, data: object) -> None:
+        """Refuse Pinocchio data of another model (its joint placements and Jacobians would be
+        read out of range); remembers data that fits."""
+        model = self.model
+        ok = (
+            isinstance(data, pin.Data)
+            and len(data.oMi) == model.njoints
+            and np.shape(data.J) == (6, model.nv)
+        )
+        if not ok:
+            raise StateError(
+                f"ForceField.compute: data is not Pinocchio data of this field's model "
+                f"({model.njoints} joints, nv = {model.nv}); pass robot.model.createData() "
+                "with the joint placements and Jacobians computed"
+            )
+        self._checked_data = data
 
     def _bounded_groups(
         self,

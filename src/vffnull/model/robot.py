@@ -241,6 +241,14 @@ def load_robot(
     """
     from vffnull.model.urdf_checks import check_urdf, read_urdf
 
+    if not isinstance(source, str | os.PathLike):
+        raise ModelError(f"load_robot: source must be a URDF path or a robot name, got {source!r}")
+    if not isinstance(tip, str):
+        raise ModelError(f"load_robot: tip must be a frame name (a str), got {tip!r}")
+    if locked is not None and not isinstance(locked, Mapping):
+        raise ModelError(f"load_robot: locked must map joint names to values, got {locked!r}")
+    if not isinstance(task, str | Task):
+        raise ModelError(f"load_robot: task must be a str such as 'xyz', got {task!r}")
     the_task = task if isinstance(task, Task) else Task.parse(task)
     path, found_dirs = resolve_urdf(source, package_dirs)
     dirs = unique_folders(found_dirs)

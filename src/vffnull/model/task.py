@@ -30,7 +30,8 @@ class Task:
         """Parse a task such as ``"xy"`` or ``"xyz"``.
 
         Raises:
-            ModelError: Empty, repeated or unknown components.
+            ModelError: Empty, repeated or unknown components, or components out of x, y, z
+                order.
         """
         if not isinstance(text, str) or not text:
             raise ModelError(
@@ -46,6 +47,14 @@ class Task:
         if len(set(text)) != len(text):
             raise ModelError(f"task {text!r}: a component is repeated", argument="task")
         axes = "".join(a for a in _AXES if a in text)
+        if axes != text:
+            # (the reference, gains and every task array are in x, y, z order: 'zx' taken as
+            # 'xz' would read a reference [z, x] as [x, z])
+            raise ModelError(
+                f"task {text!r}: write the components in x, y, z order, {axes!r}; the "
+                "reference and the gains then list them in that order",
+                argument="task",
+            )
         return cls(axes, tuple(_AXES.index(a) for a in axes))
 
     @property

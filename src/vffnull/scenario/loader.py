@@ -10,6 +10,7 @@ are validated like the file itself.
 from __future__ import annotations
 
 import copy
+import os
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
@@ -124,6 +125,13 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
             line), or any error of :func:`~.overrides.apply_overrides` and
             :func:`scenario_from_dict`.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise ScenarioError(f"load_scenario: path must be a file or a scenario name, got {path!r}")
+    if isinstance(overrides, str | bytes):
+        raise ScenarioError(
+            f"load_scenario: overrides must be a list of 'KEY=VALUE' strings, got the string "
+            f"{overrides!r} (write [{overrides!r}])"
+        )
     file = Path(path)
     if not file.exists():
         file = find_shipped_scenario(str(path)) or file

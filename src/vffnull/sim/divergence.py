@@ -128,7 +128,8 @@ class DivergenceWatch:
             text = (
                 f"the velocity of joint {names[fastest]!r} blew up first ({v[0]:.3g} at "
                 f"t = {first.t:.4f} s, {v[1]:.3g} at t = {last.t:.4f} s) while the sampled "
-                "loops are stable: look at the plant step (sim.dt) or the joint dynamics"
+                "loops are stable: look at what changes fast then (the plant step sim.dt, the "
+                "joint dynamics, a step in the reference or an obstacle's path, a term's torque)"
             )
         elif loop == "null":
             th = [float(np.linalg.norm(k.dec.theta)) for k in (first, last)]
@@ -148,11 +149,20 @@ class DivergenceWatch:
         text += f"; fastest joint then {names[fastest]!r} at {v_last[fastest]:.3g}"
         if estimate is not None:
             over = [k for k in ("Ks", "Kp", "K_theta") if estimate.figure(k) >= BOUND]
-            verdict = (
-                f"over the bound {BOUND:g}: {', '.join(over)}"
-                if over
-                else f"each figure below the bound {BOUND:g}"
-            )
+            radii = [
+                name
+                for name, radius in (
+                    ("task", estimate.task_radius),
+                    ("null-space", estimate.null_radius),
+                )
+                if radius > 1.0 + 1e-9
+            ]
+            if over:
+                verdict = f"over the bound {BOUND:g}: {', '.join(over)}"
+            else:
+                verdict = f"each dt·λ figure below the bound {BOUND:g}"
+            if radii:
+                verdict += f"; the sampled {' and '.join(radii)} loop's radius is over 1"
             text += f"; the gain check at t = {first.t:.4f} s: {estimate.describe()} ({verdict})"
         return text
 

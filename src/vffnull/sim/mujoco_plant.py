@@ -38,7 +38,7 @@ import numpy as np
 from vffnull.errors import ModelError, ScenarioError
 from vffnull.model.robot import Robot
 from vffnull.sim.mujoco_model import JointMap, compute_mujoco_urdf
-from vffnull.sim.plant import FRICTION_VELOCITY, check_joint_dynamics
+from vffnull.sim.plant import FRICTION_VELOCITY, check_joint_dynamics, check_plant_inputs
 
 __all__ = ["MujocoPlant", "import_mujoco"]
 
@@ -182,9 +182,23 @@ class MujocoPlant:
         return np.array(self.data.qacc[self.map.dof])
 
     def step(
-        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        tau: np.ndarray,
+        h: float,
+        *,
+        check: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """One MuJoCo RK4 step of length h [s]; returns (q, v) at t + h (new arrays)."""
+        """One MuJoCo RK4 step of length h [s]; returns (q, v) at t + h (new arrays).
+
+        Raises:
+            StateError: With ``check``, an input as :func:`vffnull.sim.plant.check_plant_inputs`
+                refuses it.
+        """
+        if check:
+            q, v, tau = check_plant_inputs(self.robot.model, q, v, tau, h)
         if self.model.opt.timestep != h:
             self.model.opt.timestep = h
         self._load(t, q, v, tau, h)

@@ -29,20 +29,23 @@ numpy's order).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
-from vffnull.errors import ScenarioError
+from vffnull.errors import ScenarioError, StateError
 from vffnull.kernel import RK4_ROWS, rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
+from vffnull.model.state import check_vector
 
 __all__ = [
     "FRICTION_VELOCITY",
     "JOINT_DYNAMICS",
     "Plant",
     "check_joint_dynamics",
+    "check_plant_inputs",
     "joint_dynamics_stiffness",
 ]
 
@@ -88,6 +91,27 @@ def joint_dynamics_stiffness(
     M = np.triu(M) + np.triu(M, 1).T
     s = np.sqrt(diag)
     return float(np.linalg.eigvalsh(s[:, None] * np.linalg.inv(M) * s[None, :])[-1])
+
+
+def check_plant_inputs(
+    model: pin.Model, q: object, v: object, tau: object, h: object
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A plant step's inputs checked: q (nq,), v and tau (nv,) finite real numbers, h a finite
+    number > 0 [s]; returns q, v, tau as float arrays.
+
+    Raises:
+        StateError: Naming the argument, what was found and what is expected.
+    """
+    q = check_vector(q, model.nq, "plant: q", "the configuration")  # type: ignore[arg-type]
+    v = check_vector(v, model.nv, "plant: v", "one velocity per joint")  # type: ignore[arg-type]
+    tau = check_vector(tau, model.nv, "plant: tau", "one torque [N m] per joint")  # type: ignore[arg-type]
+    if (
+        isinstance(h, bool)
+        or not isinstance(h, int | float | np.floating)
+        or not (math.isfinite(float(h)) and float(h) > 0)
+    ):
+        raise StateError(f"plant: h must be a finite number of seconds > 0, got {h!r}")
+    return q, v, tau
 
 
 class Plant:
@@ -145,9 +169,31 @@ class Plant:
         return a
 
     def step(
-        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        tau: np.ndarray,
+        h: float,
+        *,
+        check: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """One RK4 step of length h [s]; returns (q, v) at t + h (new arrays)."""
+        """One RK4 step of length h [s]; returns (q, v) at t + h (new arrays).
+
+        Args:
+            t: Time [s].
+            q: Configuration, (nq,).
+            v: Velocity [rad/s or m/s], (nv,).
+            tau: Joint torque [N m], (nv,), held over the step.
+            h: Step [s], > 0.
+            check: Check the inputs (the simulator, which made them, does not).
+
+        Raises:
+            StateError: An input of the wrong shape, not real numbers, or not finite, or h
+                not a finite number > 0 (see :func:`check_plant_inputs`).
+        """
+        if check:
+            q, v, tau = check_plant_inputs(self.model, q, v, tau, h)
         model, integrate = self.model, pin.integrate
         S, dq = self._S, self._dq
         half = 0.5 * h

@@ -31,10 +31,18 @@ class SimPlant(Protocol):
     """What the simulator needs of a plant."""
 
     def step(
-        self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        tau: np.ndarray,
+        h: float,
+        *,
+        check: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
         """One step of length h [s] from (q, v) at time t [s] under the torque tau [N m], (nv,)
-        held over it; returns (q, v) at t + h, (nq,) and (nv,) (new arrays)."""
+        held over it; returns (q, v) at t + h, (nq,) and (nv,) (new arrays). ``check``: check
+        the inputs first (a StateError naming the argument)."""
         ...
 
 

@@ -1,14 +1,16 @@
 """The closed-loop simulation: the controller at its own rate, the torque held between its ticks,
 the plant integrated with RK4 (see :mod:`vffnull.sim.plant`).
 
-A run ends with one of :data:`STATUSES`, and whatever stops it, its log up to then is kept:
+A run ends with one of :data:`STATUSES`, and whatever stops it, its log up to then is kept,
+ending with the last tick whose torque was finite:
 
 - ``"ok"``: it reached its duration;
 - ``"diverged"``: a non-finite state or torque, or a singularity with the ``"raise"`` policy
   (the message says which quantity, where and when, which quantity blew up first and the gain
   check's figures at that state, see :mod:`vffnull.sim.divergence`);
 - ``"failed"``: an expression, or a Python function, of the reference or of an obstacle's
-  path could not be evaluated (the message names it and the time);
+  path could not be evaluated, or a null-space term or the tick callback of the user's raised
+  (the message names it and the time);
 - ``"interrupted"``: KeyboardInterrupt (Ctrl-C, or a SIGTERM handler that raises it).
 """
 
@@ -32,6 +34,7 @@ from vffnull.errors import (
     VffnullError,
 )
 from vffnull.kernel import all_finite
+from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.sim.arguments import check_simulation
@@ -186,6 +189,7 @@ def simulate(
     moving_positions = fixed_positions.copy()
     t = 0.0
     first_tick_end = None
+    kept: tuple[float, np.ndarray, np.ndarray, ControllerStep, bool] | None = None
     try:
         for k in range(n_ticks + 1):
             t = k * control_period
@@ -231,27 +235,9 @@ def simulate(
             if fr is not None:
                 # exact running minimum without computing the distances the law did not need
                 fr.fold_clearance(metrics.min_clearance_per_link)
+            kept = (t, q, ref.position, step, logged)  # the last finite tick
             if logged:
-                log.append(
-                    t=t,
-                    q=q,
-                    joint_angles=robot.joint_values(q),
-                    v=v,
-                    tau=tau,
-                    tau_e=tau_e,
-                    tau_null=step.torque.tau_null,
-                    x=step.terms.x,
-                    x_ref=ref.position,
-                    tip_position=step.terms.tip_position,
-                    clearance=fr.clearance if fr is not None else np.zeros(0),
-                    eta=fr.eta if fr is not None else no_pairs,
-                    obstacle_position=positions,
-                    witness_link=fr.witness_link if fr is not None else no_pairs[..., None],
-                    witness_obstacle=fr.witness_obstacle if fr is not None else no_pairs[..., None],
-                    force=fr.force if fr is not None else no_pairs[..., None],
-                    leakage=step.leakage,
-                    sigma_min=sigma,
-                )
+                _append(log, robot, t, q, ref.position, positions, step, no_pairs)
             if on_tick is not None:
                 # copies: what the callback does with them cannot reach the loop's state
                 info = TickInfo(
@@ -267,7 +253,7 @@ def simulate(
             if k == n_ticks:
                 break
             for j in range(substeps):
-                q, v = sim_plant.step(t + j * h, q, v, tau, h)
+                q, v = sim_plant.step(t + j * h, q, v, tau, h, check=False)
             if first_tick_end is None:
                 first_tick_end = time.perf_counter()
             # (a non-finite plant state stops the next controller step, which checks q and v)
@@ -277,6 +263,15 @@ def simulate(
         status, error = "failed", f"t = {t:.4f} s: {exc}"
     except KeyboardInterrupt:
         status, error = "interrupted", f"interrupted at t = {t:.4f} s"
+    if status != "ok" and kept is not None and not kept[4]:
+        # the log ends with the last tick computed, as a completed run's ends with its last
+        # (best effort: nothing here may replace the run's own ending)
+        t_kept, q_kept, x_ref, step, _ = kept
+        try:
+            positions = np.array([o.position(t_kept) for o in obstacles]).reshape(-1, 3)
+            _append(log, robot, t_kept, q_kept, x_ref, positions, step, no_pairs)
+        except (VffnullError, KeyboardInterrupt):
+            pass
     end = time.perf_counter()
     first = (first_tick_end if first_tick_end is not None else end) - start
     return SimulationResult(
@@ -289,6 +284,41 @@ def simulate(
         sim_time=t,
         first_tick_time=first,
         timed_sim_time=max(t - control_period, 0.0) if first_tick_end is not None else 0.0,
+    )
+
+
+def _append(
+    log: RunLog,
+    robot: Robot,
+    t: float,
+    q: np.ndarray,
+    x_ref: np.ndarray,
+    positions: np.ndarray,
+    step: ControllerStep,
+    no_pairs: np.ndarray,
+) -> None:
+    """Log one tick: time t [s], configuration q (nq,), reference x_ref [m] (m,), obstacle
+    positions [m] (O, 3), its step (``no_pairs``: (L, O) zeros for a run without a field)."""
+    fr = step.field
+    log.append(
+        t=t,
+        q=q,
+        joint_angles=robot.joint_values(q),
+        v=step.terms.v,
+        tau=step.tau,
+        tau_e=fr.tau_e if fr is not None else np.zeros(robot.nv),
+        tau_null=step.torque.tau_null,
+        x=step.terms.x,
+        x_ref=x_ref,
+        tip_position=step.terms.tip_position,
+        clearance=fr.clearance if fr is not None else np.zeros(0),
+        eta=fr.eta if fr is not None else no_pairs,
+        obstacle_position=positions,
+        witness_link=fr.witness_link if fr is not None else no_pairs[..., None],
+        witness_obstacle=fr.witness_obstacle if fr is not None else no_pairs[..., None],
+        force=fr.force if fr is not None else no_pairs[..., None],
+        leakage=step.leakage,
+        sigma_min=step.decomposition.sigma_min,
     )
 
 

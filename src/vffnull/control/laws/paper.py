@@ -87,6 +87,7 @@ class PaperLaw:
         if status == STATUS_BAD_INPUT:
             raise StateError("the reference or f_hat has a non-finite entry")
         if status == STATUS_NOT_FINITE:
-            raise StateError(not_finite_torque(terms))
+            tau = ControlTorque(torque_packed, n, m, term_names).tau
+            raise StateError(not_finite_torque(terms, tau))
         dec = decomposition_record(dec_packed, status, terms, policy)
         return dec, ControlTorque(freeze(torque_packed), n, m, term_names)
