@@ -256,7 +256,9 @@ def test_a_function_that_fails_mid_run_ends_it_failed_with_its_log(tmp_path: Pat
         "(the position) cannot be evaluated at t = 0.5 s: RuntimeError: the planner gave up"
     )
     t = out.result.series["t"]
-    assert t[0] == 0.0 and abs(t[-1] - 0.49) < 1e-12 and len(t) == 50  # logged every 10 ticks
+    # logged every 10 ticks, and the last tick computed
+    assert t[0] == 0.0 and abs(t[-2] - 0.49) < 1e-12 and abs(t[-1] - 0.499) < 1e-12
+    assert len(t) == 51
     assert out.summary["steps"] == 500
     written = np.load(tmp_path / "o" / "timeseries.npz")
     assert np.array_equal(written["t"], t)
@@ -266,7 +268,7 @@ def test_a_function_that_fails_mid_run_ends_it_failed_with_its_log(tmp_path: Pat
 
     moved = vffnull.load_scenario("paper_case1").with_duration(1.0).with_obstacle_path("disk", path)
     out = vffnull.run_scenario(moved)
-    assert out.summary["status"] == "failed" and out.result.series["t"][-1] == pytest.approx(0.29)
+    assert out.summary["status"] == "failed" and out.result.series["t"][-1] == pytest.approx(0.299)
     assert "obstacles[0].position: the Python function" in out.summary["error"]
     assert (
         "at t = 0.3 s: it returned values that are not finite: [1.8, inf, 0.0]"

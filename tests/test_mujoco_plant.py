@@ -28,7 +28,7 @@ import pytest
 from conftest import random_states
 
 from vffnull.app.runner import build_run, simulate_run
-from vffnull.errors import ModelError, ScenarioError
+from vffnull.errors import ModelError, ScenarioError, StateError
 from vffnull.model.robot import Robot, load_robot
 from vffnull.scenario import load_scenario
 from vffnull.sim.mujoco_model import JointMap, compute_mujoco_urdf
@@ -205,7 +205,10 @@ def test_callback_is_put_back_and_divergence_stays(
     q, v = plant.step(0.0, planar.neutral(), np.zeros(4), np.zeros(4), 1e-3)
     assert mujoco.get_mjcb_passive() is None and np.all(np.isfinite(q)) and np.any(v)
     mujoco.MjModel.from_xml_string(compute_mujoco_urdf(planar))  # the compiler still works
-    q, v = plant.step(0.0, planar.neutral(), np.zeros(4), np.full(4, np.inf), 1e-3)
+    with pytest.raises(StateError, match=r"plant: tau: non-finite entries"):
+        plant.step(0.0, planar.neutral(), np.zeros(4), np.full(4, np.inf), 1e-3)
+    # unchecked (as the simulator, which checks the torque itself, calls it)
+    q, v = plant.step(0.0, planar.neutral(), np.zeros(4), np.full(4, np.inf), 1e-3, check=False)
     assert not np.all(np.isfinite(v))
     # MuJoCo's warning is kept, not printed nor logged to a file
     assert plant.last_warning is not None and "QACC" in plant.last_warning

@@ -181,8 +181,8 @@ def test_a_plant_state_that_is_not_finite_stops_the_run_naming_it(
     message names the plant state and the time, and the log up to then is kept."""
     step = Plant.step
 
-    def broken(self: Plant, t: float, q: np.ndarray, v: np.ndarray, tau, h: float):
-        q, v = step(self, t, q, v, tau, h)
+    def broken(self: Plant, t: float, q: np.ndarray, v: np.ndarray, tau, h: float, **kw):
+        q, v = step(self, t, q, v, tau, h, **kw)
         if t >= 0.0495:
             v = v.copy()
             v[2] = np.nan
