@@ -225,7 +225,7 @@ def test_non_finite_obstacle_positions_are_refused(planar: Robot) -> None:
     # about 1e150 m, and every link would seem in contact), naming the obstacle
     for far in (1e308, 2e6):
         huge = np.array([[far, far, 0.0], [3.0, 3.0, 0.0]])
-        with pytest.raises(StateError, match=r"beyond 1e\+06 m of the origin for obstacle\(s\) a:"):
+        with pytest.raises(StateError, match=r"coordinate beyond ±1e\+06 m for obstacle\(s\) a:"):
             field.compute(data, huge)
     # within it, however far from the links
     clear = field.compute(data, np.array([[9e5, -9e5, 0.0], [3.0, 3.0, 0.0]]))

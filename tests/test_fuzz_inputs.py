@@ -90,7 +90,7 @@ RANGE_CASES = [
     ("huge-rate", "controller.Kp={rate=1e308}", "rate"),
     ("huge-omega", "controller.Kv={omega=1e200}", "omega"),
     ("gain-beyond-any-rate", "controller.Kp=1e11", "no allowed rate_hz (at most 100000 Hz)"),
-    ("far-obstacle", "obstacles.0.position=[1e200, 1e200, 0.0]", "beyond 1e+06 m"),
+    ("far-obstacle", "obstacles.0.position=[1e200, 1e200, 0.0]", "coordinate beyond ±1e+06 m"),
     ("tiny-eta-min", "field.eta_min=1e-300", "saturated force at eta_min is not finite"),
     ("huge-gamma", "field.gamma=1e308", "saturated force at eta_min is not finite"),
     ("urdf-is-a-folder", 'robot.urdf="."', "is a folder, not a URDF file"),

@@ -364,3 +364,34 @@ def test_a_file_that_cannot_be_written_is_named_and_the_set_removed(
     assert len(err) == 1 and err[0].startswith("vffnull: error:"), err
     assert "replay.html" in err[0] and "no space left" in err[0]
     assert check_outputs(out) is None
+
+
+def test_a_file_edited_during_the_run_is_kept_aside(tmp_path: Path) -> None:
+    """The hashes are checked when the folder is opened; a file of the previous set edited
+    after that (during the simulation) is renamed aside when the set is replaced, not lost."""
+    from vffnull.app.outputs import OutputFolder
+
+    _run_ok(tmp_path, "o", "--no-plots")
+    replay = tmp_path / "o" / "replay.html"
+    with OutputFolder(tmp_path / "o") as folder:
+        replay.write_text(replay.read_text() + "<!-- edited meanwhile -->\n")
+        edited = replay.read_text()
+        folder.clear_previous()
+        folder.write("timeseries.npz", b"new")
+        folder.finish({"status": "ok", "versions": {"vffnull": "x"}})
+    assert (tmp_path / "o" / "replay.html.edited").read_text() == edited
+    assert not replay.exists()  # the new set had no replay
+
+
+def test_a_previous_set_behind_a_symlinked_folder_is_not_read(tmp_path: Path) -> None:
+    """A symlinked figures/ is replaced, never read or written through: its target's files,
+    edited or not, neither block the folder nor get removed."""
+    _run_ok(tmp_path, "o")
+    keep = tmp_path / "keep"
+    shutil.copytree(tmp_path / "o" / "figures", keep)
+    png = sorted(keep.iterdir())[0]
+    png.write_bytes(png.read_bytes() + b"edited")
+    shutil.rmtree(tmp_path / "o" / "figures")
+    (tmp_path / "o" / "figures").symlink_to(keep)
+    _run_ok(tmp_path, "o", "--no-plots")
+    assert png.read_bytes().endswith(b"edited")

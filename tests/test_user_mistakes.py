@@ -299,3 +299,39 @@ def test_a_task_out_of_xyz_order_is_refused() -> None:
     assert Task.parse("xz").rows == (0, 2)
     with pytest.raises(ModelError, match=r"task 'zx': write the components in x, y, z order, 'xz'"):
         Task.parse("zx")
+
+
+def test_an_obstacle_path_leaving_the_field_range_fails_the_run_naming_it() -> None:
+    def path(t: float) -> list[float]:
+        return [1.8, 2.1, 0.0] if t < 0.1 else [1.8, 1e8, 0.0]
+
+    scenario = vffnull.load_scenario("paper_case1").with_duration(0.3)
+    run = vffnull.build_run(scenario.with_obstacle_path("disk", path))
+    result = simulate_run(run)
+    assert result.status == "failed"
+    assert "t = 0.1000 s" in result.error and "coordinate beyond ±1e+06 m" in result.error
+    assert "disk" in result.error
+    assert result.series["t"][-1] == pytest.approx(0.099)
+
+
+def test_a_subclass_of_a_built_in_term_is_checked_as_a_user_term(case1) -> None:
+    from vffnull.control.terms import ImpedanceTerm
+
+    class Short(ImpedanceTerm):
+        name = "short"
+
+        def torque(self, ctx):
+            return super().torque(ctx)[:3]
+
+    c = case1.controller
+    term = Short(c.robot.model, c.q_rest, c.gains.Kv)
+    with pytest.raises(TermError, match=r"null-space term 'short'.*got shape \(3,\)"):
+        with_term(case1, term).step(case1.q0, np.zeros(4), *REF, DISK)
+
+
+def test_a_ragged_input_is_a_state_error(case1) -> None:
+    with pytest.raises(StateError, match=r"q: not a vector of numbers"):
+        case1.controller.step([0.1, [0.2, 0.3], 0.1, 0.1], np.zeros(4), *REF, DISK)
+    c = with_term(case1, Term(lambda ctx: [0.0, [1.0, 2.0], 0.0, 0.0]))
+    with pytest.raises(TermError, match=r"null-space term 'mine'"):
+        c.step(case1.q0, np.zeros(4), *REF, DISK)

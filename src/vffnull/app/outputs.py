@@ -27,20 +27,27 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
-import hashlib
 import json
+import logging
 import os
 import tempfile
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import Any
 
+from vffnull.app.previous_set import (
+    SUMMARY_NAME,
+    changed_files,
+    inside,
+    listed_files,
+    real_folders,
+)
 from vffnull.errors import VffnullError
 from vffnull.viz.files import Content, WrittenFile, is_temp_name, write_atomic
 
-__all__ = ["SUMMARY_NAME", "OutputError", "OutputFolder", "listed_files"]
+__all__ = ["SUMMARY_NAME", "OutputError", "OutputFolder", "listed_files"]  # (re-exported)
 
-SUMMARY_NAME = "summary.json"
-"""The file that completes a set and lists its other files."""
+_LOG = logging.getLogger(__name__)
+
 
 _OUTPUT_DIRS = ("figures",)
 _PSEUDO_FILESYSTEMS = ("/proc", "/sys")
@@ -73,64 +80,11 @@ def _reason(exc: OSError) -> str:
     return _REASONS.get(exc.errno or 0, exc.strerror or type(exc).__name__)
 
 
-def listed_files(summary: Any) -> list[str] | None:
-    """The files a vffnull summary lists in its ``files`` key (relative paths, ``summary.json``
-    included), or None if it is not a vffnull summary: one has a ``status``, the vffnull
-    version that wrote it (``versions.vffnull``), ``files`` and, if it has a ``manifest``
-    (every version since it was added), an entry there for each listed file."""
-    if not isinstance(summary, dict) or "status" not in summary:
-        return None
-    versions, manifest = summary.get("versions"), summary.get("manifest", {})
-    if not isinstance(versions, dict) or not isinstance(versions.get("vffnull"), str):
-        return None
-    files = summary.get("files")
-    if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
-        return None
-    if not isinstance(manifest, dict) or (
-        "manifest" in summary
-        and any(not isinstance(manifest.get(n), dict) for n in files if n != SUMMARY_NAME)
-    ):
-        return None
-    return list(files)
-
-
-def changed_files(folder: Path, summary: dict[str, Any], names: list[str]) -> list[str]:
-    """Of ``names`` (files of the set ``summary`` lists), those that are in ``folder`` but no
-    longer have the size and SHA-256 of its manifest: edited since vffnull wrote them."""
-    changed = []
-    manifest = summary.get("manifest", {})
-    for name in names:
-        entry = folder / name
-        if entry.is_symlink() or not entry.is_file() or name not in manifest:
-            continue  # gone, a link (replaced, never read through), or no hash to check
-        expected = manifest[name]
-        try:
-            if entry.stat().st_size != expected.get("bytes"):
-                changed.append(name)
-                continue
-            digest = hashlib.sha256()
-            with entry.open("rb") as f:
-                for block in iter(lambda: f.read(1 << 20), b""):
-                    digest.update(block)
-        except OSError:
-            changed.append(name)
-            continue
-        if digest.hexdigest() != expected.get("sha256"):
-            changed.append(name)
-    return changed
-
-
 def _is_ours(name: str) -> bool:
     """Whether ``<name>`` of a temporary ``.<name>.<random>.tmp`` is a file vffnull writes."""
     return name.startswith((f"{SUMMARY_NAME}.", "timeseries.npz.", "replay.html.", "vffnull-")) or (
         ".png." in name
     )
-
-
-def _inside(name: str) -> bool:
-    """Whether a listed name is a plain relative path below the folder (no ``..``, no root)."""
-    p = PurePosixPath(name)
-    return bool(name) and not p.is_absolute() and ".." not in p.parts and "\\" not in name
 
 
 class OutputFolder:
@@ -153,6 +107,7 @@ class OutputFolder:
         self.created: list[Path] = []
         self.written: list[WrittenFile] = []
         self._fd: int | None = None
+        self._previous_summary: dict[str, Any] | None = None
         self._check_path()
         self._create()
         self._lock()
@@ -225,7 +180,8 @@ class OutputFolder:
                 f"it holds a {SUMMARY_NAME} that vffnull did not write; choose another folder "
                 "or remove that file"
             )
-        names = [n for n in names if _inside(n) and n != SUMMARY_NAME]
+        names = [n for n in names if inside(n) and n != SUMMARY_NAME]
+        self._previous_summary = data
         changed = changed_files(self.path, data, names)
         if changed:
             raise self._fail(
@@ -255,7 +211,15 @@ class OutputFolder:
     # -- writing the set --------------------------------------------------------------------
 
     def clear_previous(self) -> None:
-        """Remove the previous set: its summary first, then exactly the files it listed."""
+        """Remove the previous set: its summary first, then exactly the files it listed.
+
+        A listed file edited during the run (its hash was checked when the folder was opened)
+        is not removed: it is renamed ``<name>.edited`` (``.edited-2``, ...) and a warning
+        says so.
+        """
+        if self.previous and self._previous_summary is not None:
+            for name in changed_files(self.path, self._previous_summary, self.previous):
+                self._keep_aside(name)
         for name in (SUMMARY_NAME, *self.previous):
             entry = self.path / name
             if not self._real_folders_to(name):
@@ -278,6 +242,23 @@ class OutputFolder:
                 with contextlib.suppress(OSError):
                     entry.rmdir()  # only if empty
 
+    def _keep_aside(self, name: str) -> None:
+        """Rename the edited file ``name`` out of the set's way, and say so."""
+        entry = self.path / name
+        for k in range(1, 1000):
+            aside = entry.with_name(f"{entry.name}.edited" + (f"-{k}" if k > 1 else ""))
+            if not aside.exists() and not aside.is_symlink():
+                break
+        try:
+            os.rename(entry, aside)
+        except OSError as exc:
+            raise OutputError(
+                f"{entry}: changed during the run and cannot be kept aside: {_reason(exc)}",
+                path=entry,
+            ) from None
+        self.previous = [n for n in self.previous if n != name]
+        _LOG.warning("%s changed during the run: kept as %s", entry, aside.name)
+
     def _remove_stale_temps(self) -> None:
         """Remove the temporary files of a writer that was killed (SIGKILL, power loss)."""
         folders = [self.path] + [
@@ -293,12 +274,7 @@ class OutputFolder:
 
     def _real_folders_to(self, name: str) -> bool:
         """Whether every folder on the way from the output folder to ``name`` is a real one."""
-        folder = self.path
-        for part in PurePosixPath(name).parts[:-1]:
-            folder = folder / part
-            if folder.is_symlink() or not folder.is_dir():
-                return False
-        return True
+        return real_folders(self.path, name)
 
     def write(self, name: str, content: Content) -> WrittenFile:
         """Write one file of the set atomically (``name`` relative, e.g. ``figures/a.png``).

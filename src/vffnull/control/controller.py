@@ -35,7 +35,7 @@ from vffnull.control.terms import (
     NullSpaceTerm,
     ReportingTerm,
 )
-from vffnull.control.torque import ControlTorque, not_finite_torque
+from vffnull.control.torque import ControlTorque, not_finite_torque, task_inputs
 from vffnull.control.user_terms import read_only_context, user_torque
 from vffnull.dynamics import (
     Decomposition,
@@ -173,7 +173,7 @@ class Controller:
                 t.name,
                 t.evaluate if isinstance(t, ReportingTerm) else None,
                 t.torque,
-                isinstance(t, _OWN_TERMS),
+                type(t) in _OWN_TERMS,  # (a subclass is the user's code)
             )
             for t in self.null_space_terms
         )
@@ -265,7 +265,8 @@ class Controller:
             dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
             torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
             if not all_finite(torque.tau, torque.tau):
-                raise StateError(not_finite_torque(terms, torque.tau))
+                inputs = task_inputs(task, tau_in, self.term_names)
+                raise StateError(not_finite_torque(terms, torque.tau, inputs))
         limit = self.torque_limit
         saturation = None if limit is None else limit.apply(torque, dec)
         self._basis.commit()

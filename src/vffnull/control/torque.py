@@ -9,7 +9,7 @@ import numpy as np
 from vffnull.dynamics import Terms
 from vffnull.dynamics.packed import freeze, part, torque_slices
 
-__all__ = ["ControlTorque", "not_finite_torque"]
+__all__ = ["ControlTorque", "not_finite_torque", "task_inputs"]
 
 
 class ControlTorque(NamedTuple):
@@ -108,18 +108,28 @@ class ControlTorque(NamedTuple):
         return self.term_torque("field")
 
 
-def not_finite_torque(terms: Terms, tau: np.ndarray) -> str:
+def not_finite_torque(terms: Terms, tau: np.ndarray, inputs: dict[str, np.ndarray]) -> str:
     """The message of a step whose inputs are finite but whose torque tau (n,) is not (an
-    overflow): the joints, and the largest input magnitudes, to say which one is out of
-    range."""
+    overflow): the joints, and the largest magnitude of each input (``inputs``: the task
+    inputs and the null-space terms' torques by name, see :func:`task_inputs`), to say which
+    one is out of range."""
     joints = [int(i) for i in np.flatnonzero(~np.isfinite(tau))]
-    sizes = {
-        "|q|": float(np.max(np.abs(terms.q))),
-        "|v|": float(np.max(np.abs(terms.v))),
-        "|x|": float(np.max(np.abs(terms.x))) if terms.x.size else 0.0,
-    }
-    figures = ", ".join(f"max {k} = {v:.3g}" for k, v in sizes.items())
-    return (
-        f"the torque is not finite at joints {joints} (indices) although every input is "
-        f"({figures}): an input or a gain is too large for floating point"
+    arrays = {"q": terms.q, "v": terms.v, **inputs}
+    sizes = ", ".join(
+        f"{k} {float(np.max(np.abs(a))):.3g}" for k, a in arrays.items() if np.size(a)
     )
+    return (
+        f"the torque is not finite at joints {joints} (indices) although every input is; the "
+        f"largest magnitudes: {sizes}: an input, a term's torque or a gain is too large for "
+        "floating point"
+    )
+
+
+def task_inputs(
+    task: np.ndarray, tau_in: np.ndarray, term_names: tuple[str, ...]
+) -> dict[str, np.ndarray]:
+    """The law's inputs by name, for :func:`not_finite_torque`: the rows x_r, dx_r, ddx_r and
+    f_hat of ``task`` (4, m), and each term's torque, row k of ``tau_in`` (k, n)."""
+    out = dict(zip(("x_r", "dx_r", "ddx_r", "f_hat"), task, strict=True))
+    out.update({f"term {name!r}": row for name, row in zip(term_names, tau_in, strict=True)})
+    return out

@@ -37,7 +37,10 @@ def read_only_context(ctx: StepContext) -> StepContext:
     positions (the caller's array is left as it is)."""
     for a in ctx.terms:
         a.flags.writeable = False
-    positions = np.array(ctx.obstacle_positions, dtype=float)
+    try:
+        positions = np.array(ctx.obstacle_positions, dtype=float)
+    except (TypeError, ValueError):
+        return ctx  # (not positions at all: the field's own check names them)
     positions.flags.writeable = False
     return ctx._replace(obstacle_positions=positions)
 
@@ -67,12 +70,15 @@ def user_torque(
     where = f"null-space term {name!r}: its torque must be {n} finite numbers [N m], one per joint"
     if isinstance(value, str | bytes) or value is None:
         raise TermError(f"{where}, got {type(value).__name__}")
-    array = np.asarray(value)
-    if array.dtype.kind not in "fiu":
-        raise TermError(f"{where}, got an array of dtype {array.dtype}")
-    if array.shape != (n,):
-        raise TermError(f"{where}, got shape {array.shape}")
-    array = array.astype(float, copy=False)
+    try:
+        array = np.asarray(value)
+        if array.dtype.kind not in "fiu":
+            raise TermError(f"{where}, got an array of dtype {array.dtype}")
+        if array.shape != (n,):
+            raise TermError(f"{where}, got shape {array.shape}")
+        array = array.astype(float, copy=False)
+    except (TypeError, ValueError, RuntimeError) as exc:  # (ragged lists, a failing __array__)
+        raise TermError(f"{where}, got {type(value).__name__}: {exc}") from exc
     if not np.all(np.isfinite(array)):
         bad = [int(i) for i in np.flatnonzero(~np.isfinite(array))]
         raise TermError(f"{where}, got non-finite entries at joints {bad}: {array[bad].tolist()}")

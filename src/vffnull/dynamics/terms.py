@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
-from vffnull.model.state import check_configuration, check_vector
+from vffnull.model.state import UNIT_TOLERANCE, check_configuration, check_vector
 
 __all__ = ["Terms", "TermsComputer"]
 
@@ -125,8 +125,8 @@ class TermsComputer:
                 v = check_vector(v, model.nv, "v", "one velocity per controlled joint")
             q = np.array(q, dtype=float)
             v = np.array(v, dtype=float)
-        if check and self._continuous:
-            check_configuration(model, q)
+        if check and self._continuous and not pin.isNormalized(model, q, UNIT_TOLERANCE):
+            check_configuration(model, q)  # (which names the joints off the unit circle)
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
         tip = pin.updateFramePlacement(model, data, self._tip).translation
         M = pin.crba(model, data, q)

@@ -22,7 +22,7 @@ from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
 from vffnull.field.pairs import BOUND, EXACT
 from vffnull.field.params import FieldParams
-from vffnull.field.positions import POSITION_MAX, positions_error
+from vffnull.field.positions import POSITION_MAX, out_of_range, positions_error
 from vffnull.field.result import NO_PAIRS_READ, FieldResult, StepPairs
 from vffnull.kernel import field_forces, select_pairs
 from vffnull.model.robot import Robot
@@ -208,9 +208,10 @@ class ForceField:
                 distance is computed now.
 
         Raises:
-            StateError: ``obstacle_positions`` is not of shape (O, 3), not finite, or beyond
-                :data:`~vffnull.field.positions.POSITION_MAX` of the origin; ``data`` is not
-                of this field's model.
+            StateError: ``obstacle_positions`` is not of shape (O, 3), not finite, or has a
+                coordinate beyond ±:data:`~vffnull.field.positions.POSITION_MAX` (a
+                :class:`~vffnull.field.positions.PositionsError`); ``data`` is not of this
+                field's model.
         """
         try:
             positions = np.array(obstacle_positions, dtype=float)  # (the result's own copy)
@@ -218,11 +219,9 @@ class ForceField:
             raise positions_error(obstacle_positions, self._obstacle_names) from None
         if positions.shape != self._positions_shape:
             raise positions_error(obstacle_positions, self._obstacle_names)
-        # (a sum is finite if every entry is, and cheap; then every entry within the bound)
-        flat = positions.ravel().tolist()
-        if flat and not (
-            math.isfinite(sum(flat)) and max(flat) <= POSITION_MAX and min(flat) >= -POSITION_MAX
-        ):
+        # (the norm of every coordinate together is within the bound only if each is finite
+        # and within it, and as cheap as a sum; beyond it, the exact check decides)
+        if not math.hypot(*positions.ravel().tolist()) <= POSITION_MAX and out_of_range(positions):
             raise positions_error(obstacle_positions, self._obstacle_names)
         if data is not self._checked_data:
             self._check_data(data)

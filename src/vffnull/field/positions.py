@@ -9,12 +9,22 @@ import numpy as np
 from vffnull.errors import StateError
 from vffnull.obstacles.obstacle import POSITION_MAX
 
-__all__ = ["POSITION_MAX", "positions_error"]
+__all__ = ["POSITION_MAX", "PositionsError", "out_of_range", "positions_error"]
 
 
-def positions_error(obstacle_positions: object, names: Sequence[str]) -> StateError:
+class PositionsError(StateError):
+    """Obstacle positions a field step cannot take (the message names the obstacles); a run
+    whose obstacle path leaves the field's range ends ``"failed"``, naming it."""
+
+
+def out_of_range(positions: np.ndarray) -> bool:
+    """Whether an entry of ``positions`` (O, 3) [m] is not finite or beyond POSITION_MAX."""
+    return not bool(np.all(np.abs(positions) <= POSITION_MAX))
+
+
+def positions_error(obstacle_positions: object, names: Sequence[str]) -> PositionsError:
     """The error for ``obstacle_positions`` that are not numbers of shape (O, 3), finite and
-    within :data:`POSITION_MAX` of the origin.
+    within ±:data:`POSITION_MAX`.
 
     Args:
         obstacle_positions: What the caller passed.
@@ -29,21 +39,21 @@ def positions_error(obstacle_positions: object, names: Sequence[str]) -> StateEr
     try:
         positions = np.array(obstacle_positions, dtype=float)
     except (TypeError, ValueError) as exc:
-        return StateError(
+        return PositionsError(
             f"obstacle_positions is not an array of numbers of shape {expected}: {exc} ({rows})"
         )
     if positions.shape != expected:
-        return StateError(
+        return PositionsError(
             f"obstacle_positions has shape {positions.shape}, expected {expected} ({rows})"
         )
     bad = [names[int(o)] for o in np.flatnonzero(~np.all(np.isfinite(positions), axis=1))]
     if bad:
-        return StateError(
+        return PositionsError(
             f"obstacle_positions is not finite for obstacle(s) {', '.join(bad)}: "
             f"{positions.tolist()}"
         )
     far = [names[int(o)] for o in np.flatnonzero(np.any(np.abs(positions) > POSITION_MAX, axis=1))]
-    return StateError(
-        f"obstacle_positions beyond {POSITION_MAX:g} m of the origin for obstacle(s) "
+    return PositionsError(
+        f"obstacle_positions has a coordinate beyond ±{POSITION_MAX:g} m for obstacle(s) "
         f"{', '.join(far)}: {positions.tolist()} (coal's distances overflow out there)"
     )

@@ -38,7 +38,7 @@ def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau
         (dec, torque, status): the packed decomposition and torque, and ``STATUS_OK``,
         ``STATUS_FAILED`` (a factorisation failed; ``torque`` is not written) or
         ``STATUS_BAD_INPUT`` (``task`` has a non-finite entry; nothing is written) or
-        ``STATUS_NOT_FINITE`` (the torque overflowed: an entry is not finite).
+        ``STATUS_NOT_FINITE`` (the torque tau overflowed: an entry is not finite).
     """
     n = M.shape[0]
     m = J.shape[0]
@@ -55,7 +55,7 @@ def paper_step(M, Minv, C, g, J, dJ, v, x, J_N_prev, J_N_next, policy, task, tau
     if status == STATUS_OK:
         paper_law_views(g, J, x, views, task, tau_in, gains, torque)
         check = 0.0
-        for i in range(torque.shape[0]):
+        for i in range(n):  # tau, the first part (TORQUE_PARTS)
             check += torque[i] * 0.0
         if check != 0.0:  # NaN unless every entry is finite
             status = STATUS_NOT_FINITE

@@ -29,6 +29,7 @@ from vffnull.model.chains import (
 from vffnull.model.description import MimicJoint, unique_folders
 from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
+from vffnull.model.load_arguments import check_load_arguments
 from vffnull.model.meshes import prepare_collision_geometry
 from vffnull.model.state import check_vector
 from vffnull.model.task import Task
@@ -241,14 +242,7 @@ def load_robot(
     """
     from vffnull.model.urdf_checks import check_urdf, read_urdf
 
-    if not isinstance(source, str | os.PathLike):
-        raise ModelError(f"load_robot: source must be a URDF path or a robot name, got {source!r}")
-    if not isinstance(tip, str):
-        raise ModelError(f"load_robot: tip must be a frame name (a str), got {tip!r}")
-    if locked is not None and not isinstance(locked, Mapping):
-        raise ModelError(f"load_robot: locked must map joint names to values, got {locked!r}")
-    if not isinstance(task, str | Task):
-        raise ModelError(f"load_robot: task must be a str such as 'xyz', got {task!r}")
+    check_load_arguments(source, tip, task, locked, package_dirs)
     the_task = task if isinstance(task, Task) else Task.parse(task)
     path, found_dirs = resolve_urdf(source, package_dirs)
     dirs = unique_folders(found_dirs)

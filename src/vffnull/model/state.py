@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from vffnull.errors import StateError
 
-__all__ = ["check_configuration", "check_vector", "off_circle"]
+__all__ = ["UNIT_TOLERANCE", "check_configuration", "check_vector", "off_circle"]
 
 #: how far from 1 the norm of a continuous joint's (cos, sin) pair may be
 UNIT_TOLERANCE = 1e-6
@@ -31,12 +31,11 @@ def check_vector(
     """
     if isinstance(values, np.ma.MaskedArray):
         raise StateError(f"{what}: a masked array; give plain numbers (fill the masked entries)")
-    kind = np.asarray(values).dtype.kind if not isinstance(values, str) else "U"
-    if kind not in "fiu":
-        what_it_is = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes"}
-        found = what_it_is.get(kind, f"entries of dtype {np.asarray(values).dtype}")
-        raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
     try:
+        kind = "U" if isinstance(values, str) else np.asarray(values).dtype.kind
+        if kind in "bcUS":
+            found = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes"}[kind]
+            raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:
         raise StateError(f"{what}: not a vector of numbers: {values!r}") from exc
@@ -60,7 +59,7 @@ def off_circle(model: pin.Model, q: np.ndarray) -> list[str]:
         if joint.nq == 2 and joint.nv == 1:
             norm = float(np.hypot(q[joint.idx_q], q[joint.idx_q + 1]))
             if abs(norm - 1.0) > UNIT_TOLERANCE:
-                out.append(f"{model.names[j]} (norm {norm:.6g})")
+                out.append(f"{model.names[j]} (norm {norm:.9g})")
     return out
 
 

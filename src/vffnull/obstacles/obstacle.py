@@ -14,8 +14,9 @@ from vffnull.obstacles.trajectory import Trajectory
 
 __all__ = ["POSITION_MAX", "Obstacle"]
 
-#: the largest coordinate [m] of an obstacle's centre (far beyond any workspace; beyond about
-#: 1e150 m coal's squared distances overflow and every link would seem in contact)
+#: the largest magnitude of a coordinate [m] of an obstacle's centre (far beyond any
+#: workspace; beyond about 1e150 m coal's squared distances overflow and every link would
+#: seem in contact)
 POSITION_MAX = 1e6
 
 
@@ -42,7 +43,7 @@ class Obstacle:
     Raises:
         ScenarioError: An invalid name, an unknown shape, a missing or invalid size, a size the
             shape does not take, a trajectory that is not 3-dimensional, or a fixed position
-            beyond :data:`POSITION_MAX` of the origin.
+            with a coordinate beyond ±:data:`POSITION_MAX`.
     """
 
     name: str
@@ -69,8 +70,8 @@ class Obstacle:
             at = self.trajectory.position_at(0.0)
             if np.max(np.abs(at)) > POSITION_MAX:
                 raise ScenarioError(
-                    f"{where}: position {at.tolist()} is beyond {POSITION_MAX:g} m of the "
-                    "origin (the field's distances are not reliable out there)"
+                    f"{where}: position {at.tolist()} has a coordinate beyond "
+                    f"±{POSITION_MAX:g} m (the field's distances are not reliable out there)"
                 )
         why = entry.size_problem(self._given_sizes())
         if why is not None:

@@ -127,10 +127,10 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     """
     if not isinstance(path, str | os.PathLike):
         raise ScenarioError(f"load_scenario: path must be a file or a scenario name, got {path!r}")
-    if isinstance(overrides, str | bytes):
+    if isinstance(overrides, str | bytes) or not isinstance(overrides, Sequence):
         raise ScenarioError(
-            f"load_scenario: overrides must be a list of 'KEY=VALUE' strings, got the string "
-            f"{overrides!r} (write [{overrides!r}])"
+            f"load_scenario: overrides must be a list of 'KEY=VALUE' strings, got {overrides!r}"
+            + (f" (write [{overrides!r}])" if isinstance(overrides, str) else "")
         )
     file = Path(path)
     if not file.exists():

@@ -107,7 +107,7 @@ def check_plant_inputs(
     tau = check_vector(tau, model.nv, "plant: tau", "one torque [N m] per joint")  # type: ignore[arg-type]
     if (
         isinstance(h, bool)
-        or not isinstance(h, int | float | np.floating)
+        or not isinstance(h, int | float | np.integer | np.floating)
         or not (math.isfinite(float(h)) and float(h) > 0)
     ):
         raise StateError(f"plant: h must be a finite number of seconds > 0, got {h!r}")

@@ -9,8 +9,8 @@ ending with the last tick whose torque was finite:
   (the message says which quantity, where and when, which quantity blew up first and the gain
   check's figures at that state, see :mod:`vffnull.sim.divergence`);
 - ``"failed"``: an expression, or a Python function, of the reference or of an obstacle's
-  path could not be evaluated, or a null-space term or the tick callback of the user's raised
-  (the message names it and the time);
+  path could not be evaluated or left the field's range, or a null-space term or the tick
+  callback of the user's raised (the message names it and the time);
 - ``"interrupted"``: KeyboardInterrupt (Ctrl-C, or a SIGTERM handler that raises it).
 """
 
@@ -33,6 +33,7 @@ from vffnull.errors import (
     TermError,
     VffnullError,
 )
+from vffnull.field.positions import PositionsError
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
 from vffnull.obstacles.obstacle import Obstacle
@@ -209,8 +210,8 @@ def simulate(
             try:
                 # a logged tick reads every distance and witness point: no deferral then
                 step = controller.step(q, v, *ref, positions, f_hat, t, defer=not logged)
-            except TermError:
-                raise  # the user's term: the run fails (below), it does not diverge
+            except (TermError, PositionsError):
+                raise  # a term's error or an obstacle path out of range: the run fails
             except StateError as exc:
                 if not all_finite(q, v):  # (the plant's state is checked here, once a tick)
                     what = "q" if not np.all(np.isfinite(q)) else "v"
@@ -259,7 +260,7 @@ def simulate(
             # (a non-finite plant state stops the next controller step, which checks q and v)
     except (DivergenceError, SingularityError) as exc:
         status, error = "diverged", str(exc)
-    except (ExpressionError, TermError, _CallbackError) as exc:
+    except (ExpressionError, TermError, PositionsError, _CallbackError) as exc:
         status, error = "failed", f"t = {t:.4f} s: {exc}"
     except KeyboardInterrupt:
         status, error = "interrupted", f"interrupted at t = {t:.4f} s"

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from vffnull.control.gains import Gains
-from vffnull.control.torque import ControlTorque, not_finite_torque
+from vffnull.control.torque import ControlTorque, not_finite_torque, task_inputs
 from vffnull.dynamics import Decomposition, NullSpaceBasis, SingularityPolicy, Terms
 from vffnull.dynamics.decomposition import decomposition_record
 from vffnull.dynamics.packed import freeze
@@ -88,6 +88,7 @@ class PaperLaw:
             raise StateError("the reference or f_hat has a non-finite entry")
         if status == STATUS_NOT_FINITE:
             tau = ControlTorque(torque_packed, n, m, term_names).tau
-            raise StateError(not_finite_torque(terms, tau))
+            inputs = task_inputs(task, tau_in, term_names)
+            raise StateError(not_finite_torque(terms, tau, inputs))
         dec = decomposition_record(dec_packed, status, terms, policy)
         return dec, ControlTorque(freeze(torque_packed), n, m, term_names)
