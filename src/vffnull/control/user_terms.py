@@ -3,9 +3,10 @@
 A term of the user's (any term that is not one of vffnull's own) is code the controller does
 not know, so at each step:
 
-- it gets a read-only context (:func:`read_only_context`): the step's arrays (q, v, and every
-  array of ``ctx.terms``) and a read-only copy of the obstacle positions, so that writing into
-  them (``tau = ctx.v; tau *= -20``) raises instead of changing the task torque;
+- it gets a read-only context (:func:`read_only_context`): read-only views of the step's arrays
+  (q, v, and every array of ``ctx.terms``) and a read-only copy of the obstacle positions, so
+  that writing into them (``tau = ctx.v; tau *= -20``) raises instead of changing the task
+  torque;
 - its torque is checked (:func:`user_torque`): exactly n real, finite numbers; a scalar, a
   (1, n) array, a bool, a string or a complex number is refused rather than spread over the
   joints or cast;
@@ -22,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from vffnull.control.context import StepContext
+from vffnull.dynamics import Terms
 from vffnull.errors import TermError
 
 __all__ = ["read_only_context", "user_torque"]
@@ -32,17 +34,25 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def _read_only_view(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
 def read_only_context(ctx: StepContext) -> StepContext:
-    """``ctx`` with the step's arrays made read-only and a read-only copy of the obstacle
-    positions (the caller's array is left as it is)."""
-    for a in ctx.terms:
-        a.flags.writeable = False
+    """``ctx`` with read-only views of the step's arrays and a read-only copy of the obstacle
+    positions. The arrays themselves stay as they are: the compiled law takes them as it
+    always does (a read-only array would be another signature, compiled anew), and the
+    caller's positions are left alone."""
+    terms = Terms(*(_read_only_view(a) for a in ctx.terms))
     try:
         positions = np.array(ctx.obstacle_positions, dtype=float)
     except (TypeError, ValueError):
-        return ctx  # (not positions at all: the field's own check names them)
-    positions.flags.writeable = False
-    return ctx._replace(obstacle_positions=positions)
+        positions = ctx.obstacle_positions  # (not positions at all: the field names them)
+    else:
+        positions.flags.writeable = False
+    return ctx._replace(q=terms.q, v=terms.v, terms=terms, obstacle_positions=positions)
 
 
 def user_torque(
