@@ -222,7 +222,7 @@ class OutputFolder:
                 self._keep_aside(name)
         for name in (SUMMARY_NAME, *self.previous):
             entry = self.path / name
-            if not self._real_folders_to(name):
+            if not real_folders(self.path, name):
                 continue  # never reach through a symlinked folder
             if entry.is_symlink() or entry.is_file():
                 try:
@@ -271,10 +271,6 @@ class OutputFolder:
                 if is_temp_name(entry.name) and _is_ours(entry.name[1:]):
                     with contextlib.suppress(OSError):
                         entry.unlink()
-
-    def _real_folders_to(self, name: str) -> bool:
-        """Whether every folder on the way from the output folder to ``name`` is a real one."""
-        return real_folders(self.path, name)
 
     def write(self, name: str, content: Content) -> WrittenFile:
         """Write one file of the set atomically (``name`` relative, e.g. ``figures/a.png``).

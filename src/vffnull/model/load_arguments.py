@@ -1,5 +1,6 @@
 """The checks of :func:`vffnull.model.robot.load_robot`'s arguments: a wrong kind of value is
-a :class:`~vffnull.errors.ModelError` naming the argument, not a TypeError from inside."""
+a :class:`~vffnull.errors.ModelError` naming the argument, not a TypeError from inside (the
+task is checked by :meth:`vffnull.model.task.Task.parse`)."""
 
 from __future__ import annotations
 
@@ -7,14 +8,11 @@ import os
 from collections.abc import Mapping, Sequence
 
 from vffnull.errors import ModelError
-from vffnull.model.task import Task
 
 __all__ = ["check_load_arguments"]
 
 
-def check_load_arguments(
-    source: object, tip: object, task: object, locked: object, package_dirs: object
-) -> None:
+def check_load_arguments(source: object, tip: object, locked: object, package_dirs: object) -> None:
     """Refuse arguments of the wrong kind (see the module docstring).
 
     Raises:
@@ -23,10 +21,9 @@ def check_load_arguments(
     problems = (
         (isinstance(source, str | os.PathLike), "source must be a URDF path or a robot name"),
         (isinstance(tip, str), "tip must be a frame name (a str)"),
-        (isinstance(task, str | Task), "task must be a str such as 'xyz'"),
         (locked is None or isinstance(locked, Mapping), "locked must map joint names to values"),
     )
-    given = (source, tip, task, locked)
+    given = (source, tip, locked)
     for (ok, what), value in zip(problems, given, strict=True):
         if not ok:
             raise ModelError(f"load_robot: {what}, got {value!r}")

@@ -242,7 +242,7 @@ def load_robot(
     """
     from vffnull.model.urdf_checks import check_urdf, read_urdf
 
-    check_load_arguments(source, tip, task, locked, package_dirs)
+    check_load_arguments(source, tip, locked, package_dirs)
     the_task = task if isinstance(task, Task) else Task.parse(task)
     path, found_dirs = resolve_urdf(source, package_dirs)
     dirs = unique_folders(found_dirs)

@@ -32,7 +32,7 @@ def check_vector(
     if isinstance(values, np.ma.MaskedArray):
         raise StateError(f"{what}: a masked array; give plain numbers (fill the masked entries)")
     try:
-        kind = "U" if isinstance(values, str) else np.asarray(values).dtype.kind
+        kind = np.asarray(values).dtype.kind
         if kind in "bcUS":
             found = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes"}[kind]
             raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
