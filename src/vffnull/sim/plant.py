@@ -149,6 +149,7 @@ class Plant:
             self._dynamics = (damping, friction, 1.0 / float(friction_velocity))
         # the RK4 scratch (rows kernel.RK4_ROWS) and views of its rows, reused (the results
         # are new arrays)
+        self._nv = robot.nv
         self._S = np.empty((len(RK4_ROWS), robot.nv))
         self._v2, self._v3, self._v4 = self._S[1], self._S[2], self._S[3]
         self._dq = self._S[8]
@@ -209,6 +210,6 @@ class Plant:
             rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v2, tau), 2, half)
             rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v3, tau), 3, h)
             a4 = accel(t + h, integrate(model, q, dq), self._v4, tau)
-        v_next = np.empty_like(v)
+        v_next = np.empty(self._nv)  # (np.empty_like is a Python-level function, slower)
         rk4_combine(S, a4, h, v_next)
         return np.asarray(integrate(model, q, dq)), v_next

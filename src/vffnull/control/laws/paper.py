@@ -18,17 +18,26 @@ torque cannot accelerate the tip (J M^-1 J_N#^T = 0). The arithmetic is the comp
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from vffnull.control.gains import Gains
 from vffnull.control.torque import ControlTorque, not_finite_torque, task_inputs
 from vffnull.dynamics import Decomposition, NullSpaceBasis, SingularityPolicy, Terms
 from vffnull.dynamics.decomposition import decomposition_record
-from vffnull.dynamics.packed import freeze
+from vffnull.dynamics.packed import decomposition_slices, freeze, torque_slices
 from vffnull.errors import StateError
 from vffnull.kernel import STATUS_BAD_INPUT, STATUS_NOT_FINITE, paper_law, paper_step
 
 __all__ = ["PaperLaw"]
+
+
+@cache
+def _sizes(n: int, m: int, k: int) -> tuple[int, int]:
+    """The sizes of a packed decomposition and a packed torque (n joints, task dimension m,
+    k null-space terms)."""
+    return decomposition_slices(n, m)[-1][1], torque_slices(n, m, k)[-1][1]
 
 
 class PaperLaw:
@@ -68,7 +77,10 @@ class PaperLaw:
             StateError: ``task`` has a non-finite entry, or the torque is not finite.
         """
         m, n = terms.J.shape
-        dec_packed, torque_packed, status = paper_step(
+        dec_size, torque_size = _sizes(n, m, tau_in.shape[0])
+        dec_packed = np.empty(dec_size)
+        torque_packed = np.empty(torque_size)
+        status = paper_step(
             terms.M,
             terms.Minv,
             terms.C,
@@ -83,6 +95,8 @@ class PaperLaw:
             task,
             tau_in,
             gains.packed,
+            dec_packed,
+            torque_packed,
         )
         if status == STATUS_BAD_INPUT:
             raise StateError("the reference or f_hat has a non-finite entry")
