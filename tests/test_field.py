@@ -169,12 +169,33 @@ def test_explicit_f_max_saturates() -> None:
     assert p.saturation == 40.0
     for eta in (0.02, 0.01, 0.0, -0.1):
         assert p.force_magnitude(eta) == 40.0
-    eta = 0.1
+    eta = 0.15  # the law's force there is below f_max: the law itself
     assert p.force_magnitude(eta) == pytest.approx(0.05 * (1 / eta - 1 / 0.5) / eta**2)
+    assert p.force_magnitude(eta) < 40.0
     with pytest.raises(ScenarioError):
         FieldParams(gamma=0.05, eta0=0.5, eta_min=0.02, f_max=0.0)
     with pytest.raises(ScenarioError):
         FieldParams(gamma=0.05, eta0=0.5, eta_min=0.6)
+
+
+@pytest.mark.parametrize("exact", [True, False])
+def test_an_f_max_below_the_law_caps_it_above_eta_min_too(exact: bool) -> None:
+    """f_max is the paper's maximum repulsive force: with f_max below the law's force at
+    eta_min, the force never exceeds f_max, equals the law where the law is below it, and never
+    falls as the link nears the obstacle (the old law rose to 6000 N just above eta_min, then
+    dropped to f_max below it)."""
+    gamma = 0.05 if exact else 2.0
+    p = FieldParams(gamma=gamma, eta0=0.5, eta_min=0.02, f_max=40.0, exact_gradient=exact)
+    law = FieldParams(gamma=gamma, eta0=0.5, eta_min=0.02, exact_gradient=exact)
+    assert law.force_magnitude(0.0201) > 40.0  # the case: the law exceeds f_max near eta_min
+    eta = np.linspace(0.5, -0.05, 2001)  # from eta0 towards the obstacle, into it
+    f = np.array([p.force_magnitude(float(e)) for e in eta])
+    f_law = np.array([law.force_magnitude(float(e)) for e in eta])
+    assert f.max() == 40.0
+    np.testing.assert_array_equal(f, np.minimum(f_law, 40.0))
+    assert np.all(np.diff(f) >= 0.0)  # non-decreasing as eta falls
+    above = (eta > 0.02) & (f_law < 40.0)
+    assert above.sum() > 100 and np.array_equal(f[above], f_law[above])
 
 
 @pytest.mark.parametrize(

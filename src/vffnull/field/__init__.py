@@ -11,10 +11,12 @@ p_i and the unit normal n_i pointing from the obstacle to the link (grad eta_i).
 
 with J_i the translational Jacobian of the point p_i on link i. The paper's eq. (28) drops the
 1/eta^2 factor (``exact_gradient=False`` reproduces the printed law), and its (29) carries a
-minus sign that would pull the links into the obstacle. f_max defaults to the force at eta_min,
-so the field is continuous there. The force law is stated once, the compiled
-:func:`vffnull.kernel.force_magnitude`, which :mod:`vffnull.field.law` documents and wraps
-(:meth:`FieldParams.force_magnitude` and the step's pair selection both call it).
+minus sign that would pull the links into the obstacle. f_max, the largest force, defaults to
+the force at eta_min, so the field is continuous there; a smaller f_max caps the law above
+eta_min too (|f_i| = min(law, f_max)), so the force never falls as a link nears. The force law
+is stated once, the compiled :func:`vffnull.kernel.force_magnitude`, which
+:mod:`vffnull.field.law` documents and wraps (:meth:`FieldParams.force_magnitude` and the
+step's pair selection both call it).
 
 The modules, each importing only those above it: :mod:`~vffnull.field.law` (the law),
 :mod:`~vffnull.field.params` (:class:`FieldParams`), :mod:`~vffnull.field.geometry` (coal

@@ -3,14 +3,18 @@
 For one pair of a link and an obstacle at distance eta [m] (surface to surface)::
 
     U(eta) = 1/2 gamma (1/eta - 1/eta0)^2                    eta <= eta0, 0 beyond    (27)
-    |f|    = -dU/deta = gamma (1/eta - 1/eta0) / eta^2       eta_min < eta <= eta0    (28)
+    |f|    = min(-dU/deta, f_sat)                            eta_min < eta <= eta0    (28)
+           = min(gamma (1/eta - 1/eta0) / eta^2, f_sat)
     |f|    = f_sat                                           eta <= eta_min
     |f|    = 0                                               eta > eta0, or disabled
 
-gamma [N m^3], eta0 the range [m], eta_min the saturation distance [m]. f_sat defaults to the
-unsaturated force at eta_min, so that |f| is continuous there; at eta0 it falls to zero
-continuously. The paper's printed eq. (28), ``gamma (1/eta - 1/eta0)`` without the 1/eta^2
-factor (gamma then in [N m]), is kept behind ``exact_gradient=False``; it is not -dU/deta.
+gamma [N m^3], eta0 the range [m], eta_min the saturation distance [m], f_sat the largest force
+[N] (the paper's f_max, "the maximum repulsive force"). f_sat defaults to the unsaturated force
+at eta_min, so that |f| is continuous there and the cap never binds above eta_min; a smaller
+f_max caps the law wherever it exceeds f_max, so that the force never falls as the link nears
+the obstacle; at eta0 it falls to zero continuously. The paper's printed eq. (28),
+``gamma (1/eta - 1/eta0)`` without the 1/eta^2 factor (gamma then in [N m]), is kept behind
+``exact_gradient=False``; it is not -dU/deta.
 
 The force magnitude is computed in one place only, the compiled
 :func:`vffnull.kernel.force_magnitude` (in :mod:`vffnull.kernel.field`, beside
@@ -45,7 +49,7 @@ def law_constants(
         gamma: Intensity gamma [N m^3] (exact gradient) or [N m] (printed law).
         eta0: Range [m].
         eta_min: Saturation distance [m], 0 < eta_min < eta0.
-        f_max: Saturated force [N]; None: the unsaturated force at eta_min.
+        f_max: The largest force [N]; None: the unsaturated force at eta_min.
         exact_gradient: True: |f| = -dU/deta; False: the paper's printed eq. (28).
         enabled: False: no force at any distance.
 

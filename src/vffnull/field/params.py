@@ -25,7 +25,8 @@ class FieldParams:
         gamma: Intensity gamma [N m^3] (exact gradient) or [N m] (printed law).
         eta0: Range eta0 [m]: no force beyond it.
         eta_min: Saturation distance [m]: the force is f_max below it.
-        f_max: Saturated force [N]; None: the force at eta_min (continuous field).
+        f_max: The largest force [N], at and below eta_min (and a cap on the law above it);
+            None: the force at eta_min (continuous field).
         enabled: False: distances are still computed (for the clearance) but no force acts.
         exact_gradient: True: f = -grad U; False: the paper's printed eq. (28).
         meshes: How link meshes enter the distances: ``"exact"`` (coal's distance to the mesh

@@ -59,7 +59,8 @@ def force_magnitude(eta, consts):
 
     0 beyond eta0 (and at it: the unsaturated law vanishes there) or with the field disabled,
     f_sat at and below eta_min (also in penetration, eta <= 0), else
-    :func:`unsaturated_magnitude`.
+    :func:`unsaturated_magnitude` capped at f_sat (the paper's maximum repulsive force: an
+    f_max below the law's force at eta_min caps the law above eta_min too).
 
     Args:
         eta: Distance [m] (negative in penetration).
@@ -69,7 +70,9 @@ def force_magnitude(eta, consts):
         return 0.0
     if eta <= consts[2]:
         return consts[3]
-    return unsaturated_magnitude(eta, consts)
+    # f_sat is the largest force: an f_max below the law's force at eta_min caps it above
+    # eta_min too (else the force would drop from the law's down to f_max as the link nears)
+    return min(unsaturated_magnitude(eta, consts), consts[3])
 
 
 @njit(cache=True, error_model="numpy")
