@@ -13,8 +13,9 @@ joint origins and its tip at q0, and by its moving mass m [kg]:
   speed; its centre is at the middle at half the duration;
 - the field: eta0 = 0.25 L, eta_min = 0.02 L, gamma = 3e-4 m L^3 [N m^3] (the forces scale
   with the arm's mass, so that with inertia-scaled gains the push moves every arm alike) and
-  f_max = 5 m [N] (the law's own force at eta_min, 1e3 N on the UR10, flings the arm and costs
-  millimetres of tip error: 1.6e-3 against 2.1e-4 m);
+  f_max = 10 m [N], the largest force (the law's own force at eta_min, 34.5 m, about 1e3 N on
+  the UR10, flings the arm and costs millimetres of tip error; 20 m costs 1.2e-3 m on the
+  UR10);
 - the gains, inertia-scaled (the robots issue's forms): Ks = 8 1/s, Kp = { rate = 20 },
   K_theta = { rate = 20 }, Kv = { omega = 2 } (null-space damping ratio 5), at 1 kHz;
 - settle_time = 0.2 of the duration.
@@ -123,7 +124,7 @@ class SurveyCase(NamedTuple):
                 "gamma": 3e-4 * self.mass * L**3,
                 "eta0": self.eta0,
                 "eta_min": 0.02 * L,
-                "f_max": 5.0 * self.mass,
+                "f_max": 10.0 * self.mass,
                 "meshes": meshes,
                 "geometry": geometry,
             },
