@@ -49,7 +49,7 @@ from vffnull.errors import ScenarioError, StateError
 from vffnull.field import FieldResult, ForceField
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
-from vffnull.model.state import check_configuration, check_vector
+from vffnull.model.state import as_real, check_configuration, check_vector
 
 __all__ = ["Controller", "ControllerStep"]
 
@@ -98,11 +98,12 @@ def _time(t: object) -> float:
     Raises:
         StateError: ``t`` is not a real number or not finite.
     """
-    if isinstance(t, bool) or not isinstance(t, int | float | np.integer | np.floating):
+    x = as_real(t)
+    if x is None:
         raise StateError(f"Controller.step: t must be a time in seconds (a number), got {t!r}")
-    if not math.isfinite(float(t)):
+    if not math.isfinite(x):
         raise StateError(f"Controller.step: t must be finite, got {t!r}")
-    return float(t)
+    return x
 
 
 class Controller:

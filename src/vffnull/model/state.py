@@ -9,10 +9,18 @@ import pinocchio as pin
 
 from vffnull.errors import StateError
 
-__all__ = ["UNIT_TOLERANCE", "check_configuration", "check_vector", "off_circle"]
+__all__ = ["UNIT_TOLERANCE", "as_real", "check_configuration", "check_vector", "off_circle"]
 
 #: how far from 1 the norm of a continuous joint's (cos, sin) pair may be
 UNIT_TOLERANCE = 1e-6
+
+
+def as_real(value: object) -> float | None:
+    """``value`` as a float if it is one real number (a Python or numpy int or float, not a
+    bool), else None (the caller's error names the argument)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        return None
+    return float(value)
 
 
 def check_vector(

@@ -13,7 +13,7 @@ import numpy as np
 
 from vffnull.control.controller import Controller
 from vffnull.errors import ScenarioError
-from vffnull.model.state import check_configuration
+from vffnull.model.state import as_real, check_configuration
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 
@@ -21,9 +21,9 @@ __all__ = ["check_simulation"]
 
 
 def _number(value: object, name: str, condition: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+    x = as_real(value)
+    if x is None:
         raise ScenarioError(f"simulate: {name} must be a number {condition}, got {value!r}")
-    x = float(value)
     ok = math.isfinite(x) and (x > 0 if condition == "> 0" else x >= 0)
     if not ok:
         raise ScenarioError(f"simulate: {name} must be a finite number {condition}, got {value!r}")

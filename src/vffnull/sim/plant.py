@@ -38,7 +38,7 @@ import pinocchio as pin
 from vffnull.errors import ScenarioError, StateError
 from vffnull.kernel import RK4_ROWS, rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
-from vffnull.model.state import check_vector
+from vffnull.model.state import as_real, check_vector
 
 __all__ = [
     "FRICTION_VELOCITY",
@@ -105,11 +105,8 @@ def check_plant_inputs(
     q = check_vector(q, model.nq, "plant: q", "the configuration")  # type: ignore[arg-type]
     v = check_vector(v, model.nv, "plant: v", "one velocity per joint")  # type: ignore[arg-type]
     tau = check_vector(tau, model.nv, "plant: tau", "one torque [N m] per joint")  # type: ignore[arg-type]
-    if (
-        isinstance(h, bool)
-        or not isinstance(h, int | float | np.integer | np.floating)
-        or not (math.isfinite(float(h)) and float(h) > 0)
-    ):
+    step = as_real(h)
+    if step is None or not (math.isfinite(step) and step > 0):
         raise StateError(f"plant: h must be a finite number of seconds > 0, got {h!r}")
     return q, v, tau
 
