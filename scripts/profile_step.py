@@ -1,6 +1,6 @@
 """Profile ``Controller.step`` at the bench states (cProfile, sorted by own time).
 
-    .venv/bin/python scripts/profile_step.py [planar_4dof|panda] [calls]
+    .venv/bin/python scripts/profile_step.py [--robot planar_4dof|panda] [--calls N]
 
 The states are those of ``vffnull bench`` (consecutive control ticks of the scenario's bench
 window). Profiling inflates Python-level costs; use ``vffnull bench`` for timings.
@@ -8,16 +8,21 @@ window). Profiling inflates Python-level costs; use ``vffnull bench`` for timing
 
 from __future__ import annotations
 
+import argparse
 import cProfile
 import pstats
-import sys
 
-from vffnull.bench.command import _order, capture_states, load_bench_run
+from vffnull.bench.command import BENCH_ROBOTS, _order, capture_states, load_bench_run
 
 
 def main() -> None:
-    robot = sys.argv[1] if len(sys.argv) > 1 else "planar_4dof"
-    calls = int(sys.argv[2]) if len(sys.argv) > 2 else 5000
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", choices=sorted(BENCH_ROBOTS), default="planar_4dof")
+    parser.add_argument("--calls", type=int, default=5000, help="steps profiled (default 5000)")
+    args = parser.parse_args()
+    if args.calls < 1:
+        parser.error(f"--calls must be >= 1, got {args.calls}")
+    robot, calls = args.robot, args.calls
     states = capture_states(robot)
     controller = load_bench_run(robot).controller
     order = _order(len(states), calls)
