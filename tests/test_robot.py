@@ -399,6 +399,25 @@ def test_mesh_path_rules(tmp_path: Path) -> None:
     assert resolve_mesh_path("https://meshes/ok.stl", folders) is None  # a scheme Pinocchio refuses
 
 
+def test_package_paths_are_found_up_to_the_urdfs_third_parent(tmp_path: Path) -> None:
+    """package://pkg/... resolves in the URDF's folder and each of its three parents."""
+    mesh = one_triangle_stl(tmp_path / "pkg" / "meshes" / "ok.stl")
+    text = MESH_URDF.read_text(encoding="utf-8").replace(
+        "meshes/does_not_exist.stl", "package://pkg/meshes/ok.stl"
+    )
+    for depth in range(4):  # the URDF in tmp_path/d1/.../d{depth}, tmp_path its depth-th parent
+        folder = tmp_path.joinpath(*[f"d{k}" for k in range(depth)])
+        folder.mkdir(parents=True, exist_ok=True)
+        robot = load_robot(write(folder, "mesh.urdf", text), "ee", "xy")
+        paths = {o.meshPath for o in robot.collision_model.geometryObjects}
+        assert str(mesh) in {os.path.normpath(p) for p in paths}, depth
+    deeper = tmp_path / "d0" / "d1" / "d2" / "d3"
+    deeper.mkdir()
+    with pytest.raises(ModelError) as info:
+        load_robot(write(deeper, "mesh.urdf", text), "ee", "xy")
+    check_message(info, "'link2'", "not found")
+
+
 def test_talos_full_v2_meshes_are_found() -> None:
     """example-robot-data's talos_full_v2 and _box write package:/// (three slashes)."""
     for name in ("talos_full_v2", "talos_full_v2_box"):

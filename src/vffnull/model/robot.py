@@ -199,7 +199,7 @@ def resolve_urdf(
         path = shipped
     if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
         path = path.resolve()
-        dirs += [path.parent, *list(path.parents)[:3]]
+        dirs += list(path.parents)[:4]  # (its folder and three parents)
         try:
             from vffnull.model.example_robots import robots_folder
 
