@@ -104,3 +104,27 @@ def test_inconsistent_length_is_named(tmp_path: Path) -> None:
 def test_task_axes_must_match_components(tmp_path: Path) -> None:
     with pytest.raises(VffnullError, match="task_axes"):
         save_figures(make_series(), tmp_path, task_axes="xyz", eta0=0.15)
+
+
+def test_the_log_axis_has_readable_labels() -> None:
+    """Mathtext is off in the figures (user names keep their "$"), so the log panel's tick
+    labels must be plain numbers, not "$\\mathdefault{10^{-3}}$"."""
+    import matplotlib.pyplot as plt
+
+    from vffnull.viz.plots.figures import STYLE
+    from vffnull.viz.plots.panels import _plot_error_log
+    from vffnull.viz.plots.series import _Series
+
+    series = make_series()
+    series["x"] = series["x_ref"] + np.exp(-4.0 * series["t"])[:, None]  # 1 to 1e-7 m
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        try:
+            _plot_error_log(ax, _Series(series, "xy"))
+            fig.canvas.draw()
+            labels = [t.get_text() for t in ax.get_yticklabels() if t.get_text()]
+        finally:
+            plt.close(fig)
+    assert len(labels) >= 3, labels
+    assert not any("$" in t or "mathdefault" in t for t in labels), labels
+    assert all(float(t.replace("\u2212", "-")) > 0 for t in labels), labels  # (unicode minus)

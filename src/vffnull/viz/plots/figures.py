@@ -6,7 +6,7 @@ import io
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -27,6 +27,23 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["FIGURE_DPI", "render_figures", "save_figures"]
+
+#: the figures' matplotlib settings
+STYLE: dict[str, Any] = {
+    "font.size": 11,
+    "axes.titlesize": 12,
+    "axes.labelsize": 11,
+    "legend.fontsize": 9,
+    "xtick.labelsize": 10,
+    "ytick.labelsize": 10,
+    "figure.titlesize": 13,
+    "axes.grid": True,
+    "grid.alpha": 0.35,
+    "lines.linewidth": 1.6,
+    # names and titles come from the user's files: "$" is a character, not mathtext (so the
+    # panels give their axes plain tick labels where matplotlib's would be mathtext)
+    "text.parse_math": False,
+}
 
 FIGURE_DPI = 120
 """Resolution of the written PNG files [dots per inch]."""
@@ -128,22 +145,7 @@ def render_figures(
         finally:
             plt.close(fig)
 
-    with plt.rc_context(
-        {
-            "font.size": 11,
-            "axes.titlesize": 12,
-            "axes.labelsize": 11,
-            "legend.fontsize": 9,
-            "xtick.labelsize": 10,
-            "ytick.labelsize": 10,
-            "figure.titlesize": 13,
-            "axes.grid": True,
-            "grid.alpha": 0.35,
-            "lines.linewidth": 1.6,
-            # names and titles come from the user's files: "$" is a character, not mathtext
-            "text.parse_math": False,
-        }
-    ):
+    with plt.rc_context(STYLE):
         for i, name in enumerate(s.axes):
             fig, ax = plt.subplots(figsize=_SINGLE_SIZE, layout="constrained")
             _plot_task(ax, s, i)

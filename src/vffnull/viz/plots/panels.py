@@ -69,7 +69,13 @@ def _plot_error_components(ax: Axes, s: _Series) -> None:
 
 def _plot_error_log(ax: Axes, s: _Series) -> None:
     """The tracking-error norm on a log scale."""
+    from matplotlib.ticker import LogFormatter, NullFormatter
+
     ax.semilogy(s.t, _error_norm_clipped(s), color="black", label="||e||")
+    # plain "1e-05" labels: matplotlib's default log labels are mathtext, which the figures
+    # turn off (names from the user's files are shown as written)
+    ax.yaxis.set_major_formatter(LogFormatter(base=10.0))
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("time [s]")
     ax.set_ylabel("||e|| [m] (log)")
     ax.set_title(f"Tracking error norm (log scale, clipped at {LOG_ERROR_FLOOR:g} m)")
