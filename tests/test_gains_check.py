@@ -2,7 +2,8 @@
 
 - the Kinova and xArm7 scenarios with the Panda's K_theta = 5 are refused before the run, as one
   ``vffnull: error:`` line (exit 2) naming the gain, its value, the figure, the bound, the
-  largest stable value, a rate and a control rate; ``controller.check_gains = false`` skips it;
+  values with a margin (a figure of 1: the gain, a rate and a control rate), each of which runs;
+  ``controller.check_gains = false`` skips it;
 - the bound of 2 is the real one: on the Kinova the run with dt lambda_max(Xi^-1 K_theta) just
   above 2 diverges, the one just below settles (and the check refuses the first, accepts the
   second);
@@ -47,7 +48,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
 
 @pytest.mark.parametrize(
     ("path", "figure", "largest", "rate"),
-    [(KINOVA, "6.5", "1.5", "37"), (XARM, "36", "0.27", "130")],
+    [(KINOVA, "6.5", "0.77", "37"), (XARM, "36", "0.13", "130")],
 )
 def test_panda_gains_are_refused_on_light_wrists(
     path: Path, figure: str, largest: str, rate: str, tmp_path: Path
@@ -61,20 +62,52 @@ def test_panda_gains_are_refused_on_light_wrists(
     assert len(lines) == 1, proc.stderr
     expected = (
         f"vffnull: error: {path}: controller.K_theta = 5: unstable at 1000 Hz on this robot "
-        f"(dt·λmax(Ξ⁻¹K_theta) = {figure} > 2); use K_theta <= {largest}, or "
-        f"{{ rate = {rate} }}, or a higher rate_hz (>= "
+        f"(dt·λmax(Ξ⁻¹K_theta) = {figure} > 2); use K_theta <= {largest} (a figure of 1, "
+        f"for a margin), or {{ rate = {rate} }}, or a higher rate_hz (>= "
     )
     assert lines[0].startswith(expected), lines[0]
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "o" / "summary.json").exists()
 
 
-def test_largest_stable_value_is_stable_and_check_can_be_skipped() -> None:
-    s = load_scenario(KINOVA, ["controller.K_theta=1.5"])
-    build_run(s)  # accepted: 1.5 is the largest value the message offers
+def _suggestions(message: str) -> list[str]:
+    """The --set overrides a refusal suggests: the plain value, the rate and the control rate
+    (with sim.dt at its period)."""
+    plain = re.search(r"use K_theta <= ([0-9.]+)", message)
+    rate = re.search(r"or \{ rate = ([0-9.]+) \}", message)
+    hz = re.search(r"rate_hz \(>= ([0-9.]+) Hz\)", message)
+    assert plain and rate and hz, message
+    return [
+        f"controller.K_theta={plain.group(1)}",
+        f"controller.K_theta={{ rate = {rate.group(1)} }}",
+        f"controller.rate_hz={hz.group(1)}; sim.dt={1.0 / float(hz.group(1))!r}",
+    ]
+
+
+def test_what_a_refusal_suggests_runs_and_the_check_can_be_skipped() -> None:
+    """Each suggestion of the Kinova's refusal is accepted, and its run (field on, the
+    scenario's 2 s) settles; the plain value at the bound itself (1.5) is accepted by the check
+    but is no margin."""
+    with pytest.raises(ScenarioError) as info:
+        build_run(load_scenario(KINOVA, ["controller.K_theta=5"]))
+    for sets in _suggestions(str(info.value)):
+        summary = run_scenario(load_scenario(KINOVA, sets.split("; "))).summary
+        assert summary["status"] == "ok", (sets, summary["error"])
+        assert summary["max_tracking_error_after_settle_m"] < 1e-3, sets
+    build_run(load_scenario(KINOVA, ["controller.K_theta=1.5"]))  # (below the bound at q0)
     with pytest.raises(ScenarioError, match=r"controller\.K_theta = 1\.6: unstable"):
         build_run(load_scenario(KINOVA, ["controller.K_theta=1.6"]))
     build_run(load_scenario(KINOVA, ["controller.K_theta=5", "controller.check_gains=false"]))
+
+
+def test_a_rate_at_the_bound_is_refused_and_said_so() -> None:
+    """dt R = 2 is the bound itself: refused, and the message does not read "2 > 2"."""
+    with pytest.raises(ScenarioError) as info:
+        build_run(load_scenario(KINOVA, ["controller.K_theta={ rate = 2000 }"]))
+    message = str(info.value)
+    assert "(dt·λmax(Ξ⁻¹K_theta) = 2 at the bound 2); use { rate = 1000 } or less" in message
+    with pytest.raises(ScenarioError, match=r"= 2\.001 > 2\); use \{ rate = 1000 \} or less"):
+        build_run(load_scenario(KINOVA, ["controller.K_theta={ rate = 2001 }"]))
 
 
 def test_the_bound_is_sharp_on_the_kinova() -> None:

@@ -11,7 +11,9 @@ first-order loops alone:
 
 each stable exactly when every eigenvalue lambda of the gain matrix satisfies dt lambda < 2
 (|1 - dt lambda| < 1): :data:`BOUND` = 2. Above it the mode flips sign and grows every tick;
-below about 1 it decays without overshoot. ``tests/test_gains_check.py`` runs the Kinova just
+below about 1 it decays without overshoot. A refusal suggests values that give :data:`SAFE`
+= 1, half the bound: the check looks at two configurations, and the inertias along a run
+differ. ``tests/test_gains_check.py`` runs the Kinova just
 above and just below the K_theta bound: the first diverges within a few hundred ticks, the
 second settles.
 
@@ -47,10 +49,14 @@ from vffnull.dynamics import (
 from vffnull.errors import ScenarioError, SingularityError
 from vffnull.model.robot import Robot
 
-__all__ = ["BOUND", "LABELS", "StabilityEstimate", "check_gains", "estimate_stability"]
+__all__ = ["BOUND", "LABELS", "SAFE", "StabilityEstimate", "check_gains", "estimate_stability"]
 
 #: dt * lambda_max of a first-order loop under a zero-order hold must stay below this
 BOUND = 2.0
+#: the figure that a refusal's suggestions aim at: half the bound, a margin for the inertias
+#: along the run, which differ from those at q0 and q_rest where the check looks (on the
+#: Kinova a K_theta at the bound at q0 diverged after 1 s; at half of it the run settles)
+SAFE = 1.0
 #: the spectral radius of a sampled loop may exceed 1 by this much (a neutral mode: Kv = 0)
 _RADIUS_TOLERANCE = 1e-9
 
@@ -203,29 +209,34 @@ def _gain_message(
     max_rate_hz: float = math.inf,
 ) -> str:
     key, figure, est = problem
-    shrink = BOUND / figure  # the factor that brings the figure to the bound
+    shrink = SAFE / figure  # the factor that brings the figure to SAFE
     rate = {"Kp": gains.Kp_rate, "K_theta": gains.K_theta_rate}.get(key, 0.0)
     matrix = {"Ks": gains.Ks, "Kp": gains.Kp, "K_theta": gains.K_theta}[key]
     diag = np.diag(matrix) if matrix.size else np.zeros(0)
+    margin = f" (a figure of {SAFE:g}, for a margin)"
     if rate:
-        use = f"use {{ rate = {_num(_floor2(rate * shrink))} }} or less"
+        use = f"use {{ rate = {_num(_floor2(rate * shrink))} }} or less{margin}"
     elif diag.size and np.all(diag == diag[0]) and np.count_nonzero(matrix - np.diag(diag)) == 0:
-        use = f"use {key} <= {_num(_floor2(float(diag[0]) * shrink))}"
+        use = f"use {key} <= {_num(_floor2(float(diag[0]) * shrink))}{margin}"
     else:
-        use = f"scale {key} by {_num(_floor2(shrink))} or less"
+        use = f"scale {key} by {_num(_floor2(shrink))} or less{margin}"
     if key in ("Kp", "K_theta") and not rate:
         slowest = est.slowest_s_rate if key == "Kp" else est.slowest_theta_rate
         suggested = min(_floor2(slowest), _floor2(0.25 * BOUND / est.period))
         use += f", or {{ rate = {_num(max(suggested, 1.0))} }}"
-    needed = _ceil2(rate_hz * figure / BOUND)
+    needed = _ceil2(rate_hz * figure / SAFE)
     faster = (
         f"or a higher rate_hz (>= {_num(needed)} Hz)"
         if needed <= max_rate_hz
         else f"no allowed rate_hz (at most {max_rate_hz:g} Hz) holds it"
     )
+    shown = f"{figure:.2g}"
+    if float(shown) <= BOUND:  # (just over the bound, or at it: enough digits to tell)
+        shown = f"{figure:.6g}"
+    versus = f"> {BOUND:g}" if float(shown) > BOUND else f"at the bound {BOUND:g}"
     return (
         f"controller.{key} = {written.get(key, '?')}: unstable at {rate_hz:g} Hz on this robot "
-        f"({LABELS[key]} = {figure:.2g} > {BOUND:g}); {use}, {faster}"
+        f"({LABELS[key]} = {shown} {versus}); {use}, {faster}"
     )
 
 
@@ -259,7 +270,7 @@ def check_gains(
     Raises:
         ScenarioError: A figure at or above :data:`BOUND`, or a sampled loop whose spectral
             radius exceeds 1; the message names the gain, its value, the figure, the bound
-            and the largest stable value.
+            and values with a margin (:data:`SAFE`): the gain, a rate, a control rate.
     """
     period = 1.0 / rate_hz
     estimates = []
