@@ -145,7 +145,8 @@ def render_figures(
         finally:
             plt.close(fig)
 
-    with plt.rc_context(STYLE):
+    with plt.rc_context():
+        plt.rcParams.update(STYLE)
         for i, name in enumerate(s.axes):
             fig, ax = plt.subplots(figsize=_SINGLE_SIZE, layout="constrained")
             _plot_task(ax, s, i)
