@@ -117,8 +117,7 @@ def test_the_log_axis_has_readable_labels() -> None:
 
     series = make_series()
     series["x"] = series["x_ref"] + np.exp(-4.0 * series["t"])[:, None]  # 1 to 1e-7 m
-    with plt.rc_context():
-        plt.rcParams.update(STYLE)
+    with plt.rc_context(STYLE):
         fig, ax = plt.subplots()
         try:
             _plot_error_log(ax, _Series(series, "xy"))

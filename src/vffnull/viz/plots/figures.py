@@ -25,11 +25,12 @@ from vffnull.viz.plots.series import _Series
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+    from matplotlib.typing import RcKeyType
 
 __all__ = ["FIGURE_DPI", "render_figures", "save_figures"]
 
 #: the figures' matplotlib settings
-STYLE: dict[str, Any] = {
+STYLE: dict[RcKeyType, Any] = {
     "font.size": 11,
     "axes.titlesize": 12,
     "axes.labelsize": 11,
@@ -145,8 +146,7 @@ def render_figures(
         finally:
             plt.close(fig)
 
-    with plt.rc_context():
-        plt.rcParams.update(STYLE)
+    with plt.rc_context(STYLE):
         for i, name in enumerate(s.axes):
             fig, ax = plt.subplots(figsize=_SINGLE_SIZE, layout="constrained")
             _plot_task(ax, s, i)
