@@ -127,6 +127,24 @@ def test_locked_values_are_honoured() -> None:
     )
 
 
+def test_a_joint_of_the_chain_can_be_locked() -> None:
+    """A locked joint of the chain leaves it, fixed at its value: the reduced arm's tip is the
+    full arm's with that joint at that value."""
+    full = load_robot(PLANAR_URDF, "ee", "xy")
+    reduced = load_robot(PLANAR_URDF, "ee", "xy", locked={"joint2": -0.7})
+    assert full.joint_names == ("joint1", "joint2", "joint3", "joint4")
+    assert reduced.joint_names == ("joint1", "joint3", "joint4")
+    assert reduced.locked["joint2"] == -0.7
+    q_red = np.array([0.3, 0.9, -0.4])
+    q_full = np.array([0.3, -0.7, 0.9, -0.4])
+    x_red = TermsComputer(reduced).compute(q_red, np.zeros(3)).tip_position
+    x_full = TermsComputer(full).compute(q_full, np.zeros(4)).tip_position
+    np.testing.assert_allclose(x_red, x_full, atol=1e-12)
+    # locking one more leaves n = m: not redundant, which is said
+    with pytest.raises(ModelError, match="not redundant"):
+        load_robot(PLANAR_URDF, "ee", "xy", locked={"joint2": 0.0, "joint3": 0.0})
+
+
 def test_configuration_round_trip(robot_case) -> None:
     robot = robot_case.robot
     rng = np.random.default_rng(7)

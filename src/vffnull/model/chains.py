@@ -151,7 +151,7 @@ def mimic_on_chain(
             taken.append(j)
             continue
         m = mimics[name]
-        where = "also on the chain" if m.master in on_chain else "locked"
+        where = "also on the chain" if m.master in on_chain and m.master not in locked else "locked"
         joint_frame = full.getFrameId(name, pin.FrameType.JOINT)
         before = full.frames[full.frames[joint_frame].parentFrame].name
         raise ModelError(

@@ -295,11 +295,7 @@ def _reduce(
                 f"{path}: joint {full.names[jid]!r} is a {kind}: vffnull controls fixed-base "
                 "serial arms with revolute, continuous and prismatic joints"
             )
-    chain = compute_chain(full, tip_frame)
-    taken = mimic_on_chain(full, chain, parts.mimics, locked_values, path, tip)
-    chain = [j for j in chain if j not in taken]
     joint_names = list(full.names)[1:]
-    chain_names = {full.names[j] for j in chain}
     for name in locked_values:
         if name not in joint_names:
             raise ModelError(
@@ -307,12 +303,10 @@ def _reduce(
                 f"joints: {', '.join(joint_names)}",
                 argument="locked",
             )
-        if name in chain_names:
-            raise ModelError(
-                f"{path}: joint {name!r} lies on the chain to {tip!r} and cannot be locked; "
-                "choose a tip before it or a URDF without it",
-                argument="locked",
-            )
+    chain = compute_chain(full, tip_frame)
+    taken = mimic_on_chain(full, chain, parts.mimics, locked_values, path, tip)
+    # a locked joint of the chain is taken off it too (fixed at its value, as one off the chain)
+    chain = [j for j in chain if j not in taken and full.names[j] not in locked_values]
     q_ref = pin.neutral(full)
     to_lock = [j for j in range(1, full.njoints) if j not in chain]
     locked_report: dict[str, float] = {}
