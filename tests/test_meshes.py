@@ -454,14 +454,18 @@ position = [2.0, 0.0, 0.5]
     ("key", "expected"), [("", ["link01", "link05"]), ('geometry = "visual"', [])]
 )
 def test_the_summary_lists_links_without_collision(
-    tmp_path: Path, key: str, expected: list[str]
+    tmp_path: Path, key: str, expected: list[str], caplog: pytest.LogCaptureFixture
 ) -> None:
+    """... and the load warns of them only when the field does not measure the visual meshes."""
     path = tmp_path / "z1.toml"
     path.write_text(Z1_SCENARIO % key, encoding="utf-8")
     scenario = load_scenario(path)
     assert scenario.field.geometry == ("visual" if key else "collision")
     assert scenario.raw["field"]["geometry"] == scenario.field.geometry
-    run = build_run(scenario)
+    with caplog.at_level(logging.WARNING, logger="vffnull.model"):
+        run = build_run(scenario)
+    warned = [r.getMessage() for r in caplog.records if "no collision geometry" in r.getMessage()]
+    assert len(warned) == (0 if key else 1), warned
     result = simulate_run(run)
     summary = compute_summary(run, result)
     assert summary["links_without_collision"] == expected

@@ -92,7 +92,13 @@ def build_run(
     try:
         if robot is None:
             robot = load_robot(
-                source, spec.tip, spec.task, locked=spec.locked, package_dirs=spec.package_dirs
+                source,
+                spec.tip,
+                spec.task,
+                locked=spec.locked,
+                package_dirs=spec.package_dirs,
+                # (the field measuring the visual meshes, links without collision are measured)
+                warn_missing_collision=scenario.field.geometry != "visual",
             )
     except ModelError as exc:
         # name the scenario key at fault: robot.tip, robot.task, robot.locked or the robot itself

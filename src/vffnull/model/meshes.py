@@ -214,6 +214,8 @@ def prepare_collision_geometry(
     collision_model: pin.GeometryModel,
     visual_model: pin.GeometryModel,
     source: object = "",
+    *,
+    warn: bool = True,
 ) -> GeometryReport:
     """Clean a robot's collision meshes (in place) and warn of links without collision geometry.
 
@@ -222,10 +224,11 @@ def prepare_collision_geometry(
         collision_model: Its collision geometry (meshes replaced in it when cleaned).
         visual_model: Its visual geometry (read only).
         source: The URDF, for messages.
+        warn: Log the links without collision geometry (a warning).
 
     Returns:
         The meshes cleaned and the links without collision geometry (logged: the cleaning at
-        info level, the links as a warning of the ``vffnull.model`` logger).
+        info level, the links as a warning of the ``vffnull.model`` logger if ``warn``).
 
     Raises:
         ModelError: A collision mesh has no triangle of nonzero area.
@@ -242,7 +245,7 @@ def prepare_collision_geometry(
             where, c.link, c.name, c.path, c.merged, c.dropped, c.triangles,
         )  # fmt: skip
     missing = links_without_collision(model, collision_model, visual_model)
-    if missing:
+    if missing and warn:
         _LOG.warning(
             "%s%d moving link(s) have visual but no collision geometry, which the force field "
             'ignores: %s; set field.geometry = "visual" to measure their visual meshes',

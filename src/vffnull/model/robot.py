@@ -220,6 +220,7 @@ def load_robot(
     *,
     locked: Mapping[str, float] | None = None,
     package_dirs: Sequence[str | os.PathLike[str]] = (),
+    warn_missing_collision: bool = True,
 ) -> Robot:
     """Build a :class:`Robot` from a URDF path or an example-robot-data name.
 
@@ -231,6 +232,8 @@ def load_robot(
         locked: Values for joints off the chain ([rad] or [m]); the others are locked at their
             neutral value.
         package_dirs: Extra folders for ``package://`` mesh paths.
+        warn_missing_collision: Warn of moving links with visual but no collision geometry
+            (False when the field measures the visual meshes, ``field.geometry = "visual"``).
 
     Returns:
         The reduced, validated robot model.
@@ -249,7 +252,7 @@ def load_robot(
     description = check_urdf(path, dirs)
     full, collision, visual = read_urdf(path, dirs, description)
     parts = _Parts(full, collision, visual, path, os.fspath(source), description.mimics)
-    return _reduce(parts, tip, the_task, dict(locked or {}), dirs)
+    return _reduce(parts, tip, the_task, dict(locked or {}), dirs, warn_missing_collision)
 
 
 class _Parts(NamedTuple):
@@ -284,7 +287,12 @@ def _joints_renamed_apart(full: pin.Model, to_lock: Sequence[int]) -> pin.Model:
 
 
 def _reduce(
-    parts: _Parts, tip: str, task: Task, locked_values: dict[str, float], dirs: list[Path]
+    parts: _Parts,
+    tip: str,
+    task: Task,
+    locked_values: dict[str, float],
+    dirs: list[Path],
+    warn_missing_collision: bool = True,
 ) -> Robot:
     full, path = parts.full, parts.path
     tip_frame = find_frame(full, tip, path, parts.source)
@@ -348,7 +356,7 @@ def _reduce(
             "or fewer task components",
             argument="tip",
         )
-    prepare_collision_geometry(model, collision_r, visual_r, path)
+    prepare_collision_geometry(model, collision_r, visual_r, path, warn=warn_missing_collision)
     joints = tuple(describe_joint(model, j) for j in range(1, model.njoints))
     robot = Robot(
         name=model.name or path.stem,
