@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import mujoco
@@ -132,6 +133,27 @@ def test_mass_matrix_and_bias_agree(name: str, panda: Robot, spatial: Robot) -> 
         worst_b = max(worst_b, np.abs(plant.compute_bias(state.q, state.v) - b).max())
     print(f"{name}: max |M difference| {worst_m:.1e}, max |bias difference| {worst_b:.1e}")
     assert worst_m <= 1e-12 and worst_b <= 1e-12
+
+
+def test_static_links_lose_their_inertia_and_bad_moving_ones_are_named() -> None:
+    """tiago's antennas, fixed to its base, have inertias MuJoCo refuses: a static link's
+    inertia is dropped (it adds nothing to the controlled joints' dynamics) and the plants agree;
+    pr2's sensor mount rides on the torso's prismatic joint of the chain: refused, naming it."""
+    tiago = load_robot("tiago", "arm_7_link", "xyz")
+    text = compute_mujoco_urdf(tiago)
+    links = {link.get("name"): link for link in ET.fromstring(text).iter("link")}
+    assert links["base_antenna_left_link"].find("inertial") is None
+    assert links["arm_7_link"].find("inertial") is not None
+    plant = MujocoPlant(tiago)
+    for state in random_states(tiago, 5, "mujoco tiago", v_scale=2.0):
+        M, b = mass_and_bias(tiago, state.q, state.v)
+        assert np.abs(plant.compute_mass_matrix(state.q) - M).max() <= 1e-12
+        assert np.abs(plant.compute_bias(state.q, state.v) - b).max() <= 1e-12
+    with pytest.raises(ModelError) as info:
+        MujocoPlant(load_robot("pr2", "r_gripper_tool_frame", "xyz"))
+    message = str(info.value)
+    assert "'sensor_mount_link'" in message and 'sim.plant = "pinocchio"' in message
+    assert "\n" not in message
 
 
 def test_continuous_joint_maps_and_stays_on_the_circle(spatial: Robot) -> None:

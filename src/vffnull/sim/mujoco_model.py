@@ -11,7 +11,11 @@ before MuJoCo reads it (:func:`compute_mujoco_urdf`):
   becomes a fixed joint whose origin includes its locked value: the same rigid body that
   Pinocchio's reduced model fuses, so MuJoCo's joints are exactly the controlled joints;
 - the compiler keeps fixed links as bodies of their own (``fusestatic="false"``) and takes no
-  inertia from geometry (``inertiafromgeom="false"``).
+  inertia from geometry (``inertiafromgeom="false"``);
+- the ``<inertial>`` of a static link (one that no controlled joint moves: the base and what
+  is fixed or locked to it) is dropped: it adds nothing to the dynamics of the controlled
+  joints, and MuJoCo refuses inertias that Pinocchio takes (tiago's antennas, pr2's sensor
+  mount: not positive definite).
 
 :class:`JointMap` resolves the joints by name once: Pinocchio's q (nq, with (cos, sin) for a
 continuous joint) and v (nv) against MuJoCo's qpos (one angle per hinge) and qvel.
@@ -58,6 +62,26 @@ def _locked_origin(joint: ET.Element, value: float) -> tuple[str, str]:
     )
 
 
+def _moving_links(root: ET.Element, controlled: set[str]) -> set[str]:
+    """The links of a URDF that a joint of ``controlled`` moves (their path to the root crosses
+    one)."""
+    parent = {}  # child link: (joint name, parent link)
+    for joint in root.iter("joint"):
+        child, up = joint.find("child"), joint.find("parent")
+        if child is not None and up is not None:
+            parent[child.get("link", "")] = (joint.get("name", ""), up.get("link", ""))
+    moving: set[str] = set()
+    for link in parent:
+        seen, node = set(), link
+        while node in parent and node not in seen:  # (a malformed loop ends the walk)
+            seen.add(node)
+            joint, node = parent[node]
+            if joint in controlled:
+                moving.add(link)
+                break
+    return moving
+
+
 def compute_mujoco_urdf(robot: Robot) -> str:
     """The URDF text of the robot's MuJoCo plant (module docstring: what changes).
 
@@ -68,9 +92,13 @@ def compute_mujoco_urdf(robot: Robot) -> str:
         root = ET.parse(robot.urdf).getroot()
     except (OSError, ET.ParseError) as exc:
         raise ModelError(f"{robot.urdf}: cannot read the URDF for MuJoCo: {exc}") from exc
+    moving = _moving_links(root, set(robot.joint_names))
     for link in root.iter("link"):
         for tag in ("visual", "collision"):
             for element in link.findall(tag):
+                link.remove(element)
+        if link.get("name") not in moving:
+            for element in link.findall("inertial"):
                 link.remove(element)
     for joint in root.iter("joint"):
         name = joint.get("name", "")

@@ -88,7 +88,13 @@ class MujocoPlant:
         try:
             model = mujoco.MjModel.from_xml_string(compute_mujoco_urdf(robot))
         except ValueError as exc:
-            raise ModelError(f"{robot.urdf}: MuJoCo cannot compile the URDF: {exc}") from exc
+            why = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+            if "inertia" in why:  # (of a moving link: a static link's inertia is dropped)
+                why += (
+                    "; that link's inertia in the URDF is not a physical one, which Pinocchio "
+                    'takes as it is and MuJoCo refuses: use sim.plant = "pinocchio"'
+                )
+            raise ModelError(f"{robot.urdf}: MuJoCo cannot compile the URDF: {why}") from exc
         self.robot = robot
         self.map = JointMap.build(robot, model, mujoco)
         dof = self.map.dof
