@@ -65,14 +65,15 @@ def _locked_origin(joint: ET.Element, value: float) -> tuple[str, str]:
 def _moving_links(root: ET.Element, controlled: set[str]) -> set[str]:
     """The links of a URDF that a joint of ``controlled`` moves (their path to the root crosses
     one)."""
-    parent = {}  # child link: (joint name, parent link)
-    for joint in root.iter("joint"):
-        child, up = joint.find("child"), joint.find("parent")
+    parent: dict[str, tuple[str, str]] = {}  # child link: (joint name, parent link)
+    for element in root.iter("joint"):
+        child, up = element.find("child"), element.find("parent")
         if child is not None and up is not None:
-            parent[child.get("link", "")] = (joint.get("name", ""), up.get("link", ""))
+            parent[child.get("link", "")] = (element.get("name", ""), up.get("link", ""))
     moving: set[str] = set()
     for link in parent:
-        seen, node = set(), link
+        seen: set[str] = set()
+        node = link
         while node in parent and node not in seen:  # (a malformed loop ends the walk)
             seen.add(node)
             joint, node = parent[node]
