@@ -17,6 +17,7 @@ import dataclasses
 import io
 import os
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -187,6 +188,41 @@ def test_step_names_bad_obstacle_arrays(case1) -> None:
             c.step(q, v, *ref, bad)
     with pytest.raises(StateError, match="obstacle_positions"):
         c.step(q, v, *ref, np.array([[np.nan, 0.0, 0.0]]))
+
+
+@pytest.mark.parametrize(
+    ("argument", "value", "found"),
+    [
+        ("x_r", ["3.2", "1.8"], "strings"),
+        ("x_r", [True, True], "booleans"),
+        ("dx_r", [1j, 0.0], "complex numbers"),
+        ("ddx_r", np.ma.masked_array([0.0, 0.0], [0, 1]), "a masked array"),
+        ("f_hat", np.array(["0", "0"]), "strings"),
+        ("q", np.ma.masked_array([0.7, 0.0, -1.5, 0.0], [0, 1, 0, 0]), "a masked array"),
+        ("v", np.zeros(4, dtype=bool), "booleans"),
+        ("obstacle_positions", [["1.8", "2.1", "0"]], "strings"),
+        ("obstacle_positions", np.array([[True, False, True]]), "booleans"),
+        ("obstacle_positions", np.array([[1j, 0, 0]]), "complex numbers"),
+        ("obstacle_positions", np.ma.masked_array(np.zeros((1, 3)), [[0, 1, 0]]), "masked"),
+    ],
+)
+def test_step_refuses_what_is_not_real_numbers(case1, argument: str, value, found: str) -> None:
+    """Of the right shape, but not real numbers (or a mask that numpy would drop): refused,
+    naming the argument, never read as numbers."""
+    args = {
+        "q": case1.q0,
+        "v": np.zeros(4),
+        "x_r": np.array([3.2, 1.8]),
+        "dx_r": np.zeros(2),
+        "ddx_r": np.zeros(2),
+        "obstacle_positions": np.array([[1.8, 2.1, 0.0]]),
+        "f_hat": None,
+    }
+    args[argument] = value
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # (not a ComplexWarning either)
+        with pytest.raises(StateError, match=rf"{argument}.*{found}"):
+            case1.controller.step(**args)
 
 
 def test_a_term_of_the_wrong_shape_is_named(case1) -> None:

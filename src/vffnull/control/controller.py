@@ -285,7 +285,7 @@ class Controller:
     def _task_vector(self, value: Any, what: str, unit: str) -> np.ndarray:
         m = self.robot.task.dim
         if (
-            isinstance(value, np.ndarray)
+            type(value) is np.ndarray  # (a masked array is refused by check_vector)
             and value.dtype is _F64
             and value.shape == (m,)
             and all_finite(value, value)
@@ -301,12 +301,24 @@ class Controller:
         """x_r, dx_r, ddx_r and f_hat (zero if None) as the rows of one (4, m) array, of the
         right shape (their finiteness is checked with the law: see :meth:`step`)."""
         f = self._zero_m if f_hat is None else f_hat
-        try:
-            task = np.array((x_r, dx_r, ddx_r, f), dtype=float)
-        except (TypeError, ValueError):
-            task = None
-        if task is not None and task.shape == self._task_shape:
-            return task
+        # the fast path takes plain float64 arrays only: a list, another dtype (booleans,
+        # strings, complex numbers) or a masked array is checked argument by argument
+        if (
+            type(x_r) is np.ndarray
+            and type(dx_r) is np.ndarray
+            and type(ddx_r) is np.ndarray
+            and type(f) is np.ndarray
+            and x_r.dtype is _F64
+            and dx_r.dtype is _F64
+            and ddx_r.dtype is _F64
+            and f.dtype is _F64
+        ):
+            try:
+                task = np.array((x_r, dx_r, ddx_r, f))
+            except ValueError:  # (ragged)
+                task = None
+            if task is not None and task.shape == self._task_shape:
+                return task
         return np.array(self._checked_task_input(x_r, dx_r, ddx_r, f_hat))
 
     def _checked_task_input(

@@ -80,6 +80,8 @@ def user_torque(
     where = f"null-space term {name!r}: its torque must be {n} finite numbers [N m], one per joint"
     if isinstance(value, str | bytes) or value is None:
         raise TermError(f"{where}, got {type(value).__name__}")
+    if isinstance(value, np.ma.MaskedArray):  # (np.asarray would drop its mask)
+        raise TermError(f"{where}, got a masked array (fill its masked entries)")
     try:
         array = np.asarray(value)
         if array.dtype.kind not in "fiu":

@@ -147,8 +147,8 @@ def _finite_pair(q: object, v: object, nq: int, nv: int) -> bool:
     """Fast check: q and v native float64 vectors of sizes nq and nv with finite entries (any
     other input, even a valid one, takes ``check_vector``'s slower path)."""
     return (
-        isinstance(q, np.ndarray)
-        and isinstance(v, np.ndarray)
+        type(q) is np.ndarray  # (exactly: a masked array, a subclass, takes the checked path)
+        and type(v) is np.ndarray
         and q.dtype is _F64
         and v.dtype is _F64
         and q.shape == (nq,)

@@ -22,7 +22,7 @@ from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
 from vffnull.field.pairs import BOUND, EXACT
 from vffnull.field.params import FieldParams
-from vffnull.field.positions import POSITION_MAX, out_of_range, positions_error
+from vffnull.field.positions import POSITION_MAX, out_of_range, positions_error, real_positions
 from vffnull.field.result import NO_PAIRS_READ, FieldResult, StepPairs
 from vffnull.kernel import field_forces, select_pairs
 from vffnull.model.robot import Robot
@@ -33,6 +33,7 @@ __all__ = ["ForceField"]
 # the package's logger name (contact warnings are reported as "vffnull.field")
 _LOG = logging.getLogger("vffnull.field")
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_F64 = np.dtype(np.float64)
 _MIN_DISTANCE = operator.attrgetter("min_distance")
 # a hull distance above eta0 + this margin [m] proves the mesh distance is beyond eta0
 _HULL_MARGIN = 1e-6
@@ -213,10 +214,10 @@ class ForceField:
                 :class:`~vffnull.field.positions.PositionsError`); ``data`` is not of this
                 field's model.
         """
-        try:
-            positions = np.array(obstacle_positions, dtype=float)  # (the result's own copy)
-        except (TypeError, ValueError):
-            raise positions_error(obstacle_positions, self._obstacle_names) from None
+        if type(obstacle_positions) is np.ndarray and obstacle_positions.dtype is _F64:
+            positions = obstacle_positions.copy()  # (the result's own copy)
+        else:  # (a list, integers; booleans, strings, complex or masked arrays are refused)
+            positions = real_positions(obstacle_positions, self._obstacle_names)
         if positions.shape != self._positions_shape:
             raise positions_error(obstacle_positions, self._obstacle_names)
         # (the norm of every coordinate together is within the bound only if each is finite

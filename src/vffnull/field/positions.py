@@ -9,7 +9,9 @@ import numpy as np
 from vffnull.errors import StateError
 from vffnull.obstacles.obstacle import POSITION_MAX
 
-__all__ = ["POSITION_MAX", "PositionsError", "out_of_range", "positions_error"]
+__all__ = ["POSITION_MAX", "PositionsError", "out_of_range", "positions_error", "real_positions"]
+
+_KINDS = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "objects"}
 
 
 class PositionsError(StateError):
@@ -20,6 +22,32 @@ class PositionsError(StateError):
 def out_of_range(positions: np.ndarray) -> bool:
     """Whether an entry of ``positions`` (O, 3) [m] is not finite or beyond POSITION_MAX."""
     return not bool(np.all(np.abs(positions) <= POSITION_MAX))
+
+
+def real_positions(obstacle_positions: object, names: Sequence[str]) -> np.ndarray:
+    """``obstacle_positions`` as a new float array, if it holds real numbers (its shape and
+    values are checked by the caller).
+
+    Raises:
+        PositionsError: A masked array, booleans, strings, complex numbers or other objects
+            (the message names the argument and the obstacles).
+    """
+    rows = "one row of x, y, z [m] per obstacle, in order: " + (", ".join(names) or "none")
+    if isinstance(obstacle_positions, np.ma.MaskedArray):
+        raise PositionsError(f"obstacle_positions is a masked array; give plain numbers ({rows})")
+    try:
+        kind = np.asarray(obstacle_positions).dtype.kind
+    except (TypeError, ValueError):
+        kind = "O"
+    if kind not in "fiu":
+        raise PositionsError(
+            f"obstacle_positions: expected real numbers, got {_KINDS.get(kind, kind)}: "
+            f"{obstacle_positions!r} ({rows})"
+        )
+    try:
+        return np.array(obstacle_positions, dtype=float)
+    except (TypeError, ValueError):
+        raise positions_error(obstacle_positions, names) from None
 
 
 def positions_error(obstacle_positions: object, names: Sequence[str]) -> PositionsError:
