@@ -9,6 +9,7 @@ names what is wrong (or, inside a run, end it with that message and keep its log
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from vffnull.model.state import check_vector
 ROOT = Path(__file__).resolve().parent.parent
 REF = (np.array([3.0, 1.0]), np.zeros(2), np.zeros(2))
 DISK = np.array([[1.8, 2.1, 0.0]])
+OTHER = vffnull.Obstacle("ball", "sphere", vffnull.Trajectory.constant([1.8, 2.1, 0.0]), radius=0.2)
 
 
 @pytest.fixture()
@@ -170,9 +172,17 @@ def test_an_overflowing_torque_is_an_error(case1) -> None:
         ({"duration": float("nan")}, r"duration \[s\] must be a finite number >= 0"),
         ({"duration": -1.0}, r"duration \[s\] must be a finite number >= 0"),
         ({"control_period": 0.0}, r"control_period \[s\] must be a finite number > 0"),
-        ({"substeps": 0}, r"substeps must be a whole number >= 1"),
-        ({"substeps": -1}, r"substeps must be a whole number >= 1"),
-        ({"log_every": 0}, r"log_every must be a whole number >= 1"),
+        ({"substeps": 0}, r"substeps must be a whole number in \[1, 1,000\]"),
+        ({"substeps": -1}, r"substeps must be a whole number in \[1, 1,000\]"),
+        ({"substeps": 1001}, r"substeps must be a whole number in \[1, 1,000\]"),
+        ({"log_every": 0}, r"log_every must be a whole number in \[1, 10,000,000\]"),
+        # (a run that would never end: refused before the first tick, as a scenario's is)
+        ({"duration": 1e12}, r"is 1,000,000,000,000,000 control ticks, more than the limit"),
+        (
+            {"obstacles": [OTHER]},
+            r"obstacles\[0\] is 'ball' \(sphere, radius 0.2\), but the controller's field was "
+            r"built for 'disk' \(cylinder, radius 0.2, length 0.5\): pass run.obstacles",
+        ),
         ({"reference": [3.0, 1.0]}, r"reference must be a Trajectory"),
         ({"force": 3.0}, r"force must be a Trajectory"),
         ({"obstacles": []}, r"0 obstacle\(s\) given, but the controller's field was built for 1"),
@@ -190,6 +200,17 @@ def test_simulate_names_its_bad_arguments(case1, arguments, message) -> None:
     kwargs.update(arguments)
     with pytest.raises((ScenarioError, StateError), match=message):
         vffnull.simulate(case1.controller, **kwargs)
+
+
+def test_simulate_takes_the_fields_obstacles_on_another_path(case1) -> None:
+    """Same names, shapes and sizes, another path: accepted (the field measures its own)."""
+    far = vffnull.Trajectory.constant([9.0, 9.0, 0.0])
+    elsewhere = dataclasses.replace(case1.obstacles[0], trajectory=far)
+    result = vffnull.simulate(
+        case1.controller, case1.q0, case1.scenario.reference, [elsewhere], 0.002
+    )
+    assert result.status == "ok"
+    assert float(np.min(result.metrics.min_clearance_per_link)) > 5.0
 
 
 @pytest.mark.parametrize(

@@ -33,6 +33,7 @@ from vffnull.errors import ScenarioError
 from vffnull.obstacles.names import MAX_NAME_LENGTH, printable
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker
+from vffnull.sim.arguments import MAX_SUBSTEPS, MAX_TICKS
 
 __all__ = [
     "MAX_CHECK_SAMPLES",
@@ -50,9 +51,6 @@ __all__ = [
     "sample_times",
 ]
 
-#: The most control ticks of a run (``duration * controller.rate_hz``).
-MAX_TICKS = 10_000_000
-
 #: The lowest control rate [Hz].
 MIN_RATE_HZ = 1.0
 
@@ -61,9 +59,6 @@ MAX_RATE_HZ = 100_000.0
 
 #: The shortest plant step ``sim.dt`` [s].
 MIN_DT = 1e-6
-
-#: The most plant steps per control period.
-MAX_SUBSTEPS = 1000
 
 #: The deepest nesting of arrays and inline tables in a scenario (the file needs 3).
 MAX_NESTING = 16

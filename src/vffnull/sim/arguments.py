@@ -17,7 +17,14 @@ from vffnull.model.state import as_real, check_configuration
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 
-__all__ = ["check_simulation"]
+__all__ = ["MAX_SUBSTEPS", "MAX_TICKS", "check_simulation"]
+
+#: The most control ticks of a run (``duration / control_period``; a scenario's
+#: ``duration * controller.rate_hz``).
+MAX_TICKS = 10_000_000
+
+#: The most plant steps per control period.
+MAX_SUBSTEPS = 1000
 
 
 def _number(value: object, name: str, condition: str) -> float:
@@ -30,10 +37,17 @@ def _number(value: object, name: str, condition: str) -> float:
     return x
 
 
-def _count(value: object, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ScenarioError(f"simulate: {name} must be a whole number >= 1, got {value!r}")
+def _count(value: object, name: str, most: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= most:
+        raise ScenarioError(
+            f"simulate: {name} must be a whole number in [1, {most:,}], got {value!r}"
+        )
     return int(value)
+
+
+def _describe(o: Obstacle) -> str:
+    sizes = ", ".join(f"{k} {v}" for k, v in o.sizes().items())
+    return f"{o.name!r} ({o.shape}, {sizes})"
 
 
 def _trajectory(value: object, name: str, dim: int) -> None:
@@ -68,10 +82,17 @@ def check_simulation(
     """
     robot = controller.robot
     q = check_configuration(robot.model, q0, "simulate: q0")
-    _number(duration, "duration [s]", ">= 0")
-    _number(control_period, "control_period [s]", "> 0")
-    _count(substeps, "substeps")
-    _count(log_every, "log_every")
+    length = _number(duration, "duration [s]", ">= 0")
+    period = _number(control_period, "control_period [s]", "> 0")
+    ticks = length / period
+    if not ticks <= MAX_TICKS:
+        raise ScenarioError(
+            f"simulate: duration {length:g} s at control_period {period:g} s is {ticks:,.0f} "
+            f"control ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
+            f"{MAX_TICKS * period:g} s at this period"
+        )
+    _count(substeps, "substeps", MAX_SUBSTEPS)
+    _count(log_every, "log_every", MAX_TICKS)
     _number(settle_time, "settle_time [s]", ">= 0")
     _trajectory(reference, "reference", robot.task.dim)
     if force is not None:
@@ -92,4 +113,13 @@ def check_simulation(
             f"simulate: {len(obstacles)} obstacle(s) given, but the controller's field was "
             f"built for {len(field.obstacles)}: {names} (pass run.obstacles)"
         )
+    for i, o in enumerate(obstacles if field is not None else ()):
+        own = field.obstacles[i]  # type: ignore[union-attr]
+        if (o.name, o.shape, o.sizes()) != (own.name, own.shape, own.sizes()):
+            # (the field measures its own shapes: another one would be measured as its own)
+            raise ScenarioError(
+                f"simulate: obstacles[{i}] is {_describe(o)}, but the controller's field was "
+                f"built for {_describe(own)}: pass run.obstacles, or obstacles of the same "
+                "names, shapes and sizes (their paths may differ)"
+            )
     return np.array(q, dtype=float)
