@@ -17,7 +17,7 @@ import pytest
 
 import vffnull
 from vffnull.app.runner import simulate_run
-from vffnull.control.gains import Gains
+from vffnull.control.gains import Gains, Rate
 from vffnull.errors import ScenarioError, StateError, TermError
 from vffnull.model.state import check_vector
 
@@ -356,3 +356,73 @@ def test_a_ragged_input_is_a_state_error(case1) -> None:
     c = with_term(case1, Term(lambda ctx: [0.0, [1.0, 2.0], 0.0, 0.0]))
     with pytest.raises(TermError, match=r"null-space term 'mine'"):
         c.step(case1.q0, np.zeros(4), *REF, DISK)
+
+
+class _Term:
+    name = "t"
+
+    def torque(self, ctx):  # type: ignore[no-untyped-def]
+        return np.zeros(4)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda r: vffnull.build_run("paper_case1"), r"load it first, build_run\(vffnull\.load"),
+        (lambda r: vffnull.run_scenario("paper_case1"), r"run_scenario takes a Scenario or a Run"),
+        (lambda r: vffnull.build_run(None), r"build_run takes a Scenario, got NoneType"),
+        (lambda r: vffnull.build_run(r.scenario, robot="x"), r"robot must be a Robot"),
+        (lambda r: vffnull.build_run(r.scenario, extra_terms=_Term()), r"extra_terms must be a"),
+        (lambda r: vffnull.Controller(r.robot, None, r.q0), r"gains must be vffnull\.Gains"),
+        (
+            lambda r: vffnull.Controller(r.robot, r.controller.gains, r.q0, field="x"),
+            r"field must be vffnull\.ForceField",
+        ),
+        (
+            lambda r: vffnull.Controller(r.robot, r.controller.gains, r.q0, policy="damp"),
+            r"policy must be vffnull\.SingularityPolicy",
+        ),
+        (
+            lambda r: vffnull.Controller(r.robot, r.controller.gains, r.q0, extra_terms=_Term()),
+            r"extra_terms must be a list",
+        ),
+        (
+            lambda r: vffnull.Obstacle("o", "sphere", [0.0, 0.0, 0.0], radius=0.1),
+            r"obstacle 'o': trajectory must be a Trajectory",
+        ),
+        (
+            lambda r: vffnull.simulate(None, r.q0, r.scenario.reference, [], 0.01),
+            r"simulate: controller must be a Controller",
+        ),
+        (
+            lambda r: vffnull.scenario_from_dict(r.scenario.raw, base_dir=None),
+            r"base_dir must be a folder",
+        ),
+        (lambda r: r.scenario.with_package_dirs(None), r"takes a list of folders"),
+        (lambda r: r.scenario.with_package_dirs("/tmp"), r"with_package_dirs\(\[folder\]\)"),
+        (
+            lambda r: vffnull.Gains.from_values(2, 4, Ks=8.0, Kp="1", K_theta=1.0, Kv=1.0),
+            r"controller\.Kp: expected a number, a list of numbers or Rate\(R\), got '1'",
+        ),
+        (
+            lambda r: vffnull.Gains.from_values(2, 4, Ks=8.0, Kp=1.0, K_theta=True, Kv=1.0),
+            r"controller\.K_theta: expected a number",
+        ),
+        (
+            lambda r: vffnull.Gains.from_values(2, 4, Ks=8.0, Kp=1.0, K_theta=1.0, Kv=["2"] * 4),
+            r"controller\.Kv: expected a number",
+        ),
+        (
+            lambda r: vffnull.Gains.from_values(
+                2, 4, Ks=8.0, Kp=1.0, K_theta=1.0, Kv=Rate(2.0)
+            ),
+            r"controller\.Kv: expected a number, a list of numbers or Omega\(W\), got Rate",
+        ),
+        (lambda r: Rate(True), r"a gain's rate must be a number"),
+    ],
+)
+def test_arguments_of_the_wrong_kind_are_named(case1, call, message) -> None:
+    """A wrong kind of argument to the public API is a vffnull error that names it (not an
+    AttributeError or TypeError from inside, nor a failure at the first step)."""
+    with pytest.raises(ScenarioError, match=message):
+        call(case1)

@@ -87,6 +87,17 @@ def build_run(
             cannot hold at q0 or q_rest (:func:`vffnull.control.check_gains`), or a plant step
             too long for the URDF's joint dynamics.
     """
+    _check_scenario(scenario, "build_run", Scenario)
+    if not isinstance(extra_terms, list | tuple):
+        raise ScenarioError(
+            f"build_run: extra_terms must be a list of null-space terms, got "
+            f"{type(extra_terms).__name__} (pass terms as a list: extra_terms=[term])"
+        )
+    if robot is not None and not isinstance(robot, Robot):
+        raise ScenarioError(
+            f"build_run: robot must be a Robot of an earlier run (run.robot) or None, got "
+            f"{type(robot).__name__}"
+        )
     spec, src = scenario.robot, scenario.source
     source = str(spec.urdf) if spec.urdf is not None else str(spec.example_robot)
     try:
@@ -153,6 +164,17 @@ def build_run(
         torque_limit=torque_limit_for(scenario, robot),
     )
     return Run(scenario, robot, obstacles, field, controller, q0)
+
+
+def _check_scenario(scenario: object, caller: str, kinds: type | tuple[type, ...]) -> None:
+    """Refuse what is not a scenario (or a run), with what to do for a name or a path."""
+    if isinstance(scenario, kinds):
+        return
+    what = "a Scenario" if kinds is Scenario else "a Scenario or a Run"
+    hint = ""
+    if isinstance(scenario, str | Path):
+        hint = f": load it first, {caller}(vffnull.load_scenario({str(scenario)!r}))"
+    raise ScenarioError(f"{caller} takes {what}, got {type(scenario).__name__}{hint}")
 
 
 def _field_robot(robot: Robot, geometry: str, source: str) -> Robot:
@@ -224,6 +246,7 @@ def run_scenario(
         OutputError: The output folder cannot take the outputs, or a file could not be
             written (nothing of the new set is left then).
     """
+    _check_scenario(scenario, "run_scenario", (Scenario, Run))
     if out_dir is None or isinstance(out_dir, OutputFolder):
         return _run_into(scenario, out_dir, plots, replay, on_tick)
     with OutputFolder(out_dir) as folder:

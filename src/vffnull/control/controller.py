@@ -106,6 +106,22 @@ def _time(t: object) -> float:
     return x
 
 
+def _check_kinds(
+    robot: object, gains: object, field: object, policy: object, torque_limit: object
+) -> None:
+    """Refuse arguments of the wrong kind, naming them (rather than failing at a step)."""
+    kinds: tuple[tuple[str, object, type, str], ...] = (
+        ("robot", robot, Robot, "vffnull.load_robot(...)"),
+        ("gains", gains, Gains, "vffnull.Gains.from_values(...)"),
+        ("field", field, ForceField, "vffnull.ForceField(...) or None"),
+        ("policy", policy, SingularityPolicy, "vffnull.SingularityPolicy(...) or None"),
+        ("torque_limit", torque_limit, TorqueLimit, "a TorqueLimit or None"),
+    )
+    for name, value, kind, what in kinds:
+        if (value is not None or name in ("robot", "gains")) and not isinstance(value, kind):
+            raise ScenarioError(f"Controller: {name} must be {what}, got {type(value).__name__}")
+
+
 class Controller:
     """Task tracking with null-space terms (impedance, force field, your own).
 
@@ -140,6 +156,7 @@ class Controller:
         extra_terms: Sequence[NullSpaceTerm] = (),
         torque_limit: TorqueLimit | None = None,
     ) -> None:
+        _check_kinds(robot, gains, field, policy, torque_limit)
         self.robot = robot
         gains.check_for(robot.task.dim, robot.nv)
         self.gains = gains
@@ -153,12 +170,13 @@ class Controller:
             terms = [ImpedanceTerm(robot.model, self.q_rest, gains.Kv, gains.Kv_omega)]
             if field is not None:
                 terms.append(FieldTerm(field))
+        for given, what in ((terms, "terms"), (extra_terms, "extra_terms")):
+            if not isinstance(given, list | tuple):
+                raise ScenarioError(
+                    f"Controller: {what} must be a list of null-space terms, got "
+                    f"{type(given).__name__} (pass terms as a list: {what}=[term])"
+                )
         self.null_space_terms: tuple[NullSpaceTerm, ...] = (*terms, *extra_terms)
-        names = tuple(term.name for term in self.null_space_terms)
-        if len(set(names)) != len(names):
-            raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
-        self.term_names = names
-        self.torque_limit = torque_limit
         for term in self.null_space_terms:
             if not callable(getattr(term, "torque", None)) or not isinstance(
                 getattr(term, "name", None), str
@@ -167,6 +185,11 @@ class Controller:
                     f"a null-space term needs a str 'name' and a 'torque(ctx)' method, got "
                     f"{type(term).__name__} (pass terms as a list: extra_terms=[term])"
                 )
+        names = tuple(term.name for term in self.null_space_terms)
+        if len(set(names)) != len(names):
+            raise ScenarioError(f"null-space terms need unique names, got {list(names)}")
+        self.term_names = names
+        self.torque_limit = torque_limit
         # each term's call, resolved once: (name, evaluate for a reporting term else None,
         # torque, whether it is one of vffnull's own, whose outputs are trusted)
         self._calls = tuple(

@@ -30,6 +30,7 @@ import numpy as np
 
 from vffnull.dynamics import Decomposition
 from vffnull.errors import ScenarioError
+from vffnull.model.state import as_real
 
 __all__ = ["GAIN_MAX", "OMEGA_MAX", "RATE_MAX", "Gains", "Omega", "Rate"]
 
@@ -54,7 +55,8 @@ class Rate:
     rate: float
 
     def __post_init__(self) -> None:
-        ok = isinstance(self.rate, int | float) and math.isfinite(self.rate)
+        x = as_real(self.rate)  # (not a bool: Rate(True) is no rate)
+        ok = x is not None and math.isfinite(x)
         if not ok or not 0 < self.rate <= RATE_MAX:
             raise ScenarioError(
                 f"a gain's rate must be a number > 0 and <= {RATE_MAX:g} [1/s], got {self.rate!r}"
@@ -72,7 +74,8 @@ class Omega:
     omega: float
 
     def __post_init__(self) -> None:
-        ok = isinstance(self.omega, int | float) and math.isfinite(self.omega)
+        x = as_real(self.omega)
+        ok = x is not None and math.isfinite(x)
         if not ok or not 0 < self.omega <= OMEGA_MAX:
             raise ScenarioError(
                 f"a gain's omega must be a number > 0 and <= {OMEGA_MAX:g} [rad/s], got "
@@ -81,7 +84,17 @@ class Omega:
 
 
 def _diag(value: float | Sequence[float], size: int, name: str, strict: bool) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    kinds = {"Kp": "or Rate(R)", "K_theta": "or Rate(R)", "Kv": "or Omega(W)"}
+    what = f"controller.{name}: expected a number, a list of numbers {kinds.get(name, '')}"
+    if isinstance(value, Rate | Omega) or value is None or isinstance(value, str | bytes):
+        raise ScenarioError(f"{what.rstrip()}, got {value!r}")
+    try:
+        kind = np.asarray(value).dtype.kind
+        arr = np.atleast_1d(np.asarray(value, dtype=float)) if kind in "fiu" else None
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None:
+        raise ScenarioError(f"{what.rstrip()}, got {value!r}")
     if arr.size == 1:
         arr = np.full(size, float(arr[0]))
     if arr.shape != (size,):

@@ -64,6 +64,12 @@ class Obstacle:
             raise ScenarioError(
                 f"{where}: shape {self.shape!r}; valid shapes: {', '.join(shape_names())}"
             )
+        if not isinstance(self.trajectory, Trajectory):
+            raise ScenarioError(
+                f"{where}: trajectory must be a Trajectory (Trajectory.constant([x, y, z]), "
+                f"Trajectory.from_spec or Trajectory.from_callable), got "
+                f"{type(self.trajectory).__name__}"
+            )
         if self.trajectory.dim != 3:
             raise ScenarioError(f"{where}: position needs 3 components, got {self.trajectory.dim}")
         if self.trajectory.is_constant:

@@ -52,6 +52,11 @@ def scenario_from_dict(
             one that fails during the run (:class:`~vffnull.expressions.EvaluationError`).
     """
     c = Checker(source)
+    if not isinstance(base_dir, str | os.PathLike):
+        raise ScenarioError(
+            f"scenario_from_dict: base_dir must be a folder (str or Path), got "
+            f"{type(base_dir).__name__}"
+        )
     base_dir = Path(base_dir)
     limits.check_nesting(data, source)
     d = c.table(data, "", ROOT)

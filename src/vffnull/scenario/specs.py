@@ -8,7 +8,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
@@ -334,6 +334,11 @@ class Scenario:
         Raises:
             ScenarioError: A folder that does not exist.
         """
+        if isinstance(folders, str | bytes | os.PathLike) or not isinstance(folders, Iterable):
+            raise ScenarioError(
+                f"with_package_dirs takes a list of folders, got {type(folders).__name__}: "
+                f"{folders!r} (one folder: with_package_dirs([folder]))"
+            )
         added = []
         for folder in folders:
             path = Path(folder).expanduser().resolve()

@@ -80,6 +80,11 @@ def check_simulation(
         ScenarioError: Any other argument out of its range or of the wrong kind; obstacles
             that are not the controller's field's.
     """
+    if not isinstance(controller, Controller):
+        raise ScenarioError(
+            f"simulate: controller must be a Controller (run.controller), got "
+            f"{type(controller).__name__}"
+        )
     robot = controller.robot
     q = check_configuration(robot.model, q0, "simulate: q0")
     length = _number(duration, "duration [s]", ">= 0")
