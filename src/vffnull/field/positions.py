@@ -37,8 +37,8 @@ def real_positions(obstacle_positions: object, names: Sequence[str]) -> np.ndarr
         raise PositionsError(f"obstacle_positions is a masked array; give plain numbers ({rows})")
     try:
         kind = np.asarray(obstacle_positions).dtype.kind
-    except (TypeError, ValueError):
-        kind = "O"
+    except (TypeError, ValueError):  # (ragged: not an array of numbers at all)
+        raise positions_error(obstacle_positions, names) from None
     if kind not in "fiu":
         raise PositionsError(
             f"obstacle_positions: expected real numbers, got {_KINDS.get(kind, kind)}: "
