@@ -395,3 +395,36 @@ def test_a_previous_set_behind_a_symlinked_folder_is_not_read(tmp_path: Path) ->
     (tmp_path / "o" / "figures").symlink_to(keep)
     _run_ok(tmp_path, "o", "--no-plots")
     assert png.read_bytes().endswith(b"edited")
+
+
+SWEEP = Path(__file__).resolve().parent.parent / "scenarios" / "sweep_case1.toml"
+
+
+@pytest.mark.parametrize("command", ["sweep", "survey"])
+@pytest.mark.parametrize(
+    ("out", "fragment"),
+    [
+        ("afile", "exists and is not a folder"),
+        ("afile/sub", "is a file, not a folder"),
+        ("link", "symlink to nothing"),
+        ("/proc/vffnull-out", "holds no files"),
+        ("n" * 300, "too long"),
+        ("", "empty"),
+    ],
+)
+def test_a_sweeps_and_a_surveys_bad_out_is_one_line(
+    tmp_path: Path, command: str, out: str, fragment: str
+) -> None:
+    """As for a run: one error line, exit 2, no traceback, nothing written, and (the survey)
+    before its runs, so that no row is lost."""
+    (tmp_path / "afile").write_text("mine\n")
+    (tmp_path / "link").symlink_to(tmp_path / "nowhere")
+    args = (
+        ["sweep", str(SWEEP)]
+        if command == "sweep"
+        else ["survey", "--robots", "planar_4dof", "--duration", "0.05", "--quiet"]
+    )
+    proc = run(*args, "--out", out, cwd=tmp_path, timeout=120)
+    assert_user_error(proc, "--out", fragment)
+    assert (tmp_path / "afile").read_text() == "mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile", "link"]

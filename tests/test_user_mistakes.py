@@ -413,9 +413,7 @@ class _Term:
             r"controller\.Kv: expected a number",
         ),
         (
-            lambda r: vffnull.Gains.from_values(
-                2, 4, Ks=8.0, Kp=1.0, K_theta=1.0, Kv=Rate(2.0)
-            ),
+            lambda r: vffnull.Gains.from_values(2, 4, Ks=8.0, Kp=1.0, K_theta=1.0, Kv=Rate(2.0)),
             r"controller\.Kv: expected a number, a list of numbers or Omega\(W\), got Rate",
         ),
         (lambda r: Rate(True), r"a gain's rate must be a number"),

@@ -25,15 +25,21 @@ SHA-256 of each other file (``manifest``). A folder holds a complete set exactly
 from __future__ import annotations
 
 import contextlib
-import errno
 import fcntl
 import json
 import logging
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from vffnull.app.folders import (
+    OutputError,
+    check_folder_path,
+    create_folder,
+    probe_folder,
+    reason,
+    remove_folders,
+)
 from vffnull.app.previous_set import (
     SUMMARY_NAME,
     changed_files,
@@ -41,7 +47,6 @@ from vffnull.app.previous_set import (
     listed_files,
     real_folders,
 )
-from vffnull.errors import VffnullError
 from vffnull.viz.files import Content, WrittenFile, is_temp_name, write_atomic
 
 __all__ = ["SUMMARY_NAME", "OutputError", "OutputFolder", "listed_files"]  # (re-exported)
@@ -50,34 +55,6 @@ _LOG = logging.getLogger(__name__)
 
 
 _OUTPUT_DIRS = ("figures",)
-_PSEUDO_FILESYSTEMS = ("/proc", "/sys")
-_REASONS = {
-    errno.ENAMETOOLONG: "the name is too long",
-    errno.ENOTDIR: "a part of the path is a file, not a folder",
-    errno.EACCES: "permission denied",
-    errno.EPERM: "operation not permitted (immutable or protected folder?)",
-    errno.EROFS: "read-only file system",
-    errno.ENOSPC: "no space left on the device",
-    errno.EDQUOT: "disk quota exceeded",
-    errno.ELOOP: "too many levels of symbolic links",
-    errno.EEXIST: "a part of the path is a symlink to nothing or a file",
-}
-
-
-class OutputError(VffnullError):
-    """An output folder that cannot take a run's outputs, or a file that could not be written.
-
-    Attributes:
-        path: The folder or file at fault.
-    """
-
-    def __init__(self, message: str, *, path: str | os.PathLike[str]) -> None:
-        super().__init__(message)
-        self.path = Path(path)
-
-
-def _reason(exc: OSError) -> str:
-    return _REASONS.get(exc.errno or 0, exc.strerror or type(exc).__name__)
 
 
 def _is_ours(name: str) -> bool:
@@ -101,8 +78,6 @@ class OutputFolder:
     """
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
-        if not str(os.fspath(path)).strip():
-            raise OutputError("--out '': the folder name is empty", path=".")
         self.path = Path(path)
         self.created: list[Path] = []
         self.written: list[WrittenFile] = []
@@ -125,38 +100,16 @@ class OutputFolder:
         return OutputError(f"--out {self.path}: {reason}", path=self.path)
 
     def _check_path(self) -> None:
-        if "\0" in str(self.path):
-            raise self._fail("the folder name holds a NUL character")
-        try:
-            if self.path.is_symlink() and not self.path.exists():
-                raise self._fail("is a symlink to nothing")
-            if self.path.exists() and not self.path.is_dir():
-                raise self._fail("exists and is not a folder")
-            resolved = self.path.resolve()
-        except OSError as exc:
-            raise self._fail(_reason(exc)) from None
-        for top in _PSEUDO_FILESYSTEMS:
-            if resolved == Path(top) or Path(top) in resolved.parents:
-                raise self._fail(f"is under {top}, which holds no files")
+        check_folder_path(self.path)
 
     def _create(self) -> None:
-        missing = []
-        probe = self.path
-        try:
-            while not os.path.lexists(probe) and probe != probe.parent:
-                missing.append(probe)
-                probe = probe.parent
-            self.path.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            self._remove_created(list(reversed(missing)))
-            raise self._fail(f"cannot create the folder: {_reason(exc)}") from None
-        self.created = list(reversed(missing))
+        self.created = create_folder(self.path)
 
     def _lock(self) -> None:
         try:
             self._fd = os.open(self.path, os.O_RDONLY | os.O_DIRECTORY)
         except OSError as exc:
-            raise self._fail(f"cannot open the folder: {_reason(exc)}") from None
+            raise self._fail(f"cannot open the folder: {reason(exc)}") from None
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -200,13 +153,7 @@ class OutputFolder:
                 raise self._fail(f"{name} there is a file; vffnull writes a folder of that name")
 
     def _probe(self) -> None:
-        """Create and remove a file: the folder is writable (root ignores the mode bits)."""
-        try:
-            fd, name = tempfile.mkstemp(prefix=".vffnull-probe.", suffix=".tmp", dir=self.path)
-            os.close(fd)
-            os.unlink(name)
-        except OSError as exc:
-            raise self._fail(f"cannot write into the folder: {_reason(exc)}") from None
+        probe_folder(self.path)
 
     # -- writing the set --------------------------------------------------------------------
 
@@ -231,7 +178,7 @@ class OutputFolder:
                     pass
                 except OSError as exc:
                     raise OutputError(
-                        f"{entry}: cannot remove the previous run's file: {_reason(exc)}",
+                        f"{entry}: cannot remove the previous run's file: {reason(exc)}",
                         path=entry,
                     ) from None
         self.previous = []
@@ -253,7 +200,7 @@ class OutputFolder:
             os.rename(entry, aside)
         except OSError as exc:
             raise OutputError(
-                f"{entry}: changed during the run and cannot be kept aside: {_reason(exc)}",
+                f"{entry}: changed during the run and cannot be kept aside: {reason(exc)}",
                 path=entry,
             ) from None
         self.previous = [n for n in self.previous if n != name]
@@ -283,7 +230,7 @@ class OutputFolder:
             self._folder_for(dest)
             done = write_atomic(dest, content)
         except OSError as exc:
-            raise OutputError(f"{dest}: cannot write: {_reason(exc)}", path=dest) from None
+            raise OutputError(f"{dest}: cannot write: {reason(exc)}", path=dest) from None
         self.written.append(done)
         return done
 
@@ -331,14 +278,8 @@ class OutputFolder:
     def remove_if_unused(self) -> None:
         """Remove the folders this object created if nothing was written into them."""
         if not self.written:
-            self._remove_created(self.created)
+            remove_folders(self.created)
             self.created = []
-
-    @staticmethod
-    def _remove_created(created: list[Path]) -> None:
-        for folder in reversed(created):
-            with contextlib.suppress(OSError):
-                folder.rmdir()  # only if empty
 
     def close(self) -> None:
         """Release the folder's lock."""

@@ -18,6 +18,7 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
+from vffnull.app.folders import OutputError, create_folder, prepare_folder, reason
 from vffnull.app.interrupts import Interrupts
 from vffnull.app.survey.chains import ArmChain, compute_arm_chains
 from vffnull.app.survey.row import SurveyOptions, SurveyRow, survey_chain
@@ -134,10 +135,23 @@ def run_survey(
 
 
 def _write(out: Path, text: str, rows: Sequence[SurveyRow], meta: dict) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "survey.md", text.encode())
+    """Write the table and the rows into ``out`` (checked before the runs; the table is on
+    stdout already, whatever happens here).
+
+    Raises:
+        OutputError: A file could not be written (the message names it and says why).
+    """
     body = {**meta, "rows": [r.as_dict() for r in rows]}
-    write_atomic(out / "survey.json", (json.dumps(body, indent=1, allow_nan=False) + "\n").encode())
+    files = {
+        "survey.md": text.encode(),
+        "survey.json": (json.dumps(body, indent=1, allow_nan=False) + "\n").encode(),
+    }
+    for name, data in files.items():
+        try:
+            create_folder(out)
+            write_atomic(out / name, data)
+        except OSError as exc:
+            raise OutputError(f"{out / name}: cannot write it: {reason(exc)}", path=out) from None
 
 
 def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
@@ -148,7 +162,17 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
         raise VffnullError(f"--duration must be > 0 s, got {args.duration}")
     if args.jobs < 1:
         raise VffnullError(f"--jobs must be at least 1, got {args.jobs}")
-    robots = [r for r in args.robots.split(",") if r] if args.robots else example_robot_names()
+    if args.out is not None:
+        prepare_folder(args.out)  # (before the runs: a bad --out loses no row)
+    if args.robots is None:
+        robots = example_robot_names()
+    else:
+        robots = [r.strip() for r in args.robots.split(",") if r.strip()]
+        if not robots:
+            raise VffnullError(
+                f"--robots {args.robots!r}: no robot given; give names or URDF paths separated "
+                "by commas, or leave --robots out for every robot of example-robot-data"
+            )
     options = SurveyOptions(args.duration or 6.0, args.meshes, tuple(args.package_dir))
     chains, refused = compute_chains(robots, args.arms, options.package_dirs)
     start = time.perf_counter()
@@ -157,7 +181,7 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
     wall = time.perf_counter() - start
     text = format_table(rows, options, wall, interrupted=interrupted, planned=len(chains))
     print(text)
-    if args.out:
+    if args.out is not None:
         meta = {
             "duration_s": options.duration,
             "meshes": options.meshes,

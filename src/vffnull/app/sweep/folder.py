@@ -28,6 +28,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from vffnull.app.folders import OutputError, check_folder_path, create_folder, probe_folder
 from vffnull.app.sweep.expand import SweepPoint
 from vffnull.app.sweep.spec import SweepError, SweepSpec
 from vffnull.app.sweep.task import RunResult
@@ -106,8 +107,10 @@ class SweepFolder:
             SweepError: A file in the way, another sweep's folder, or a non-empty folder
                 without a sweep, and ``force`` is False.
         """
-        if self.root.exists() and not self.root.is_dir():
-            raise SweepError(f"--out {self._shown()}: exists and is not a folder")
+        try:
+            check_folder_path(self.root)
+        except OutputError as exc:  # (a file, a path under one, a symlink to nothing, /proc)
+            raise SweepError(str(exc)) from None
         if not self.root.is_dir() or force:
             return
         old = _read_json(self.root / RECORD)
@@ -125,8 +128,16 @@ class SweepFolder:
 
     @contextlib.contextmanager
     def locked(self) -> Iterator[None]:
-        """Hold the folder's lock (created with the folder) while the sweep writes."""
-        self.root.mkdir(parents=True, exist_ok=True)
+        """Hold the folder's lock (created with the folder) while the sweep writes.
+
+        Raises:
+            SweepError: The folder cannot be created or takes no files (say, immutable).
+        """
+        try:
+            create_folder(self.root)
+            probe_folder(self.root)
+        except OutputError as exc:
+            raise SweepError(str(exc)) from None
         try:
             import fcntl
         except ImportError:  # pragma: no cover  (not POSIX: no lock)
