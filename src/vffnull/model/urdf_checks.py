@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import math
 import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import pinocchio as pin
 
@@ -134,6 +135,8 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -
                 f"{urdf}: joint {name!r} has type {kind!r}; "
                 f"valid types are {', '.join(_SUPPORTED_JOINTS)}"
             )
+    for joint in description.urdf.robot.joints:
+        _check_limits(urdf, joint)
     missing = [mesh for mesh in description.meshes if mesh.path is None]
     for mesh in missing:
         if mesh.kind == "collision":  # (a missing visual mesh only draws less: a warning)
@@ -146,6 +149,28 @@ def check_urdf(urdf: Path, package_dirs: Sequence[Path], *, warn: bool = True) -
     if missing and warn:
         _LOG.warning("%s", missing_visuals_message(urdf, missing, folders))
     return description
+
+
+def _check_limits(urdf: Path, joint: Any) -> None:
+    """Refuse a revolute or prismatic joint's <limit> that is not a range: lower above upper,
+    or a bound, effort or velocity that is not a finite number (a negative effort or velocity
+    too)."""
+    limit = joint.limit
+    if limit is None or joint.type not in ("revolute", "prismatic"):
+        return
+    where = f"{urdf}: joint {joint.name!r}: <limit>"
+    values = {k: getattr(limit, k, None) for k in ("lower", "upper", "effort", "velocity")}
+    for key, value in values.items():
+        if value is not None and not math.isfinite(float(value)):
+            raise ModelError(f"{where} {key}={value!r} is not a finite number")
+        if key in ("effort", "velocity") and value is not None and float(value) < 0:
+            raise ModelError(f"{where} {key}={value!r} is negative; give a value >= 0")
+    lower, upper = values["lower"], values["upper"]
+    if lower is not None and upper is not None and float(lower) > float(upper):
+        raise ModelError(
+            f"{where} lower={lower!r} is above upper={upper!r}; swap them (or make the joint "
+            "continuous if it has no limits)"
+        )
 
 
 def _reading_error(exc: Exception) -> str:
