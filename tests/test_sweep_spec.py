@@ -163,6 +163,8 @@ BIG = "".join(f'"k{i}" = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n' for i in range(5)) +
         (R + 'seed = -1\n"a.b" = { uniform = [0, 1] }', "seed"),
         (R + '"field.eta0" = { uniform = [1, 0.5] }', "field.eta0.uniform"),
         (R + '"field.eta0" = { normal = [1, -0.5] }', "std must be >= 0"),
+        (R + '"field.eta0" = { uniform = [-1.7e308, 1.7e308] }', "high - low must be a finite"),
+        (R + '"robot.q0" = { uniform = [[-1e308, 0], [1e308, 1]] }', "high - low must be a fin"),
         (R + '"field.eta0" = { normal = [[1, 2], [1, 2, 3]] }', "mean's length"),
         (R + '"field.eta0" = { beta = [1, 2] }', "[random] field.eta0"),
         (R, "no key to draw"),

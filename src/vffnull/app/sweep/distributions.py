@@ -67,6 +67,12 @@ class Uniform:
             raise ValueError(f"low and high must have one shape, found {lo!r} and {hi!r}")
         if np.any(np.asarray(low) > np.asarray(high)) or np.array_equal(low, high):
             raise ValueError(f"expected low <= high (and not all equal), found {lo!r}, {hi!r}")
+        with np.errstate(over="ignore"):
+            width = np.asarray(high, dtype=float) - np.asarray(low, dtype=float)
+        if not np.all(np.isfinite(width)):
+            raise ValueError(
+                f"high - low must be a finite number (at most about 1.8e308), found {lo!r}, {hi!r}"
+            )
         return cls(low, high)
 
     def draw(self, rng: np.random.Generator, samples: int) -> tuple[Any, ...]:
