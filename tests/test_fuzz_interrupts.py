@@ -270,3 +270,37 @@ def test_the_raised_interrupt_keeps_the_exit_code_of_python_m(tmp_path: Path) ->
 
     assert code("plain") == (-INT, "KeyboardInterrupt")  # CPython's behaviour, the cause
     assert code("handler") == (143, "Interrupted")  # the handler's: the command's code kept
+
+
+def test_a_signal_after_the_command_is_done_changes_nothing(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Once the command has returned, a signal neither raises nor changes the exit code; the
+    process's entry point keeps the handlers until it exits (a signal's default action would
+    kill it with 130 or 143 after a complete run, or, SIGINT, be swallowed at shutdown)."""
+    import vffnull.app.cli as cli
+    from vffnull.app.interrupts import Interrupts
+
+    done = Interrupts()
+    done.finish()
+    done._handle(TERM, None)  # ignored: no exception, nothing recorded
+    assert done.received == [] and done.exit_code() is None
+    seen: list[Interrupts] = []
+
+    def quick(args, interrupts: Interrupts) -> int:
+        seen.append(interrupts)
+        return 0
+
+    monkeypatch.setattr(cli, "_cmd_run", quick)
+    before, before_int = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
+    try:
+        assert cli.main(["run", "paper_case1"], keep_handlers=True) == 0
+        kept = signal.getsignal(signal.SIGTERM)
+        assert kept is not before
+        signal.raise_signal(signal.SIGTERM)  # the process's own handler: ignored
+        assert seen[0].received == []
+    finally:
+        signal.signal(signal.SIGTERM, before)
+        signal.signal(signal.SIGINT, before_int)
+    assert cli.main(["run", "paper_case1"]) == 0
+    assert signal.getsignal(signal.SIGTERM) is before  # (a library call puts them back)

@@ -320,8 +320,20 @@ def _cmd_scenarios(args: argparse.Namespace, interrupts: Interrupts) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``vffnull`` command."""
+def entry() -> int:
+    """The ``vffnull`` command's entry point: :func:`main`, whose signal handlers stay until
+    the process exits (a signal after the command is done changes nothing)."""
+    return main(keep_handlers=True)
+
+
+def main(argv: Sequence[str] | None = None, *, keep_handlers: bool = False) -> int:
+    """Run the ``vffnull`` command with ``argv`` (the process's arguments if None).
+
+    Args:
+        argv: The arguments, without the program name.
+        keep_handlers: Leave the SIGINT and SIGTERM handlers in place when done, ignoring
+            signals (for the process's own entry point, which exits right after).
+    """
     interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
     shown = warnings.showwarning
     unraisable = sys.unraisablehook
@@ -350,7 +362,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             "scenarios": _cmd_scenarios,
             "survey": _cmd_survey,
         }
-        return commands[command](args, interrupts)
+        code = commands[command](args, interrupts)
+        interrupts.finish()
+        return code
     except VffnullError as exc:
         print(f"vffnull: error: {printable(exc)}", file=sys.stderr)
         return EXIT_USER_ERROR
@@ -367,10 +381,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.close()
         return 0
     finally:
+        interrupts.finish()
         warnings.showwarning = shown
         sys.unraisablehook = unraisable
-        interrupts.restore()
+        if not keep_handlers:
+            interrupts.restore()
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())

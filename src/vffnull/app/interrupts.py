@@ -14,7 +14,10 @@ Where the exception is raised depends on the phase of the command:
   does not stop the writing: the set is finished, then the command exits. Any further signal
   aborts the writing at once; the writer then removes the files of the unfinished set (see
   :class:`vffnull.app.outputs.OutputFolder`), and later signals are ignored until it is done,
-  so that the clean-up itself is never cut short.
+  so that the clean-up itself is never cut short;
+* once the command has returned (:meth:`Interrupts.finish`), signals are ignored: its exit
+  code stands (the ``vffnull`` command keeps its handlers until the process exits, since a
+  signal's default action there would end it with 130 or 143 after a complete run).
 
 The exception raised is :class:`Interrupted`, a subclass of :class:`KeyboardInterrupt` (every
 ``except KeyboardInterrupt`` catches it). A plain KeyboardInterrupt that lands while Python
@@ -86,6 +89,8 @@ class Interrupts:
         self._previous = {}
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
+        if self._phase == "done":
+            return  # (the command has done its work: the exit code stands)
         self.received.append(signum)
         first = len(self.received) == 1
         if self._aborting:
@@ -134,6 +139,11 @@ class Interrupts:
     def deferred(self) -> contextlib.AbstractContextManager[None]:
         """While the outputs are written: a first signal waits for the end of the block."""
         return self._in("write")
+
+    def finish(self) -> None:
+        """The command is done: signals from now on are ignored (its exit code stands; the
+        process is about to exit, and a signal's default action would end it with another)."""
+        self._phase = "done"
 
     @property
     def signal_name(self) -> str | None:
