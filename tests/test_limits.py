@@ -277,7 +277,7 @@ def test_joint_limit_keys() -> None:
 # --- the figure -------------------------------------------------------------------------------
 
 
-def test_joint_angle_figure_shades_beyond_the_limits(tmp_path: Path) -> None:
+def test_joint_angle_figure_fills_where_a_joint_is_beyond_its_limits(tmp_path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -306,14 +306,27 @@ def test_joint_angle_figure_shades_beyond_the_limits(tmp_path: Path) -> None:
     _plot_joint_angles(ax, _Series(series, "xy"))
     low, high = ax.get_ylim()
     assert -1.2 < low < -1.0 and 0.5 < high < 1.0  # b's limits in view, a's out of it
-    shaded = [p for p in ax.patches if p.get_alpha() is not None]
-    assert len(shaded) == 2  # beyond b's two limits; a's are out of view, c has none
+    # filled: only where a joint is beyond a limit, b above its upper one for t < 1/3 s
+    (fill,) = ax.collections
+    x0, y0, x1, y1 = fill.get_paths()[0].get_extents().extents
+    assert x0 == pytest.approx(0.0) and x1 == pytest.approx(1.0 / 3.0, abs=1e-9)
+    assert y0 == pytest.approx(-0.3) and y1 == pytest.approx(-0.2)
     b_color = ax.get_lines()[1].get_color()
     dashed = [ln for ln in ax.get_lines()[3:] if ln.get_linestyle() == "--"]
     assert {tuple(ln.get_ydata()) for ln in dashed if ln.get_color() == b_color} == {
         (-1.0, -1.0),
         (-0.3, -0.3),
     }
+    plt.close(fig)
+    # a continuous joint crossing pi is drawn unwrapped: no jump of 2 pi
+    wrapping = np.angle(np.exp(1j * (3.0 + 0.5 * t)))
+    assert np.max(np.abs(np.diff(wrapping))) > 6.0
+    fig, ax = plt.subplots()
+    _plot_joint_angles(
+        ax, _Series({**series, "joint_angles": angles * 0 + wrapping[:, None]}, "xy")
+    )
+    drawn = ax.get_lines()[2].get_ydata()
+    np.testing.assert_allclose(drawn, 3.0 + 0.5 * t, atol=1e-12)
     plt.close(fig)
     assert (tmp_path / "f" / "joint_angles.png") in save_figures(
         series, tmp_path / "f", task_axes="xy", eta0=None

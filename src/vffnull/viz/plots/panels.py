@@ -97,18 +97,26 @@ def _plot_per_joint(
 #: how far beyond the joint angles' own range [fraction of it] a joint limit is still shown
 _LIMIT_VIEW = 0.5
 #: the shading beyond a joint's limits
-_LIMIT_ALPHA = 0.13
+_LIMIT_ALPHA = 0.35
 
 
 def _plot_joint_angles(ax: Axes, s: _Series) -> None:
-    """Each joint angle; with ``joint_limits``, each joint's range as bands of its colour:
-    dashed lines at its limits and the regions beyond them shaded, the view kept near the
-    angles (limits farther than :data:`_LIMIT_VIEW` of their span are out of view)."""
-    _plot_per_joint(ax, s.t, s.joint_angles, s.joint_names)
-    ax.set_ylabel("joint angle [rad] (prismatic: [m])")
-    ax.set_title("Joint angles (shaded: beyond a joint's limits)")
+    """Each joint angle; with ``joint_limits``, each joint's range in its colour: dashed lines
+    at its limits, and the stretches where the joint is beyond one filled between the limit
+    and the curve (so that with many joints a shading says which joint, and when), the view
+    kept near the angles (limits farther than :data:`_LIMIT_VIEW` of their span are out of
+    view). A joint without limits (continuous) is drawn unwrapped, without jumps of 2 pi."""
     limits = s.joint_limits
-    finite = s.joint_angles[np.isfinite(s.joint_angles)]
+    angles = s.joint_angles
+    if limits is not None and angles.shape[0] > 1:
+        free = ~np.isfinite(limits).any(axis=1)
+        if free.any() and np.all(np.isfinite(angles[:, free])):
+            angles = angles.copy()
+            angles[:, free] = np.unwrap(angles[:, free], axis=0)
+    _plot_per_joint(ax, s.t, angles, s.joint_names)
+    ax.set_ylabel("joint angle [rad] (prismatic: [m])")
+    ax.set_title("Joint angles (dashed: limits; filled: beyond them)")
+    finite = angles[np.isfinite(angles)]
     if limits is None or not np.isfinite(limits).any() or finite.size == 0:
         ax.set_title("Joint angles")
         return
@@ -124,12 +132,17 @@ def _plot_joint_angles(ax: Axes, s: _Series) -> None:
     lines = ax.get_lines()
     for j, (lower, upper) in enumerate(limits):
         color = lines[j].get_color() if j < len(lines) else "gray"
-        if math.isfinite(upper) and upper < top:
-            ax.axhspan(upper, top, color=color, alpha=_LIMIT_ALPHA, linewidth=0)
-            ax.axhline(upper, color=color, linestyle="--", linewidth=1.0)
-        if math.isfinite(lower) and lower > bottom:
-            ax.axhspan(bottom, lower, color=color, alpha=_LIMIT_ALPHA, linewidth=0)
-            ax.axhline(lower, color=color, linestyle="--", linewidth=1.0)
+        angle = angles[:, j]
+        for bound, beyond in ((upper, angle > upper), (lower, angle < lower)):
+            if not math.isfinite(bound):
+                continue
+            if bottom < bound < top:
+                ax.axhline(bound, color=color, linestyle="--", linewidth=1.0)
+            if np.any(beyond):
+                ax.fill_between(
+                    s.t, angle, bound, where=beyond, interpolate=True, color=color,
+                    alpha=_LIMIT_ALPHA, linewidth=0,
+                )  # fmt: skip
     ax.set_ylim(bottom, top)
 
 
