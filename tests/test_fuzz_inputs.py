@@ -37,6 +37,7 @@ TOML_CASES = [
     ("huge-integer", scenario_text(duration="9" * 400), "duration"),
     ("huge-negative-integer", scenario_text(duration="-" + "9" * 400), "duration"),
     ("nan", scenario_text(duration="nan"), "duration"),
+    ("below-a-period", scenario_text(duration="0.0004"), "less than one control period"),
     ("inf", scenario_text(duration="inf"), "duration"),
     ("negative-duration", scenario_text(duration="-1.0"), "duration"),
     ("deep-arrays", scenario_text(q0="[" * 200 + "0" + "]" * 200), "deep"),

@@ -309,7 +309,7 @@ def write_outputs(
     drawable = len(series["t"]) > 1
     summary["figures_error"] = None
     summary["replay_error"] = None
-    if not drawable and result.status != "ok":
+    if not drawable:
         why = (
             f"not drawn: the run logged {len(series['t'])} sample(s) (it stopped at "
             f"t = {result.sim_time:.4f} s); a figure or a replay needs two"

@@ -82,7 +82,8 @@ def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
         ``round(duration * rate_hz)``, as the simulator counts them.
 
     Raises:
-        ScenarioError: On ``duration``, with the count and the limit.
+        ScenarioError: On ``duration``, with the count and the limit, or a duration that
+            rounds to no tick at all.
     """
     ticks = duration * rate_hz
     if not ticks <= MAX_TICKS:  # also inf
@@ -92,7 +93,15 @@ def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
             f"ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
             f"{MAX_TICKS / rate_hz:g} s at this rate",
         )
-    return round(duration / (1.0 / rate_hz))
+    count = round(duration / (1.0 / rate_hz))
+    if count < 1:
+        raise c.fail(
+            "duration",
+            f"{duration:g} s is less than one control period ({1.0 / rate_hz:g} s at "
+            f"controller.rate_hz = {rate_hz:g} Hz): nothing would be simulated; expected a "
+            f"duration >= {1.0 / rate_hz:g} s",
+        )
+    return count
 
 
 def sample_times(duration: float, rate_hz: float) -> list[float]:
