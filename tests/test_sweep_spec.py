@@ -173,6 +173,7 @@ BIG = "".join(f'"k{i}" = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n' for i in range(5)) +
         (S + '[grid]\n"field.gamma" = [1979-05-27]', "dates"),
         (S + "[grid]\n" + BIG, "at most 100,000"),
         (S + "[grid\n", "TOML syntax error"),
+        (S + 'duration = 0.2\n[grid]\n"duration" = [0.1, 0.3]', "both swept and set"),
     ],
 )
 def test_structure_errors(tmp_path: Path, text: str, fragment: str) -> None:

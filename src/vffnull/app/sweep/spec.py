@@ -286,6 +286,13 @@ def load_sweep(path: str | Path) -> SweepSpec:
     if not keys:
         raise _fail(source, "grid", "nothing to sweep: give a [grid] or a [random] table")
     _check_keys(source, keys)
+    if duration is not None and "duration" in keys:
+        raise _fail(
+            source,
+            "duration",
+            "both swept and set by the sweep file's own duration, which would win over every "
+            "swept value; remove one of them",
+        )
     spec = SweepSpec(
         source=str(file),
         scenario=data["scenario"],
