@@ -9,6 +9,7 @@ names what is wrong (or, inside a run, end it with that message and keep its log
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from pathlib import Path
 
@@ -424,3 +425,16 @@ def test_arguments_of_the_wrong_kind_are_named(case1, call, message) -> None:
     AttributeError or TypeError from inside, nor a failure at the first step)."""
     with pytest.raises(ScenarioError, match=message):
         call(case1)
+
+
+@pytest.mark.parametrize("value", ["r/planar.urdf", "planar.urdf", "robots\\planar.xml"])
+def test_example_robot_takes_a_name_not_a_path(case1, value: str) -> None:
+    """A path in robot.example_robot would be looked up from the current folder, not the
+    scenario's: refused, pointing to robot.urdf."""
+    raw = copy.deepcopy(case1.scenario.raw)
+    raw["robot"].pop("urdf", None)
+    raw["robot"]["example_robot"] = value
+    with pytest.raises(
+        ScenarioError, match=r"is a path; example_robot takes a robot name.*robot\.urdf"
+    ):
+        vffnull.scenario_from_dict(raw, base_dir=Path("."))

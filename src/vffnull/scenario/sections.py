@@ -99,6 +99,13 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
         raw["urdf"] = text
     else:
         example = c.string(d["example_robot"], "robot.example_robot")
+        if "/" in example or "\\" in example or example.lower().endswith((".urdf", ".xml")):
+            raise c.fail(
+                "robot.example_robot",
+                f"{example!r} is a path; example_robot takes a robot name of "
+                "example-robot-data (such as 'panda'; `vffnull inspect --list` lists them): for "
+                "a URDF file write robot.urdf, resolved against the scenario's folder",
+            )
         raw["example_robot"] = example
     tip = c.string(d["tip"], "robot.tip")
     task = d["task"]
