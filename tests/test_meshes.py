@@ -299,7 +299,7 @@ def test_without_the_cleaning_the_check_fails(monkeypatch: pytest.MonkeyPatch) -
     own frames, are reported at exactly -radius from a sphere half a metre away (the field
     querying the sphere itself: its centre alone, through which the field queries meshes, is
     not caught by these triangles)."""
-    monkeypatch.setattr(robot_module, "prepare_collision_geometry", lambda *args: None)
+    monkeypatch.setattr(robot_module, "prepare_collision_geometry", lambda *args, **kwargs: None)
     monkeypatch.setattr(force_field, "_USE_CORES", False)
     alex = load_robot("alex_nub_hands", DEGENERATE["alex_nub_hands"], "xyz")
     rng = np.random.default_rng(zlib.crc32(b"alex_nub_hands"))

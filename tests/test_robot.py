@@ -361,9 +361,10 @@ def test_locking_unknown_joint_lists_joints() -> None:
 
 
 def test_locking_a_chain_joint() -> None:
-    with pytest.raises(ModelError) as info:
-        load_robot("panda", "panda_hand", "xyz", locked={"panda_joint3": 0.1})
-    check_message(info, "'panda_joint3'", "on the chain")
+    """The Panda with its joint 3 locked: six controlled joints, joint 3 fixed at 0.1 rad."""
+    panda = load_robot("panda", "panda_hand", "xyz", locked={"panda_joint3": 0.1})
+    assert panda.nv == 6 and "panda_joint3" not in panda.joint_names
+    assert panda.locked["panda_joint3"] == 0.1
 
 
 # --- mesh paths ------------------------------------------------------------------------------
