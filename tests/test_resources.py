@@ -67,6 +67,31 @@ def test_a_local_file_wins_over_a_shipped_name(
     assert vffnull.load_scenario("paper_case1").name == "mine"
 
 
+def test_a_name_finds_its_toml_file_here_first(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    """``vffnull run NAME`` with NAME.toml in the current folder runs that file (a copy of a
+    shipped scenario, edited, is what the user means), saying so when it shadows a shipped
+    file; a name of neither is not found."""
+    monkeypatch.chdir(tmp_path)
+    text = (
+        (ROOT / "scenarios" / "paper_case1.toml")
+        .read_text()
+        .replace("../robots/planar_4dof.urdf", str(ROOT / "robots" / "planar_4dof.urdf"))
+    )
+    Path("myscen.toml").write_text(text.replace('name = "paper_case1"', 'name = "mine"'))
+    Path("paper_case1.toml").write_text(text.replace('name = "paper_case1"', 'name = "copy"'))
+    with caplog.at_level("WARNING", logger="vffnull.scenario"):
+        assert vffnull.load_scenario("myscen").name == "mine"
+        assert not caplog.records
+        assert vffnull.load_scenario("paper_case1").name == "copy"
+    (record,) = caplog.records
+    assert "running ./paper_case1.toml of the current folder, not the shipped" in record.message
+    assert vffnull.load_scenario("paper_case1.toml").name == "copy"  # (a path, as given)
+    Path("sweep_mine.toml").write_text('scenario = "myscen.toml"\n[grid]\n"field.gamma" = [1]\n')
+    assert load_sweep("sweep_mine").scenario_path == tmp_path / "myscen.toml"
+
+
 @pytest.mark.parametrize(
     ("name", "message"),
     [

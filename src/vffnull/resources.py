@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.resources
+import os
 import tomllib
 from pathlib import Path
 from typing import NamedTuple
@@ -24,6 +25,7 @@ __all__ = [
     "Shipped",
     "ShippedFile",
     "compute_shipped",
+    "find_scenario_file",
     "find_shipped_robot",
     "find_shipped_scenario",
     "shipped_robots_folder",
@@ -105,6 +107,35 @@ def find_shipped_scenario(name: str) -> Path | None:
         path separator never matches).
     """
     return _find(shipped_scenarios_folder(), name, ".toml")
+
+
+def find_scenario_file(path: str | os.PathLike[str]) -> tuple[Path, str | None]:
+    """The scenario or sweep file that an argument names.
+
+    The path itself if it exists; else, for a bare name (no folder, no suffix), ``NAME.toml``
+    in the current folder, then the shipped file of that name (:func:`find_shipped_scenario`);
+    else the path as given (the caller says it is not found).
+
+    Returns:
+        The file, and a note when a local ``NAME.toml`` is taken although a shipped file has
+        that name (else None).
+    """
+    file = Path(path)
+    if file.exists():
+        return file, None
+    text = os.fspath(path)
+    bare = file.name == text and not file.suffix
+    local = Path(f"{text}.toml") if bare else None
+    shipped = find_shipped_scenario(str(text))
+    if local is not None and local.is_file():
+        note = None
+        if shipped is not None:
+            note = (
+                f"{text}: running ./{local} of the current folder, not the shipped file of that "
+                f"name ({shipped})"
+            )
+        return local, note
+    return (shipped or file), None
 
 
 def find_shipped_robot(name: str) -> Path | None:

@@ -10,6 +10,7 @@ are validated like the file itself.
 from __future__ import annotations
 
 import copy
+import logging
 import os
 import re
 import tomllib
@@ -19,7 +20,7 @@ from typing import Any
 
 from vffnull.errors import ScenarioError
 from vffnull.obstacles.names import printable
-from vffnull.resources import find_shipped_scenario, unknown_scenario_hint
+from vffnull.resources import find_scenario_file, unknown_scenario_hint
 from vffnull.scenario import limits, obstacle_table, sections
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.overrides import apply_overrides
@@ -27,6 +28,8 @@ from vffnull.scenario.schema import ROOT
 from vffnull.scenario.specs import Scenario
 
 __all__ = ["load_scenario", "scenario_from_dict"]
+
+_LOG = logging.getLogger("vffnull.scenario")
 
 _NAME_RE = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._-]{{0,{limits.MAX_NAME_LENGTH - 1}}}")
 _LINE_RE = re.compile(r"\(at line (\d+), column (\d+)\)")
@@ -137,9 +140,9 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
             f"load_scenario: overrides must be a list of 'KEY=VALUE' strings, got {overrides!r}"
             + (f" (write [{overrides!r}])" if isinstance(overrides, str) else "")
         )
-    file = Path(path)
-    if not file.exists():
-        file = find_shipped_scenario(str(path)) or file
+    file, note = find_scenario_file(path)
+    if note is not None:
+        _LOG.warning("%s", note)
     source = str(file)
     try:
         if file.exists() and not file.is_file():  # a folder, a device, a FIFO: never read

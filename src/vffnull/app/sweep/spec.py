@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import datetime
 import hashlib
+import logging
 import math
 import tomllib
 from collections.abc import Mapping
@@ -33,7 +34,7 @@ from vffnull.app.sweep.distributions import Distribution, Normal, Uniform
 from vffnull.app.sweep.values import freeze, thaw
 from vffnull.errors import VffnullError
 from vffnull.obstacles.names import printable
-from vffnull.resources import find_shipped_scenario, shipped_scenarios_folder
+from vffnull.resources import find_scenario_file, shipped_scenarios_folder
 from vffnull.scenario import MAX_FILE_BYTES
 
 __all__ = ["MAX_RUNS", "SweepError", "SweepSpec", "load_sweep", "shipped_scenarios"]
@@ -248,9 +249,9 @@ def load_sweep(path: str | Path) -> SweepSpec:
             twice, no key at all, or more than :data:`MAX_RUNS` runs. The message names the
             file and the key.
     """
-    file = Path(path)
-    if not file.exists():
-        file = find_shipped_scenario(str(path)) or file
+    file, note = find_scenario_file(path)
+    if note is not None:
+        logging.getLogger("vffnull.sweep").warning("%s", note)
     source = printable(str(file))
     try:
         if not file.is_file():
