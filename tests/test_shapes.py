@@ -61,8 +61,8 @@ def test_registry_lists_the_four_shapes_and_their_sizes() -> None:
         "capsule": ("radius", "length"),
     }
     assert list(SIZE_KEYS) == ["radius", "length", "size"]
-    assert SIZE_KEYS["radius"].rule == "radius > 0 [m]"
-    assert SIZE_KEYS["size"].rule == "size = 3 values > 0 [m] (x, y, z)"
+    assert SIZE_KEYS["radius"].rule == "radius > 0 and <= 1e+06 [m]"
+    assert SIZE_KEYS["size"].rule == "size = 3 values > 0 and <= 1e+06 [m] (x, y, z)"
     assert SHAPES["capsule"].takes == "'radius' and 'length'"
     with pytest.raises(TypeError):
         SHAPES["cone"] = SHAPES["sphere"]  # type: ignore[index]
@@ -96,11 +96,16 @@ def test_each_shape_gives_its_coal_and_viewer_geometry(name: str) -> None:
         ({"radius": math.inf}, "radius > 0"),
         ({"radius": True}, "radius > 0"),
         ({"radius": 10**400}, "radius > 0"),
-        ({}, "radius > 0 [m], got None"),
+        ({"radius": 1e300}, "radius > 0 and <= 1e+06 [m], got 1e+300"),  # (coal fails there)
+        ({"radius": 1e6}, None),
+        ({}, "radius > 0 and <= 1e+06 [m], got None"),
         ({"radius": 0.1, "length": 0.2}, "'length' is not a size of a sphere"),
     ],
 )
-def test_sphere_sizes_are_checked(values: dict[str, Any], expected: str) -> None:
+def test_sphere_sizes_are_checked(values: dict[str, Any], expected: str | None) -> None:
+    if expected is None:
+        assert SHAPES["sphere"].size_problem(values) is None
+        return
     assert expected in (SHAPES["sphere"].size_problem(values) or "")
     with pytest.raises(ScenarioError, match=r"obstacle 'o'") as info:
         Obstacle("o", "sphere", ORIGIN, **values)
@@ -109,7 +114,7 @@ def test_sphere_sizes_are_checked(values: dict[str, Any], expected: str) -> None
 
 def test_box_size_needs_three_positive_lengths() -> None:
     for size in [(0.1, 0.2), (0.1, 0.0, 0.3), (0.1, 0.2, 0.3, 0.4), 0.1]:
-        with pytest.raises(ScenarioError, match=r"size = 3 values > 0 \[m\]"):
+        with pytest.raises(ScenarioError, match=r"size = 3 values > 0 and <= 1e\+06 \[m\]"):
             Obstacle("b", "box", ORIGIN, size=size)  # type: ignore[arg-type]
     assert Obstacle("b", "box", ORIGIN, size=(1, 2, 3)).sizes() == {"size": (1.0, 2.0, 3.0)}
 

@@ -81,8 +81,8 @@ class SizeKey:
     def rule(self) -> str:
         """The rule in words: ``radius > 0 [m]``, ``size = 3 values > 0 [m] (x, y, z)``."""
         if self.count == 1:
-            return f"{self.name} > 0 [m]"
-        return f"{self.name} = {self.count} values > 0 [m] ({self.entries})"
+            return f"{self.name} > 0 and <= {SIZE_MAX:g} [m]"
+        return f"{self.name} = {self.count} values > 0 and <= {SIZE_MAX:g} [m] ({self.entries})"
 
     def problem(self, value: object) -> str | None:
         """Why ``value`` is not a valid size (None: not given), or None if it is one."""
@@ -111,15 +111,19 @@ class SizeKey:
 
 
 def _positive_length(x: object) -> bool:
-    """A finite real number > 0 (not a boolean)."""
+    """A finite real number > 0 and <= :data:`SIZE_MAX` (not a boolean)."""
     if isinstance(x, bool) or not isinstance(x, numbers.Real):
         return False
     try:
         f = float(x)
     except OverflowError:
         return False
-    return math.isfinite(f) and f > 0.0
+    return math.isfinite(f) and 0.0 < f <= SIZE_MAX
 
+
+#: the largest size [m] of an obstacle (as the largest coordinate of its centre: beyond, coal's
+#: distances are not reliable, and a link deep inside reads as at distance 0)
+SIZE_MAX = 1e6
 
 RADIUS = SizeKey("radius", "the radius")
 LENGTH = SizeKey("length", "the length along z (of a capsule: between the centres of its caps)")
