@@ -601,3 +601,14 @@ def test_missing_visual_meshes_only_draw_less(
     with pytest.raises(ModelError) as info:
         load_robot(broken, "ee", "xy", package_dirs=[tmp_path / "sub"])
     check_message(info, "'link2'", "collision mesh 'meshes/gone.stl' not found")
+
+
+@pytest.mark.parametrize(("task", "missing"), [("xyz", "z"), ("xz", "z"), ("z", "z")])
+def test_a_task_direction_the_chain_cannot_move_is_refused(task: str, missing: str) -> None:
+    """The planar arm never moves its tip along z: refused at load (the run would stop at
+    its first step with a rank-deficient Jacobian), naming z and the directions it moves."""
+    with pytest.raises(ModelError) as info:
+        load_robot(PLANAR_URDF, "ee", task)
+    check_message(info, f"no joint of the chain moves the tip along {missing}", "('xy')")
+    assert info.value.argument == "task"
+    load_robot(PLANAR_URDF, "ee", "xy")  # (and the directions it moves are fine)

@@ -31,13 +31,12 @@ from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
 from vffnull.model.load_arguments import check_load_arguments
 from vffnull.model.meshes import prepare_collision_geometry
+from vffnull.model.robot_checks import check_mass_matrix, check_task_directions
 from vffnull.model.state import check_vector
 from vffnull.model.task import Task
 from vffnull.resources import find_shipped_robot
 
 __all__ = ["Robot", "load_robot", "resolve_urdf"]
-
-_MASS_RCOND = 1e-10
 
 
 @dataclass(frozen=True)
@@ -371,28 +370,8 @@ def _reduce(
         locked=locked_report,
         package_dirs=tuple(dirs),
     )
-    _check_mass_matrix(robot, path)
+    rng = np.random.default_rng(0)  # (seeded: the same configurations every time)
+    configurations = [robot.neutral()] + [robot.random_configuration(rng) for _ in range(3)]
+    check_mass_matrix(robot.model, robot.tip, configurations, path)
+    check_task_directions(robot.model, robot.tip, robot.tip_id, task, configurations, path)
     return robot
-
-
-def _check_mass_matrix(robot: Robot, path: Path) -> None:
-    """Raise if the mass matrix is singular at the neutral and a few random configurations."""
-    data = robot.model.createData()
-    rng = np.random.default_rng(0)
-    configs = [robot.neutral()] + [robot.random_configuration(rng) for _ in range(3)]
-    for q in configs:
-        M = pin.crba(robot.model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        eig = np.linalg.eigvalsh(M)
-        if eig[0] <= _MASS_RCOND * max(eig[-1], 1e-300):
-            light = [
-                robot.model.names[j]
-                for j in range(1, robot.model.njoints)
-                if robot.model.inertias[j].mass <= 0.0
-            ]
-            detail = f"; massless bodies after joints: {', '.join(light)}" if light else ""
-            raise ModelError(
-                f"{path}: the mass matrix of the chain to {robot.tip!r} is singular "
-                f"(smallest eigenvalue {eig[0]:.3g}, largest {eig[-1]:.3g}){detail}; "
-                "give every moving link a mass and an inertia"
-            )
