@@ -438,3 +438,22 @@ def test_example_robot_takes_a_name_not_a_path(case1, value: str) -> None:
         ScenarioError, match=r"is a path; example_robot takes a robot name.*robot\.urdf"
     ):
         vffnull.scenario_from_dict(raw, base_dir=Path("."))
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("controller.Kp=1e13", "controller.Kp: every gain must be <= 1e+12"),
+        ("obstacles.0.position=[1e7, 2.1, 0]", "obstacles[0]: obstacle 'disk': position"),
+        ("field.eta_min=1e-300", "field: the saturated force at eta_min is not finite"),
+    ],
+)
+def test_values_refused_when_the_run_is_built_name_the_file_and_key(
+    override: str, key: str
+) -> None:
+    """Refused by the gains, an obstacle or the field's parameters as the run is assembled:
+    the message starts with the scenario file and the key, as a refusal at load does."""
+    path = Path(__file__).resolve().parent.parent / "scenarios" / "paper_case1.toml"
+    with pytest.raises(ScenarioError) as info:
+        vffnull.build_run(vffnull.load_scenario(path, [override]))
+    assert str(info.value).startswith(f"{path}: {key}"), str(info.value)

@@ -120,36 +120,48 @@ def build_run(
     q0 = _joint_values(robot, spec.q0, "robot.q0", src)
     q_rest = _joint_values(robot, spec.rest, "robot.q_rest", src)
     c = scenario.controller
-    gains = Gains.from_values(
-        robot.task.dim,
-        robot.nv,
-        Ks=c.Ks,
-        Kp=c.Kp,
-        K_theta=c.K_theta_for(robot.redundancy, src),
-        Kv=c.Kv_for(robot.nv, src),
-    )
-    obstacles = tuple(
-        Obstacle(
-            name=o.name,
-            shape=o.shape,
-            trajectory=o.position,
-            radius=o.radius,
-            length=o.length,
-            size=o.size,
-            color=o.color if o.color is not None else (0.85, 0.1, 0.1),
+    where = "controller"  # (the part being built, for an error's key path)
+    try:
+        gains = Gains.from_values(
+            robot.task.dim,
+            robot.nv,
+            Ks=c.Ks,
+            Kp=c.Kp,
+            K_theta=c.K_theta_for(robot.redundancy, src),
+            Kv=c.Kv_for(robot.nv, src),
         )
-        for o in scenario.obstacles
-    )
-    f = scenario.field
-    params = FieldParams(
-        gamma=f.gamma,
-        eta0=f.eta0,
-        eta_min=f.eta_min,
-        f_max=f.f_max,
-        enabled=f.enabled,
-        exact_gradient=f.exact_gradient,
-        meshes=f.meshes,
-    )
+        obstacles = []
+        for i, o in enumerate(scenario.obstacles):
+            where = f"obstacles[{i}]"
+            obstacles.append(
+                Obstacle(
+                    name=o.name,
+                    shape=o.shape,
+                    trajectory=o.position,
+                    radius=o.radius,
+                    length=o.length,
+                    size=o.size,
+                    color=o.color if o.color is not None else (0.85, 0.1, 0.1),
+                )
+            )
+        where = "field"
+        f = scenario.field
+        params = FieldParams(
+            gamma=f.gamma,
+            eta0=f.eta0,
+            eta_min=f.eta_min,
+            f_max=f.f_max,
+            enabled=f.enabled,
+            exact_gradient=f.exact_gradient,
+            meshes=f.meshes,
+        )
+    except ScenarioError as exc:
+        text = str(exc)
+        if text.startswith(src):
+            raise
+        # (the constructors name their own key: "controller.Kp: ...", "field: ...")
+        prefix = "" if text.startswith(where.split("[")[0]) else f"{where}: "
+        raise ScenarioError(f"{src}: {prefix}{text}") from exc
     field = ForceField(_field_robot(robot, f.geometry, src), obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
     check_run(scenario, robot, gains, (q0, q_rest), policy)
@@ -163,7 +175,7 @@ def build_run(
         extra_terms=(*safety_terms(scenario, robot), *extra_terms),
         torque_limit=torque_limit_for(scenario, robot),
     )
-    return Run(scenario, robot, obstacles, field, controller, q0)
+    return Run(scenario, robot, tuple(obstacles), field, controller, q0)
 
 
 def _check_scenario(scenario: object, caller: str, kinds: type | tuple[type, ...]) -> None:
