@@ -112,6 +112,7 @@ from __future__ import annotations
 
 from vffnull.scenario.gains import resolve_gain
 from vffnull.scenario.limits import (
+    GRAVITY_MAX,
     MAX_CHECK_SAMPLES,
     MAX_FILE_BYTES,
     MAX_NAME_LENGTH,
@@ -138,6 +139,7 @@ from vffnull.scenario.specs import (
 )
 
 __all__ = [
+    "GRAVITY_MAX",
     "MAX_CHECK_SAMPLES",
     "MAX_FILE_BYTES",
     "MAX_NAME_LENGTH",

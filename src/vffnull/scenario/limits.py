@@ -36,6 +36,7 @@ from vffnull.scenario.checks import Checker
 from vffnull.sim.arguments import MAX_SUBSTEPS, MAX_TICKS
 
 __all__ = [
+    "GRAVITY_MAX",
     "MAX_CHECK_SAMPLES",
     "MAX_FILE_BYTES",
     "MAX_NAME_LENGTH",
@@ -59,6 +60,10 @@ MAX_RATE_HZ = 100_000.0
 
 #: The shortest plant step ``sim.dt`` [s].
 MIN_DT = 1e-6
+
+#: The largest magnitude of the gravity vector [m/s^2] (a hundred times the Earth's: beyond,
+#: a mistake of units; at 1e308 every torque overflows).
+GRAVITY_MAX = 1000.0
 
 #: The deepest nesting of arrays and inline tables in a scenario (the file needs 3).
 MAX_NESTING = 16

@@ -11,6 +11,7 @@ over the whole run by :func:`~.limits.check_expressions`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
@@ -22,7 +23,14 @@ from vffnull.model.meshes import GEOMETRY_SOURCES
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.gains import Gain, PlainGain, inertial_gain, plain_gain, resolve_gain
-from vffnull.scenario.limits import MAX_RATE_HZ, MAX_SUBSTEPS, MAX_TICKS, MIN_DT, MIN_RATE_HZ
+from vffnull.scenario.limits import (
+    GRAVITY_MAX,
+    MAX_RATE_HZ,
+    MAX_SUBSTEPS,
+    MAX_TICKS,
+    MIN_DT,
+    MIN_RATE_HZ,
+)
 from vffnull.scenario.schema import (
     CONTROLLER,
     EXTERNAL_FORCE,
@@ -133,6 +141,12 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
     gravity = c.numbers(
         d.get("gravity", [0.0, 0.0, -9.81]), "robot.gravity", length=3, length_text=XYZ
     )
+    if not math.hypot(*gravity) <= GRAVITY_MAX:  # (1e308 made every torque infinite)
+        raise c.fail(
+            "robot.gravity",
+            f"|gravity| = {math.hypot(*gravity):g} m/s^2 is beyond {GRAVITY_MAX:g} m/s^2; "
+            f"expected the gravity vector in m/s^2, such as [0, 0, -9.81], got {list(gravity)}",
+        )
     singularity = c.string(
         d.get("singularity", "damp"), "robot.singularity", choices=_SINGULARITY_MODES
     )
