@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -457,3 +458,21 @@ def test_values_refused_when_the_run_is_built_name_the_file_and_key(
     with pytest.raises(ScenarioError) as info:
         vffnull.build_run(vffnull.load_scenario(path, [override]))
     assert str(info.value).startswith(f"{path}: {key}"), str(info.value)
+
+
+def test_an_obstacle_faster_than_its_size_per_tick_is_warned_of(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    """Moving 0.5 m a tick with a half-size of 0.2 m (the disk's radius), it could cross a
+    link between two ticks unseen: warned of before the run; paper case 1's disk is not."""
+    path = ROOT / "scenarios" / "paper_case1.toml"
+    with caplog.at_level(logging.WARNING, logger="vffnull.obstacles"):
+        vffnull.build_run(vffnull.load_scenario(path, ["duration=0.1"]))
+        assert not caplog.records
+        fast = 'obstacles.0.position=[1.8, "2.1 - 500 * t", 0.0]'
+        vffnull.build_run(vffnull.load_scenario(path, ["duration=0.1", fast]))
+    (record,) = caplog.records
+    assert "obstacle 'disk' moves up to 0.5 m in one control period (500 m/s at 1000 Hz)" in (
+        record.getMessage()
+    )
+    assert "half-size 0.2 m" in record.getMessage()

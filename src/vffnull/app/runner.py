@@ -15,7 +15,7 @@ import pinocchio as pin
 
 from vffnull.app.outputs import OutputFolder
 from vffnull.app.run import Run
-from vffnull.app.safety import check_run, safety_terms, torque_limit_for
+from vffnull.app.safety import check_run, safety_terms, torque_limit_for, warn_fast_obstacles
 from vffnull.app.summary import compute_summary
 from vffnull.control.controller import Controller
 from vffnull.control.gains import Gains
@@ -165,6 +165,7 @@ def build_run(
     field = ForceField(_field_robot(robot, f.geometry, src), obstacles, params)
     policy = SingularityPolicy(mode=spec.singularity)
     check_run(scenario, robot, gains, (q0, q_rest), policy)
+    warn_fast_obstacles(scenario, obstacles)
     controller = Controller(
         robot,
         gains,

@@ -9,10 +9,13 @@ scenario: the gain check before the run, the torque limit and the joint-limit te
 - ``controller.torque_limit``: ``"none"``, ``"urdf"`` (the URDF's effort limits) or one limit
   per joint, as a :class:`vffnull.control.TorqueLimit`.
 - ``[joint_limits] enabled = true``: a :class:`vffnull.control.JointLimitTerm`.
+- :func:`warn_fast_obstacles`: a warning for an obstacle that moves farther than its own
+  half-size in one control period (the field and the clearance see it only at the ticks).
 """
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Sequence
 
@@ -23,13 +26,19 @@ from vffnull.control.limits import TorqueLimit, urdf_efforts
 from vffnull.control.stability import check_gains
 from vffnull.control.terms import JointLimitTerm, NullSpaceTerm
 from vffnull.dynamics.singularity import SingularityPolicy
-from vffnull.errors import ScenarioError
+from vffnull.errors import ScenarioError, VffnullError
 from vffnull.model.robot import Robot
+from vffnull.obstacles.obstacle import Obstacle
+from vffnull.obstacles.shapes import SHAPES
 from vffnull.scenario import MAX_RATE_HZ, Scenario
 from vffnull.scenario.gains import gain_text
 from vffnull.sim.plant import joint_dynamics_stiffness
 
-__all__ = ["PLANT_BOUND", "check_run", "safety_terms", "torque_limit_for"]
+__all__ = ["PLANT_BOUND", "check_run", "safety_terms", "torque_limit_for", "warn_fast_obstacles"]
+
+_LOG = logging.getLogger("vffnull.obstacles")
+#: the times sampled for an obstacle's speed, at most
+_SPEED_SAMPLES = 400
 
 #: RK4's stability bound on the real axis is 2.785: the plant step's check keeps some room
 PLANT_BOUND = 2.5
@@ -107,3 +116,37 @@ def safety_terms(scenario: Scenario, robot: Robot) -> tuple[NullSpaceTerm, ...]:
     if not jl.enabled:
         return ()
     return (JointLimitTerm(robot, jl.margin, jl.gain),)
+
+
+def warn_fast_obstacles(scenario: Scenario, obstacles: Sequence[Obstacle]) -> list[str]:
+    """Warn of each moving obstacle that travels farther than its smallest half-size [m] in
+    one control period somewhere in the run: between two ticks it could cross a link that
+    neither the field nor the clearance sees (they are computed at the ticks only).
+
+    The speed is the trajectory's own derivative at up to :data:`_SPEED_SAMPLES` times
+    spread over the run. Returns the warnings (also logged on ``vffnull.obstacles``).
+    """
+    c = scenario.controller
+    period, duration = c.period, scenario.duration
+    count = min(_SPEED_SAMPLES, max(round(duration / period), 1) + 1)
+    times = np.linspace(0.0, duration, count)
+    out = []
+    for o in obstacles:
+        if o.trajectory.is_constant:
+            continue
+        try:
+            speed = max(float(np.linalg.norm(o.trajectory.evaluate(t).velocity)) for t in times)
+        except VffnullError:  # (a path failing somewhere: the run says so itself)
+            continue
+        half = min(SHAPES[o.shape].half_extent(o.sizes()))
+        step = speed * period
+        if step > half:
+            message = (
+                f"{scenario.source}: obstacle {o.name!r} moves up to {step:.3g} m in one "
+                f"control period ({speed:.3g} m/s at {c.rate_hz:g} Hz), more than its "
+                f"half-size {half:.3g} m: between two ticks it can cross a link unseen by the "
+                "field and the clearance; raise controller.rate_hz or slow it down"
+            )
+            _LOG.warning("%s", message)
+            out.append(message)
+    return out
