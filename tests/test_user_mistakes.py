@@ -476,3 +476,48 @@ def test_an_obstacle_faster_than_its_size_per_tick_is_warned_of(
         record.getMessage()
     )
     assert "half-size 0.2 m" in record.getMessage()
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (
+            lambda p, r, q: p.acceleration(0.0, q[:3], np.zeros(4), np.zeros(4)),
+            StateError,
+            "q: expected 4",
+        ),
+        (
+            lambda p, r, q: p.acceleration(0.0, q, np.zeros(4), np.full(4, np.nan)),
+            StateError,
+            "tau: non-finite",
+        ),
+        (
+            lambda p, r, q: p.step(0.0, q, np.zeros(4), np.full(4, 1e300), 1e-3),
+            StateError,
+            "gave a non-finite state",
+        ),
+        (
+            lambda p, r, q: p.step(None, q, np.zeros(4), np.zeros(4), 1e-3),
+            StateError,
+            "t must be a finite number",
+        ),
+        (lambda p, r, q: vffnull.Plant(r, force=3.0), ScenarioError, "force must be a function"),
+        (
+            lambda p, r, q: vffnull.Plant(r, force=lambda t: [1.0, 2.0]).step(
+                0.0, q, np.zeros(4), np.zeros(4), 1e-3
+            ),
+            StateError,
+            "external force at t = 0.0000 s must be 3 finite numbers",
+        ),
+        (
+            lambda p, r, q: vffnull.Plant(r, friction_velocity=None),
+            ScenarioError,
+            "friction_velocity",
+        ),
+    ],
+)
+def test_the_plant_checks_its_inputs(case1, call, error, message) -> None:
+    """The plant's public calls refuse what they cannot integrate, naming it (a short q gave
+    Pinocchio's C++ message, an overflow a NaN state, a bad force function a numpy error)."""
+    with pytest.raises(error, match=message):
+        call(vffnull.Plant(case1.robot), case1.robot, case1.q0)

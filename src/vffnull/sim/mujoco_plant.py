@@ -82,7 +82,7 @@ class MujocoPlant:
         joint_dynamics: str = "none",
         friction_velocity: float = FRICTION_VELOCITY,
     ) -> None:
-        check_joint_dynamics(joint_dynamics, friction_velocity)
+        check_joint_dynamics(joint_dynamics, friction_velocity, force)
         mujoco = import_mujoco()
         self._mujoco = mujoco
         try:
@@ -182,7 +182,13 @@ class MujocoPlant:
             self._stage = (t, h, forces)
 
     def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """dv/dt [rad/s^2 or m/s^2] under torque tau [N m] and the external force at time t."""
+        """dv/dt [rad/s^2 or m/s^2], (nv,), under torque tau [N m] and the external force at
+        time t [s].
+
+        Raises:
+            StateError: An input as :func:`vffnull.sim.plant.check_plant_inputs` refuses it.
+        """
+        q, v, tau = check_plant_inputs(self.robot.model, q, v, tau, t=t)
         self._load(t, q, v, tau, 0.0)
         self._run(self._mujoco.mj_forward)
         return np.array(self.data.qacc[self.map.dof])
@@ -204,7 +210,7 @@ class MujocoPlant:
                 refuses it.
         """
         if check:
-            q, v, tau = check_plant_inputs(self.robot.model, q, v, tau, h)
+            q, v, tau = check_plant_inputs(self.robot.model, q, v, tau, h, t)
         if self.model.opt.timestep != h:
             self.model.opt.timestep = h
         self._load(t, q, v, tau, h)

@@ -36,9 +36,9 @@ import numpy as np
 import pinocchio as pin
 
 from vffnull.errors import ScenarioError, StateError
-from vffnull.kernel import RK4_ROWS, rk4_combine, rk4_stage
+from vffnull.kernel import RK4_ROWS, all_finite, rk4_combine, rk4_stage
 from vffnull.model.robot import Robot
-from vffnull.model.state import as_real, check_vector
+from vffnull.model.state import as_real, check_configuration, check_vector
 
 __all__ = [
     "FRICTION_VELOCITY",
@@ -57,18 +57,30 @@ JOINT_DYNAMICS = ("none", "urdf")
 FRICTION_VELOCITY = 0.05
 
 
-def check_joint_dynamics(joint_dynamics: str, friction_velocity: float) -> None:
-    """A plant's ``joint_dynamics`` and ``friction_velocity`` [rad/s or m/s], checked (both
-    plants take them).
+def check_joint_dynamics(
+    joint_dynamics: str, friction_velocity: float, force: object = None
+) -> None:
+    """A plant's ``joint_dynamics``, ``friction_velocity`` [rad/s or m/s] and ``force``,
+    checked (both plants take them).
 
     Raises:
-        ScenarioError: An unknown ``joint_dynamics`` or a ``friction_velocity`` not > 0.
+        ScenarioError: An unknown ``joint_dynamics``, a ``friction_velocity`` not a number
+            > 0, or a ``force`` that is neither None nor a function.
     """
+    if force is not None and not callable(force):
+        raise ScenarioError(
+            f"plant: force must be a function of time giving the tip force [N], (3,), or None, "
+            f"got {type(force).__name__}"
+        )
     if joint_dynamics not in JOINT_DYNAMICS:
         valid = ", ".join(map(repr, JOINT_DYNAMICS))
         raise ScenarioError(f"sim.joint_dynamics = {joint_dynamics!r}; valid: {valid}")
-    if not friction_velocity > 0.0:
-        raise ScenarioError(f"friction_velocity must be > 0, got {friction_velocity!r}")
+    x = as_real(friction_velocity)
+    if x is None or not (math.isfinite(x) and x > 0.0):
+        raise ScenarioError(
+            f"friction_velocity must be a finite number > 0 [rad/s or m/s], got "
+            f"{friction_velocity!r}"
+        )
 
 
 def _urdf_joint_dynamics(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -94,21 +106,41 @@ def joint_dynamics_stiffness(
 
 
 def check_plant_inputs(
-    model: pin.Model, q: object, v: object, tau: object, h: object
+    model: pin.Model, q: object, v: object, tau: object, h: object = 1.0, t: object = 0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A plant step's inputs checked: q (nq,), v and tau (nv,) finite real numbers, h a finite
-    number > 0 [s]; returns q, v, tau as float arrays.
+    """A plant step's inputs checked: q a configuration (nq,; a continuous joint's (cos, sin)
+    on the unit circle), v and tau (nv,) finite real numbers, h a finite number > 0 [s], t a
+    finite number [s]; returns q, v, tau as float arrays.
 
     Raises:
         StateError: Naming the argument, what was found and what is expected.
     """
-    q = check_vector(q, model.nq, "plant: q", "the configuration")  # type: ignore[arg-type]
+    q = check_configuration(model, q, "plant: q")
     v = check_vector(v, model.nv, "plant: v", "one velocity per joint")  # type: ignore[arg-type]
     tau = check_vector(tau, model.nv, "plant: tau", "one torque [N m] per joint")  # type: ignore[arg-type]
     step = as_real(h)
     if step is None or not (math.isfinite(step) and step > 0):
         raise StateError(f"plant: h must be a finite number of seconds > 0, got {h!r}")
+    now = as_real(t)
+    if now is None or not math.isfinite(now):
+        raise StateError(f"plant: t must be a finite number of seconds, got {t!r}")
     return q, v, tau
+
+
+def _force_at(force: Callable[[float], object], t: float) -> np.ndarray:
+    """The external tip force [N] at t, (3,), checked."""
+    try:
+        f = np.asarray(force(t), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise StateError(
+            f"plant: the external force at t = {t:.4f} s is not 3 numbers [N]: {exc}"
+        ) from None
+    if f.shape != (3,) or not np.all(np.isfinite(f)):
+        raise StateError(
+            f"plant: the external force at t = {t:.4f} s must be 3 finite numbers [N] (world "
+            f"x, y, z), got {f.tolist()}"
+        )
+    return f
 
 
 class Plant:
@@ -133,7 +165,7 @@ class Plant:
         joint_dynamics: str = "none",
         friction_velocity: float = FRICTION_VELOCITY,
     ) -> None:
-        check_joint_dynamics(joint_dynamics, friction_velocity)
+        check_joint_dynamics(joint_dynamics, friction_velocity, force)
         self.model = robot.model
         self.data = robot.model.createData()
         self.tip_id = robot.tip_id
@@ -153,9 +185,20 @@ class Plant:
         self._plain = force is None and self._dynamics is None
 
     def acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """dv/dt [rad/s^2 or m/s^2] under torque tau [N m] and the external force at time t."""
+        """dv/dt [rad/s^2 or m/s^2], (nv,), under torque tau [N m] and the external force at
+        time t [s], at configuration q (nq,) and velocity v (nv,).
+
+        Raises:
+            StateError: An input of the wrong shape, not real numbers, or not finite (see
+                :func:`check_plant_inputs`), or a force function giving something else than 3
+                finite numbers.
+        """
+        q, v, tau = check_plant_inputs(self.model, q, v, tau, t=t)
+        return self._acceleration(t, q, v, tau)
+
+    def _acceleration(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         if self.force is not None:
-            f = self.force(t)
+            f = _force_at(self.force, t)
             if np.any(f):
                 J = pin.computeFrameJacobian(self.model, self.data, q, self.tip_id, _LWA)
                 tau = tau + J[:3].T @ f
@@ -188,10 +231,11 @@ class Plant:
 
         Raises:
             StateError: An input of the wrong shape, not real numbers, or not finite, or h
-                not a finite number > 0 (see :func:`check_plant_inputs`).
+                not a finite number > 0 (see :func:`check_plant_inputs`); with ``check``, a
+                step whose finite inputs overflow to a non-finite state.
         """
         if check:
-            q, v, tau = check_plant_inputs(self.model, q, v, tau, h)
+            q, v, tau = check_plant_inputs(self.model, q, v, tau, h, t)
         model, integrate = self.model, pin.integrate
         S, dq = self._S, self._dq
         half = 0.5 * h
@@ -202,11 +246,18 @@ class Plant:
             rk4_stage(S, v, aba(model, data, integrate(model, q, dq), self._v3, tau), 3, h)
             a4 = aba(model, data, integrate(model, q, dq), self._v4, tau)
         else:
-            accel = self.acceleration
+            accel = self._acceleration
             rk4_stage(S, v, accel(t, q, v, tau), 1, half)
             rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v2, tau), 2, half)
             rk4_stage(S, v, accel(t + half, integrate(model, q, dq), self._v3, tau), 3, h)
             a4 = accel(t + h, integrate(model, q, dq), self._v4, tau)
         v_next = np.empty(self._nv)  # (np.empty_like is a Python-level function, slower)
         rk4_combine(S, a4, h, v_next)
-        return np.asarray(integrate(model, q, dq)), v_next
+        q_next = np.asarray(integrate(model, q, dq))
+        if check and not all_finite(q_next, v_next):
+            raise StateError(
+                f"plant: the step at t = {t:.4f} s from finite inputs gave a non-finite state "
+                f"(|v| up to {float(np.max(np.abs(v))):.3g}, |tau| up to "
+                f"{float(np.max(np.abs(tau))):.3g}: too large for floating point)"
+            )
+        return q_next, v_next
