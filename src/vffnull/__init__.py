@@ -66,6 +66,9 @@ _LAZY = {
     "run_scenario": "app.runner",
     "RunOutput": "app.runner",
     "save_figures": "viz.plots",
+    "OutputError": "app.folders",
+    "SweepError": "app.sweep.spec",
+    "ViewerError": "viz.viewer.commands",
 }
 
 __all__ = [
@@ -84,6 +87,7 @@ __all__ = [
     "NullSpaceBasis",
     "NullSpaceTerm",
     "Obstacle",
+    "OutputError",
     "Plant",
     "Robot",
     "RunOutput",
@@ -94,12 +98,14 @@ __all__ = [
     "SingularityPolicy",
     "StateError",
     "StepContext",
+    "SweepError",
     "Task",
     "TermError",
     "Terms",
     "TermsComputer",
     "Trajectory",
     "VffnullError",
+    "ViewerError",
     "build_run",
     "compile_expression",
     "compute_decomposition",
@@ -110,6 +116,11 @@ __all__ = [
     "scenario_from_dict",
     "simulate",
 ]
+
+
+def __dir__() -> list[str]:
+    """The public names too, before their first use imports them (tab completion)."""
+    return sorted(set(globals()) | set(__all__))
 
 
 def __getattr__(name: str) -> Any:

@@ -60,7 +60,15 @@ class _Series:
 def _get(series: Mapping[str, Any], key: str, shape: str) -> NDArray[Any]:
     """Return ``series[key]`` as an array, or raise naming the key and its expected shape."""
     if key not in series:
-        raise VffnullError(f"series is missing key {key!r}; expected an array of shape {shape}")
+        hint = ""
+        if key in ("joint_names", "link_names", "joint_limits", "obstacle_names"):
+            hint = (
+                " (the series of timeseries.npz have it, dict(np.load(path)); a "
+                "SimulationResult's series lacks the names and limits)"
+            )
+        raise VffnullError(
+            f"series is missing key {key!r}; expected an array of shape {shape}{hint}"
+        )
     return np.asarray(series[key])
 
 
