@@ -78,12 +78,12 @@ class OutputFolder:
     """
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
+        check_folder_path(path)  # (the name as given: Path("") would be the current folder)
         self.path = Path(path)
         self.created: list[Path] = []
         self.written: list[WrittenFile] = []
         self._fd: int | None = None
         self._previous_summary: dict[str, Any] | None = None
-        self._check_path()
         self._create()
         self._lock()
         try:
@@ -98,9 +98,6 @@ class OutputFolder:
 
     def _fail(self, reason: str) -> OutputError:
         return OutputError(f"--out {self.path}: {reason}", path=self.path)
-
-    def _check_path(self) -> None:
-        check_folder_path(self.path)
 
     def _create(self) -> None:
         self.created = create_folder(self.path)
