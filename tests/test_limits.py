@@ -334,3 +334,21 @@ def test_joint_angle_figure_fills_where_a_joint_is_beyond_its_limits(tmp_path: P
     series["joint_limits"] = np.zeros((2, 2))
     with pytest.raises(VffnullError, match=r"joint_limits.*expected shape \(n, 2\)"):
         _Series(series, "xy")
+
+
+def test_the_command_line_warns_of_what_went_beyond_the_urdfs_limits() -> None:
+    """Beyond an effort limit or a joint's range (the plant clamps neither), the run's report
+    says so in one line each; at the limit (saturated) or without limits, nothing."""
+    from vffnull.app.report import limit_warnings
+
+    lines = limit_warnings(
+        {"max_torque_ratio": 1.22, "joint_limit_violation_s": 0.35, "min_joint_limit_margin": -0.4}
+    )
+    assert lines == [
+        "the torque exceeded the URDF's effort limits, up to 1.22 times (controller.torque_limit "
+        '= "urdf" saturates it)',
+        "a joint was beyond its URDF limits for 0.35 s, by up to 0.4 rad or m ([joint_limits] "
+        "enabled = true keeps the joints away from them)",
+    ]
+    assert limit_warnings({"max_torque_ratio": 1.0, "joint_limit_violation_s": 0.0}) == []
+    assert limit_warnings({"max_torque_ratio": None, "min_joint_limit_margin": None}) == []

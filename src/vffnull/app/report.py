@@ -65,12 +65,34 @@ def report_status(s: dict, interrupts: Interrupts) -> None:
             f"are complete in {printable(s['out_dir'])}",
             file=sys.stderr,
         )
+    for line in limit_warnings(s):
+        print(f"vffnull: warning: {line}", file=sys.stderr)
     for key, name in (("figures_error", "figures"), ("replay_error", "replay.html")):
         if s.get(key):
             print(
                 f"vffnull: error: {name}: {printable(s[key])} (the other outputs are written)",
                 file=sys.stderr,
             )
+
+
+def limit_warnings(s: dict) -> list[str]:
+    """What a run did beyond the URDF's limits (its summary's figures), one line each: effort
+    limits exceeded, joints beyond their range (the plant clamps neither)."""
+    out = []
+    ratio = s.get("max_torque_ratio")
+    if isinstance(ratio, float) and ratio > 1.0 + 1e-9:
+        out.append(
+            f"the torque exceeded the URDF's effort limits, up to {ratio:.3g} times "
+            '(controller.torque_limit = "urdf" saturates it)'
+        )
+    beyond = s.get("joint_limit_violation_s")
+    margin = s.get("min_joint_limit_margin")
+    if isinstance(beyond, float) and beyond > 0.0 and isinstance(margin, float):
+        out.append(
+            f"a joint was beyond its URDF limits for {beyond:.3g} s, by up to {-margin:.3g} rad "
+            "or m ([joint_limits] enabled = true keeps the joints away from them)"
+        )
+    return out
 
 
 def fmt(x: object, spec: str = ".3g") -> str:
