@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from fuzz import assert_user_error, run, write_case1
 
 from vffnull.errors import ModelError
@@ -20,8 +21,6 @@ def test_inspect_list_takes_no_robot(tmp_path: Path) -> None:
 
 
 def test_a_urdf_with_two_links_of_one_name_is_refused_naming_it(tmp_path: Path) -> None:
-    import pytest
-
     from vffnull.model.robot import load_robot
 
     text = (ROOT / "robots" / "planar_4dof.urdf").read_text()
@@ -44,3 +43,25 @@ def test_a_run_stopped_at_its_first_tick_says_why_it_has_no_figures(tmp_path: Pa
     for key in ("figures_error", "replay_error"):
         assert "not drawn: the run logged 0 sample(s) (it stopped at t = 0.0000 s)" in summary[key]
     assert sorted(summary["files"]) == ["summary.json", "timeseries.npz"]
+    # beside the run's own failure, the figures' absence is a warning, not an error
+    assert "vffnull: warning: figures: not drawn" in proc.stderr
+    assert "vffnull: error:" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["run", "sweep_case1"], "this is a sweep file"),
+        (["demo", "--out", ""], "--out '': the folder name is empty"),
+        (["bench", "--calls", "99999999999999"], "--calls must be in [1, 1,000,000]"),
+        (["survey", "--robots", "panda", "--duration", "inf"], "--duration must be a finite"),
+        (["survey", "--robots", ",,"], "--robots ',,': no robot given"),
+        (["inspect", "planar_4dof", "--tip", "ee", "--lock", "joint3=nan"], "a locked value is"),
+    ],
+)
+def test_more_command_line_mistakes_are_one_line(
+    tmp_path: Path, args: list[str], fragment: str
+) -> None:
+    """Found by a hostile-input session: each refused in one line, exit 2, before any work."""
+    assert_user_error(run(*args, cwd=tmp_path, timeout=120), fragment)
+    assert not list(tmp_path.iterdir())  # (nothing written: demo --out '' wrote into cwd)

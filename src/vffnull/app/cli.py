@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from vffnull.app.folders import check_folder_path
 from vffnull.app.interrupts import Interrupts, caused_by_interrupt
 from vffnull.app.report import (
     EXIT_USER_ERROR,
@@ -249,6 +250,7 @@ def _cmd_run(args: argparse.Namespace, interrupts: Interrupts) -> int:
 def _cmd_demo(args: argparse.Namespace, interrupts: Interrupts) -> int:
     from vffnull.resources import shipped_scenarios_folder
 
+    check_folder_path(args.out)  # (Path("") would be the current folder)
     folder = Path(args.scenarios) if args.scenarios else shipped_scenarios_folder()
     names = ["paper_case1", "paper_case2", "panda_sphere"]
     rows = []

@@ -67,10 +67,12 @@ def report_status(s: dict, interrupts: Interrupts) -> None:
         )
     for line in limit_warnings(s):
         print(f"vffnull: warning: {line}", file=sys.stderr)
+    # (an error, exit 2, for a run that ended well; beside a run's own failure, a warning)
+    kind = "error" if status == "ok" else "warning"
     for key, name in (("figures_error", "figures"), ("replay_error", "replay.html")):
         if s.get(key):
             print(
-                f"vffnull: error: {name}: {printable(s[key])} (the other outputs are written)",
+                f"vffnull: {kind}: {name}: {printable(s[key])} (the other outputs are written)",
                 file=sys.stderr,
             )
 

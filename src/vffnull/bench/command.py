@@ -249,6 +249,10 @@ def bench_robot(robot: str, calls: int) -> dict[str, Any]:
     }
 
 
+#: the most timed calls per measurement (10^6 takes minutes a robot)
+MAX_CALLS = 1_000_000
+
+
 def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
     """Measure and print the figures; the exit code of ``vffnull bench``.
 
@@ -259,8 +263,8 @@ def run_bench(robot: str, as_json: bool = False, calls: int = 10000) -> int:
     """
     if robot != "all" and robot not in BENCH_ROBOTS:
         raise VffnullError(f"bench: unknown robot {robot!r}; valid: {', '.join(BENCH_ROBOTS)}, all")
-    if calls < 1:
-        raise VffnullError(f"bench: --calls must be >= 1, got {calls}")
+    if not 1 <= calls <= MAX_CALLS:
+        raise VffnullError(f"bench: --calls must be in [1, {MAX_CALLS:,}], got {calls}")
     names = list(BENCH_ROBOTS) if robot == "all" else [robot]
     robots = {name: bench_robot(name, calls) for name in names}
     report = {

@@ -4,10 +4,12 @@ task is checked by :meth:`vffnull.model.task.Task.parse`)."""
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping, Sequence
 
 from vffnull.errors import ModelError
+from vffnull.model.state import as_real
 
 __all__ = ["check_load_arguments"]
 
@@ -27,6 +29,14 @@ def check_load_arguments(source: object, tip: object, locked: object, package_di
     for (ok, what), value in zip(problems, given, strict=True):
         if not ok:
             raise ModelError(f"load_robot: {what}, got {value!r}")
+    for name, value in (locked or {}).items():  # type: ignore[attr-defined]
+        x = as_real(value)
+        if x is None or not math.isfinite(x):
+            raise ModelError(
+                f"cannot lock joint {name!r} at {value!r}: a locked value is a finite number "
+                "[rad or m]",
+                argument="locked",
+            )
     dirs = package_dirs
     if isinstance(dirs, str | os.PathLike) or not (
         isinstance(dirs, Sequence) and all(isinstance(d, str | os.PathLike) for d in dirs)

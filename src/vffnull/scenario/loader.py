@@ -55,6 +55,12 @@ def scenario_from_dict(
             one that fails during the run (:class:`~vffnull.expressions.EvaluationError`).
     """
     c = Checker(source)
+    if isinstance(data, Mapping) and "scenario" in data and "robot" not in data:
+        raise c.fail(
+            "scenario",
+            "this is a sweep file (a 'scenario' to sweep, no [robot]): run it with "
+            "`vffnull sweep`, or give the scenario file itself",
+        )
     if not isinstance(base_dir, str | os.PathLike):
         raise ScenarioError(
             f"scenario_from_dict: base_dir must be a folder (str or Path), got "

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import multiprocessing
 import sys
 import time
@@ -158,8 +159,8 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
     """The ``vffnull survey`` command (arguments as :mod:`vffnull.app.cli` parses them)."""
     from vffnull.model.example_robots import example_robot_names
 
-    if args.duration is not None and not args.duration > 0:
-        raise VffnullError(f"--duration must be > 0 s, got {args.duration}")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise VffnullError(f"--duration must be a finite number > 0 [s], got {args.duration}")
     if args.jobs < 1:
         raise VffnullError(f"--jobs must be at least 1, got {args.jobs}")
     if args.out is not None:
