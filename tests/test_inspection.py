@@ -147,7 +147,7 @@ def test_locked_mimic_joints_are_named(panda: Robot) -> None:
 )
 def test_default_tip_ends_the_longest_moving_chain(name: str, tip: str, n: int) -> None:
     assert compute_default_tip(name) == tip
-    robot = load_robot(name, tip, "xyz")
+    robot = load_robot(name, tip, "xy" if name == "planar_4dof" else "xyz")  # (planar: no z)
     assert robot.nv == n
     full = pin.buildModelFromUrdf(str(robot.urdf))
     longest = max(
@@ -179,3 +179,21 @@ def test_default_tip_leaves_out_chains_that_end_in_no_mass() -> None:
     robot = load_robot("romeo_laas_small", tip, "xyz")  # (refused if M were singular)
     M = pin.crba(robot.model, robot.model.createData(), robot.neutral())
     assert robot.nv >= 7 and min(abs(M[i, i]) for i in range(robot.nv)) > 0.0
+
+
+def test_inspect_without_task_takes_the_directions_the_chain_moves(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """No --task: x, y, z, or, for the planar arm, x and y, said in a note; a --task the chain
+    cannot follow is refused."""
+    from vffnull.app.cli import main
+
+    assert main(["inspect", "planar_4dof"]) == 0
+    out, err = capsys.readouterr()
+    assert "task 'xy': m = 2, n = 4 joints" in out
+    assert "note: task 'xy', the directions the chain moves the tip along" in err
+    assert main(["inspect", "planar_4dof", "--task", "xyz"]) == 2
+    assert "no joint of the chain moves the tip along z" in capsys.readouterr().err
+    assert main(["inspect", "panda", "--tip", "panda_hand"]) == 0
+    out, err = capsys.readouterr()
+    assert "task 'xyz'" in out and not err

@@ -58,7 +58,11 @@ def _build_parser() -> argparse.ArgumentParser:
         "robot", nargs="?", help="a URDF path or a robot name (shipped or of example-robot-data)"
     )
     p.add_argument("--tip", help="tip frame (default: the end of the longest moving chain)")
-    p.add_argument("--task", default="xyz", help="controlled tip components, e.g. xy (xyz)")
+    p.add_argument(
+        "--task",
+        default=None,
+        help="controlled tip components, e.g. xy (default xyz, or the directions the chain moves)",
+    )
     p.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
     p.add_argument("--list", action="store_true", help="list the robots example-robot-data ships")
@@ -111,45 +115,10 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _parse_locks(items: Sequence[str]) -> dict[str, float]:
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        try:
-            if not sep:
-                raise ValueError
-            out[name] = float(value)
-        except ValueError:
-            raise VffnullError(f"--lock {item!r}: expected JOINT=VALUE with a number") from None
-    return out
-
-
 def _cmd_inspect(args: argparse.Namespace, interrupts: Interrupts) -> int:
-    from vffnull.model.example_robots import example_robot_names
+    from vffnull.app.inspect_command import inspect_command
 
-    if args.list:
-        if args.robot:
-            raise VffnullError(
-                f"inspect: --list lists every robot and takes no robot ({args.robot!r}): drop "
-                "one of them"
-            )
-        print("\n".join(example_robot_names()))
-        return 0
-    if not args.robot:
-        raise VffnullError("inspect: give a URDF path or a robot name (or --list)")
-    from vffnull.model.inspection import compute_inspection, format_inspection
-    from vffnull.model.robot import load_robot
-
-    tip = args.tip
-    if tip is None:
-        from vffnull.model.inspection import compute_default_tip
-
-        tip = compute_default_tip(args.robot, args.package_dir)
-    robot = load_robot(
-        args.robot, tip, args.task, locked=_parse_locks(args.lock), package_dirs=args.package_dir
-    )
-    print(format_inspection(compute_inspection(robot)))
-    return 0
+    return inspect_command(args)
 
 
 def _default_out(name: str) -> str:

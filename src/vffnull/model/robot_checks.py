@@ -12,7 +12,20 @@ import pinocchio as pin
 from vffnull.errors import ModelError
 from vffnull.model.task import Task
 
-__all__ = ["check_mass_matrix", "check_task_directions"]
+__all__ = ["TaskDirectionsError", "check_mass_matrix", "check_task_directions"]
+
+
+class TaskDirectionsError(ModelError):
+    """A task direction that no joint of the chain moves the tip along.
+
+    Attributes:
+        moved: The world directions the chain does move the tip along (``"xy"``), in order.
+    """
+
+    def __init__(self, message: str, moved: str) -> None:
+        super().__init__(message, argument="task")
+        self.moved = moved
+
 
 _MASS_RCOND = 1e-10
 #: a singular value of the task Jacobian below this fraction of the largest is zero
@@ -58,7 +71,8 @@ def check_task_directions(
     stop at its first step).
 
     Raises:
-        ModelError: Naming the task components the tip never moves along (``argument="task"``).
+        TaskDirectionsError: Naming the task components the tip never moves along
+            (``argument="task"``) and, in ``moved``, the directions it does move along.
     """
     data = model.createData()
     rows = list(task.rows)
@@ -80,9 +94,9 @@ def check_task_directions(
         else "the joints of the chain move the tip in fewer directions than the task has"
     )
     able = "".join(a for i, a in enumerate("xyz") if moved[i]) or "none"
-    raise ModelError(
+    raise TaskDirectionsError(
         f"{path}: task {axes!r} on the chain to {tip!r}: {what} (the task Jacobian has "
         f"rank < {len(rows)} at every configuration tried); choose a task of the directions it "
         f"moves ({able!r}) or another tip",
-        argument="task",
+        able if able != "none" else "",
     )
