@@ -130,7 +130,9 @@ def test_run_on_a_pipe_prints_lines(tmp_path: Path) -> None:
     proc = _run_case1(tmp_path, subprocess.PIPE)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
-    lines = [ln for ln in err.decode().splitlines() if not ln.startswith("vffnull: compiling")]
+    # (case 1 goes beyond the URDF's effort at t = 0: one warning line after the run)
+    notes = ("vffnull: compiling", "vffnull: warning: the torque exceeded")
+    lines = [ln for ln in err.decode().splitlines() if not ln.startswith(notes)]
     assert "\r" not in err.decode() and lines
     assert all(
         re.fullmatch(r"paper_case1: +\d+\.\d%  t = [\d.]+ of 20\.00 s, .*", ln) for ln in lines
@@ -155,7 +157,11 @@ def test_run_on_a_terminal_draws_a_bar(tmp_path: Path) -> None:
     os.close(master)
     proc.communicate(timeout=120)
     assert proc.returncode == 0, err
-    text = err.decode()
+    text = "".join(
+        line
+        for line in err.decode().splitlines(keepends=True)
+        if not line.startswith("vffnull: warning: the torque exceeded")  # (after the run)
+    )
     draws = [d for d in text.split("\r") if d.strip() and "vffnull: compiling" not in d]
     assert len(draws) >= 2 and text.endswith("\r\n")  # the tty turns "\n" into "\r\n"
     assert all(len(d.rstrip("\n")) <= 100 for d in draws)  # fitted to the terminal's width
