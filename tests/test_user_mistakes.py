@@ -401,7 +401,7 @@ class _Term:
             r"base_dir must be a folder",
         ),
         (lambda r: r.scenario.with_package_dirs(None), r"takes a list of folders"),
-        (lambda r: r.scenario.with_package_dirs("/tmp"), r"with_package_dirs\(\[folder\]\)"),
+        (lambda r: r.scenario.with_package_dirs("meshes"), r"with_package_dirs\(\[folder\]\)"),
         (
             lambda r: vffnull.Gains.from_values(2, 4, Ks=8.0, Kp="1", K_theta=1.0, Kv=1.0),
             r"controller\.Kp: expected a number, a list of numbers or Rate\(R\), got '1'",
