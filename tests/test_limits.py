@@ -351,4 +351,7 @@ def test_the_command_line_warns_of_what_went_beyond_the_urdfs_limits() -> None:
         "enabled = true keeps the joints away from them)",
     ]
     assert limit_warnings({"max_torque_ratio": 1.0, "joint_limit_violation_s": 0.0}) == []
+    (near,) = limit_warnings({"min_jacobian_singular_value": 1.7e-7})
+    assert near.startswith("the task Jacobian came near a singularity (smallest singular value")
+    assert limit_warnings({"min_jacobian_singular_value": 0.47}) == []  # (case 1)
     assert limit_warnings({"max_torque_ratio": None, "min_joint_limit_margin": None}) == []

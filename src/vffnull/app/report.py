@@ -12,6 +12,7 @@ from typing import Any
 
 from vffnull.app.interrupts import Interrupts
 from vffnull.app.terminal import printable
+from vffnull.dynamics.singularity import SingularityPolicy
 
 __all__ = [
     "EXIT_CODES",
@@ -78,8 +79,9 @@ def report_status(s: dict, interrupts: Interrupts) -> None:
 
 
 def limit_warnings(s: dict) -> list[str]:
-    """What a run did beyond the URDF's limits (its summary's figures), one line each: effort
-    limits exceeded, joints beyond their range (the plant clamps neither)."""
+    """What a run did beyond the URDF's limits or near a singularity (its summary's figures),
+    one line each: effort limits exceeded, joints beyond their range (the plant clamps
+    neither), the task Jacobian below the damping threshold."""
     out = []
     ratio = s.get("max_torque_ratio")
     if isinstance(ratio, float) and ratio > 1.0 + 1e-9:
@@ -93,6 +95,14 @@ def limit_warnings(s: dict) -> list[str]:
         out.append(
             f"a joint was beyond its URDF limits for {beyond:.3g} s, by up to {-margin:.3g} rad "
             "or m ([joint_limits] enabled = true keeps the joints away from them)"
+        )
+    sigma = s.get("min_jacobian_singular_value")
+    threshold = SingularityPolicy().threshold
+    if isinstance(sigma, float) and sigma < threshold:
+        out.append(
+            f"the task Jacobian came near a singularity (smallest singular value {sigma:.2g} "
+            f"m/rad, below {threshold:g}): the law was damped there and the tip followed its "
+            'reference only approximately (robot.singularity = "raise" stops the run instead)'
         )
     return out
 
