@@ -93,6 +93,7 @@ RANGE_CASES = [
     ("gain-beyond-any-rate", "controller.Kp=1e11", "no allowed rate_hz (at most 100000 Hz)"),
     ("far-obstacle", "obstacles.0.position=[1e200, 1e200, 0.0]", "coordinate beyond ±1e+06 m"),
     ("tiny-eta-min", "field.eta_min=1e-300", "saturated force at eta_min is not finite"),
+    ("unclosed-array", "robot.q0=[0,1", "is not a TOML array or inline table (Unclosed array"),
     ("huge-gamma", "field.gamma=1e308", "saturated force at eta_min is not finite"),
     ("huge-gravity", "robot.gravity=[0, 0, 1e308]", "robot.gravity: |gravity| = 1e+308"),
     ("urdf-is-a-folder", 'robot.urdf="."', "is a folder, not a URDF file"),

@@ -26,7 +26,12 @@ def _parse_value(text: str, fail: _Fail) -> Any:
     """A TOML value (``v = <text>``), or the text itself if that is not one TOML value."""
     try:
         parsed = tomllib.loads(f"v = {text}")
-    except tomllib.TOMLDecodeError:
+    except tomllib.TOMLDecodeError as exc:
+        if text.lstrip().startswith(("[", "{")):  # (meant as an array or a table: say why not)
+            raise fail(
+                f"the value {printable(text)!r} is not a TOML array or inline table "
+                f"({printable(str(exc))}); write it as [0.1, 0.2] or {{ rate = 20 }}"
+            ) from None
         return text
     except RecursionError:
         raise fail("the value's arrays or inline tables are nested too deep to read") from None
