@@ -157,8 +157,8 @@ def build_run(
         )
     except ScenarioError as exc:
         text = str(exc)
-        if text.startswith(src):
-            raise
+        if text.startswith(src) or type(exc) is not ScenarioError:
+            raise  # (named already, or a subclass, such as an ExpressionError, kept as it is)
         # (the constructors name their own key: "controller.Kp: ...", "field: ...")
         prefix = "" if text.startswith(where.split("[")[0]) else f"{where}: "
         raise ScenarioError(f"{src}: {prefix}{text}") from exc
