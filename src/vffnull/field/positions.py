@@ -7,11 +7,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from vffnull.errors import StateError
+from vffnull.model.state import NOT_REAL_KINDS
 from vffnull.obstacles.obstacle import POSITION_MAX
 
 __all__ = ["POSITION_MAX", "PositionsError", "out_of_range", "positions_error", "real_positions"]
-
-_KINDS = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "O": "objects"}
 
 
 class PositionsError(StateError):
@@ -24,6 +23,11 @@ def out_of_range(positions: np.ndarray) -> bool:
     return not bool(np.all(np.abs(positions) <= POSITION_MAX))
 
 
+def _rows(names: Sequence[str]) -> str:
+    """What obstacle_positions must hold, for messages."""
+    return "one row of x, y, z [m] per obstacle, in order: " + (", ".join(names) or "none")
+
+
 def real_positions(obstacle_positions: object, names: Sequence[str]) -> np.ndarray:
     """``obstacle_positions`` as a new float array, if it holds real numbers (its shape and
     values are checked by the caller).
@@ -32,7 +36,7 @@ def real_positions(obstacle_positions: object, names: Sequence[str]) -> np.ndarr
         PositionsError: A masked array, booleans, strings, complex numbers or other objects
             (the message names the argument and the obstacles).
     """
-    rows = "one row of x, y, z [m] per obstacle, in order: " + (", ".join(names) or "none")
+    rows = _rows(names)
     if isinstance(obstacle_positions, np.ma.MaskedArray):
         raise PositionsError(f"obstacle_positions is a masked array; give plain numbers ({rows})")
     try:
@@ -41,7 +45,7 @@ def real_positions(obstacle_positions: object, names: Sequence[str]) -> np.ndarr
         raise positions_error(obstacle_positions, names) from None
     if kind not in "fiu":
         raise PositionsError(
-            f"obstacle_positions: expected real numbers, got {_KINDS.get(kind, kind)}: "
+            f"obstacle_positions: expected real numbers, got {NOT_REAL_KINDS.get(kind, kind)}: "
             f"{obstacle_positions!r} ({rows})"
         )
     try:
@@ -63,7 +67,7 @@ def positions_error(obstacle_positions: object, names: Sequence[str]) -> Positio
         expected and the obstacles (or the obstacles whose rows are not finite).
     """
     expected = (len(names), 3)
-    rows = "one row of x, y, z [m] per obstacle, in order: " + (", ".join(names) or "none")
+    rows = _rows(names)
     try:
         positions = np.array(obstacle_positions, dtype=float)
     except (TypeError, ValueError) as exc:

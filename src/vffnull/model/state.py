@@ -9,7 +9,23 @@ import pinocchio as pin
 
 from vffnull.errors import StateError
 
-__all__ = ["UNIT_TOLERANCE", "as_real", "check_configuration", "check_vector", "off_circle"]
+__all__ = [
+    "NOT_REAL_KINDS",
+    "UNIT_TOLERANCE",
+    "as_real",
+    "check_configuration",
+    "check_vector",
+    "off_circle",
+]
+
+#: what an array of numpy dtype kind K holds instead of real numbers, in words
+NOT_REAL_KINDS = {
+    "b": "booleans",
+    "c": "complex numbers",
+    "U": "strings",
+    "S": "bytes",
+    "O": "objects",
+}
 
 #: how far from 1 the norm of a continuous joint's (cos, sin) pair may be
 UNIT_TOLERANCE = 1e-6
@@ -42,7 +58,7 @@ def check_vector(
     try:
         kind = np.asarray(values).dtype.kind
         if kind in "bcUS":
-            found = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes"}[kind]
+            found = NOT_REAL_KINDS[kind]
             raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -147,9 +147,9 @@ def _write(out: Path, text: str, rows: Sequence[SurveyRow], meta: dict) -> None:
         "survey.md": text.encode(),
         "survey.json": (json.dumps(body, indent=1, allow_nan=False) + "\n").encode(),
     }
+    create_folder(out)
     for name, data in files.items():
         try:
-            create_folder(out)
             write_atomic(out / name, data)
         except OSError as exc:
             raise OutputError(f"{out / name}: cannot write it: {reason(exc)}", path=out) from None

@@ -168,8 +168,6 @@ def run_sweep(
         raise SweepError(f"--workers must be >= 1, got {n_workers}")
     if ray:
         import_ray()
-    if out is not None and not str(os.fspath(out)).strip():
-        raise SweepError("--out '': the folder name is empty")
     folder = SweepFolder(
         out if out is not None else Path("out") / Path(spec.source).stem, spec, points
     )

@@ -87,6 +87,7 @@ class SweepFolder:
     """
 
     def __init__(self, root: str | Path, spec: SweepSpec, points: tuple[SweepPoint, ...]) -> None:
+        self._given = root  # (as given: Path("") would be the current folder)
         self.root = Path(root)
         self.runs = self.root / "runs"
         self.spec = spec
@@ -108,7 +109,7 @@ class SweepFolder:
                 without a sweep, and ``force`` is False.
         """
         try:
-            check_folder_path(self.root)
+            check_folder_path(self._given)
         except OutputError as exc:  # (a file, a path under one, a symlink to nothing, /proc)
             raise SweepError(str(exc)) from None
         if not self.root.is_dir() or force:
