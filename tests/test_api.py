@@ -152,10 +152,30 @@ def test_results_share_no_memory_with_the_controller(panda) -> None:
     c = load_bench_run("panda").controller
     s = capture_states("panda")[100]
     step = c.step(s.q, s.v, s.x_r, s.dx_r, s.ddx_r, s.positions, None, s.t)
-    private = [c.basis.previous, *(v for v in vars(c).values() if isinstance(v, np.ndarray))]  # type: ignore[union-attr]
-    for arr in reachable_arrays(step):
+    basis = c._basis
+    assert basis is not None
+    private = [basis.previous, basis.staged]
+    private += [v for v in vars(c).values() if isinstance(v, np.ndarray)]
+    for arr in [*reachable_arrays(step), c.basis.previous, c.basis.staged]:  # type: ignore[union-attr]
         for mine in private:
             assert not np.shares_memory(arr, mine)
+
+
+def test_the_basis_a_caller_reads_is_a_copy(case1) -> None:
+    """Writing into ``controller.basis`` (its arrays, or committing it) changes nothing."""
+    touched, clean = case1.controller, vffnull.build_run(case1.scenario).controller
+    q, v = case1.q0, np.zeros(4)
+    args = (q, v, np.array([3.0, 1.0]), np.zeros(2), np.zeros(2), np.array([[1.8, 2.1, 0.0]]))
+    touched.reset()
+    for c in (touched, clean):
+        c.step(*args)
+    basis = touched.basis
+    assert basis is not None
+    assert np.array_equal(basis.J_N, clean.basis.J_N)  # type: ignore[union-attr]
+    basis.previous[...] = np.nan
+    basis.staged[...] = np.nan
+    basis.commit()
+    assert np.array_equal(touched.step(*args).tau, clean.step(*args).tau)
 
 
 @pytest.fixture(scope="module")

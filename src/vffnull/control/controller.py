@@ -215,8 +215,9 @@ class Controller:
 
     @property
     def basis(self) -> NullSpaceBasis | None:
-        """The transported null-space basis (None before the first step or after reset)."""
-        return self._basis
+        """A copy of the transported null-space basis (None before the first step or after
+        reset): changing it does not change the controller."""
+        return None if self._basis is None else self._basis.copy()
 
     def reset(self) -> None:
         """Forget the null-space basis (it restarts from the SVD at the next step)."""

@@ -84,6 +84,11 @@ class NullSpaceBasis:
         self._J_N = start
         self._staged = np.empty_like(start)
 
+    def copy(self) -> NullSpaceBasis:
+        """An independent basis in the same state (changing one leaves the other as it is)."""
+        # (with a starting basis, J gives only the shapes; the basis is kept as it is)
+        return NullSpaceBasis(np.zeros((self.m, self.n)), self._J_N)
+
     @property
     def J_N(self) -> np.ndarray:
         """The last basis (a copy), (n, r)."""
