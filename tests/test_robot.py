@@ -367,6 +367,20 @@ def test_locking_a_chain_joint() -> None:
     assert panda.locked["panda_joint3"] == 0.1
 
 
+def test_locking_beyond_the_urdf_limits_is_refused() -> None:
+    """A value beyond a joint's limits (degrees for radians, say) is refused, naming them; at
+    a limit, or for a joint without limits, it is taken."""
+    with pytest.raises(ModelError) as info:
+        load_robot("panda", "panda_hand", "xyz", locked={"panda_joint3": 90.0})
+    check_message(info, "'panda_joint3' at 90 rad", "[-2.8973, 2.8973] rad", "in rad, not degrees")
+    with pytest.raises(ModelError, match=r"at 0.5 m: .*\[0, 0.04\] m"):
+        load_robot("panda", "panda_hand", "xyz", locked={"panda_finger_joint1": 0.5})
+    at_limit = load_robot("panda", "panda_hand", "xyz", locked={"panda_joint3": 2.8973})
+    assert at_limit.locked["panda_joint3"] == 2.8973
+    spatial = load_robot(SPATIAL_URDF, "link4", "xyz", locked={"joint5": 7.0})
+    assert spatial.locked["joint5"] == 7.0  # (a continuous joint: any angle)
+
+
 # --- mesh paths ------------------------------------------------------------------------------
 
 MESH_URDF = DATA / "missing_mesh.urdf"  # link2's visual and collision mesh: meshes/...stl
