@@ -61,6 +61,24 @@ def _vffnull(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+def test_python_m_vffnull_is_the_command(tmp_path: Path) -> None:
+    """``python -m vffnull`` is ``vffnull``: its usage, and a user mistake's one line, exit 2."""
+    ok = subprocess.run(
+        [sys.executable, "-m", "vffnull", "--help"], capture_output=True, text=True, check=False
+    )
+    assert ok.returncode == 0 and ok.stdout.startswith("usage: vffnull ")
+    bad = subprocess.run(
+        [sys.executable, "-m", "vffnull", "run", "no_such_scenario"],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=tmp_path,
+    )
+    assert bad.returncode == 2
+    assert "vffnull: error: no_such_scenario: scenario file not found" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
 @pytest.mark.parametrize(
     ("source", "tip", "task", "expected"),
     [

@@ -31,7 +31,11 @@ from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
 from vffnull.model.load_arguments import check_load_arguments
 from vffnull.model.meshes import prepare_collision_geometry
-from vffnull.model.robot_checks import check_mass_matrix, check_task_directions
+from vffnull.model.robot_checks import (
+    check_locked_value,
+    check_mass_matrix,
+    check_task_directions,
+)
 from vffnull.model.state import check_vector
 from vffnull.model.task import Task
 from vffnull.resources import find_shipped_robot
@@ -285,21 +289,6 @@ def _joints_renamed_apart(full: pin.Model, to_lock: Sequence[int]) -> pin.Model:
     return model
 
 
-def _check_locked_value(full: pin.Model, j: int, value: float, path: Path) -> None:
-    """Refuse a value given for locked joint ``j`` beyond its URDF position limits (a value in
-    degrees, say)."""
-    info = describe_joint(full, j)
-    if not info.lower <= info.upper or info.lower <= value <= info.upper:
-        return  # (no limits: Pinocchio's bounds are then inverted or infinite)
-    unit = "m" if info.kind == "prismatic" else "rad"
-    raise ModelError(
-        f"{path}: cannot lock joint {info.name!r} at {value:g} {unit}: its URDF limits are "
-        f"[{info.lower:g}, {info.upper:g}] {unit}"
-        + (" (angles are in rad, not degrees)" if unit == "rad" else ""),
-        argument="locked",
-    )
-
-
 def _reduce(
     parts: _Parts,
     tip: str,
@@ -338,7 +327,7 @@ def _reduce(
         jmodel = full.joints[j]
         value = float(locked_values.get(name, q_ref[jmodel.idx_q] if jmodel.nq == 1 else 0.0))
         if name in locked_values and jmodel.nq == 1:
-            _check_locked_value(full, j, value, path)
+            check_locked_value(full, j, value, path)
         if name in parts.mimics and name not in locked_values:
             value = mimic_locked_value(full, q_ref, parts.mimics[name], value)
         if jmodel.nq == 2:  # continuous

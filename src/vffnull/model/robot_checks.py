@@ -1,5 +1,5 @@
 """Checks of a loaded robot that refuse a chain vffnull cannot control: a singular mass matrix,
-a task direction that no joint can move the tip along."""
+a task direction that no joint can move the tip along, a joint locked beyond its limits."""
 
 from __future__ import annotations
 
@@ -10,9 +10,15 @@ import numpy as np
 import pinocchio as pin
 
 from vffnull.errors import ModelError
+from vffnull.model.joints import describe_joint
 from vffnull.model.task import Task
 
-__all__ = ["TaskDirectionsError", "check_mass_matrix", "check_task_directions"]
+__all__ = [
+    "TaskDirectionsError",
+    "check_locked_value",
+    "check_mass_matrix",
+    "check_task_directions",
+]
 
 
 class TaskDirectionsError(ModelError):
@@ -99,4 +105,24 @@ def check_task_directions(
         f"rank < {len(rows)} at every configuration tried); choose a task of the directions it "
         f"moves ({able!r}) or another tip",
         able if able != "none" else "",
+    )
+
+
+def check_locked_value(full: pin.Model, j: int, value: float, path: Path) -> None:
+    """Refuse ``value`` [rad or m] given for joint ``j`` of ``full`` (the URDF's whole model,
+    read from ``path``) to be locked at, when beyond its URDF position limits (a value in
+    degrees, say).
+
+    Raises:
+        ModelError: The value is beyond the limits (the message names them and the unit).
+    """
+    info = describe_joint(full, j)
+    if not info.lower <= info.upper or info.lower <= value <= info.upper:
+        return  # (no limits: Pinocchio's bounds are then inverted or infinite)
+    unit = "m" if info.kind == "prismatic" else "rad"
+    raise ModelError(
+        f"{path}: cannot lock joint {info.name!r} at {value:g} {unit}: its URDF limits are "
+        f"[{info.lower:g}, {info.upper:g}] {unit}"
+        + (" (angles are in rad, not degrees)" if unit == "rad" else ""),
+        argument="locked",
     )
