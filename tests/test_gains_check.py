@@ -212,3 +212,41 @@ def test_a_task_divergence_names_the_task_error() -> None:
     error = run_scenario(s.with_duration(0.1)).summary["error"]
     assert "the task error e blew up first" in error
     assert "dt·λmax(Ks) = 2.5" in error and "over the bound 2: Ks" in error
+
+
+def test_a_figure_that_crosses_the_bound_along_the_run_is_named_where() -> None:
+    """Case 1 with a K_theta giving 1.5 at q0 passes the check, but the planar arm's inertia
+    changes along the run (the figure doubles over case 1's motion): the error names the
+    null-space loop and the gain check where its figure crossed the bound, not at q0."""
+    run = build_run(load_scenario(CASE1))
+    per_unit = estimate_stability(run.robot, run.controller.gains, run.q0, 1e-3).K_theta / 10.0
+    sets = [f"controller.K_theta={1.5 / per_unit!r}"]
+    build_run(load_scenario(CASE1, sets))  # accepted: 1.5 < 2 at q0 and q_rest
+    error = run_scenario(load_scenario(CASE1, sets).with_duration(1.0)).summary["error"]
+    assert "the null-space velocity theta blew up first" in error
+    found = re.search(
+        r"the gain check at t = ([\d.]+) s: .*dt·λmax\(Ξ⁻¹K_theta\) = ([\d.]+)", error
+    )
+    assert found is not None, error
+    assert float(found[1]) > 0.1 and float(found[2]) > BOUND
+    assert "over the bound 2: K_theta" in error and "the inertias changed since" in error
+
+
+def test_figures_are_never_rounded_onto_a_bound() -> None:
+    from vffnull.control.stability import format_figure
+
+    assert [format_figure(x) for x in (6.5, 0.0864, 1.96, 2.04, 2.0, 0.996, 1.0)] == [
+        "6.5", "0.086", "1.96", "2.04", "2", "0.996", "1",
+    ]  # fmt: skip
+
+
+def test_a_check_that_could_not_run_is_said() -> None:
+    from vffnull.control.stability import gain_warnings
+
+    assert gain_warnings([]) == [
+        "controller.check_gains: the decomposition fails at q0 and at q_rest (the task "
+        "Jacobian is singular there): the gains were not checked"
+    ]
+    run = build_run(load_scenario(CASE1))
+    c = run.controller
+    assert gain_warnings([estimate_stability(run.robot, c.gains, run.q0, 1e-3)]) == []

@@ -203,6 +203,28 @@ def test_a_list_limit_bounds_the_torque() -> None:
 # --- the two cases ----------------------------------------------------------------------------
 
 
+def test_a_margin_wider_than_half_a_range_is_cut_and_said(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """joint 3 limited to [-1.8, -0.3] rad: a margin of 0.9 acts from 0.75 rad (half its
+    range), and the scenario's run says so, naming the joint; the others keep 0.9."""
+    sets = [f"robot.urdf={joint3_limited(tmp_path)}", "joint_limits.enabled=true",
+            "joint_limits.margin=0.9", "joint_limits.gain=50"]  # fmt: skip
+    with caplog.at_level("WARNING", logger="vffnull.control"):
+        run = build_run(load_scenario(CASE1, sets))
+    (term,) = [t for t in run.controller.null_space_terms if isinstance(t, JointLimitTerm)]
+    assert term.cut_margins == {"joint3": pytest.approx(0.75)}
+    assert "joint_limits.margin = 0.9 is more than half the range" in caplog.text
+    assert "joint3 0.75" in caplog.text and "joint1" not in caplog.text
+    q = run.robot.configuration([0.0, 0.0, -0.84, 0.0])  # 0.54 rad from -0.3: u = 0.28
+    tau = term.torque(_Ctx(q))  # type: ignore[arg-type]
+    assert tau[2] == pytest.approx(-50.0 * float(smoothstep(np.array(1.0 - 0.54 / 0.75))))
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="vffnull.control"):
+        build_run(load_scenario(CASE1, [*sets[:2], "joint_limits.margin=0.2"]))
+    assert "margin" not in caplog.text
+
+
 def test_joint_limit_case(tmp_path: Path) -> None:
     sets = [f"robot.urdf={joint3_limited(tmp_path)}", "duration=4.0"]
     off = run_scenario(load_scenario(CASE1, sets)).summary

@@ -2,7 +2,8 @@
 scenario: the gain check before the run, the torque limit and the joint-limit term.
 
 - ``controller.check_gains`` (default true): :func:`vffnull.control.check_gains` at q0 and
-  q_rest refuses gains that the sampled loop cannot hold, and, with
+  q_rest refuses gains that the sampled loop cannot hold (and warns when it could check
+  neither, :func:`vffnull.control.stability.gain_warnings`), and, with
   ``sim.joint_dynamics = "urdf"``, a plant step too long for the URDF's joint damping and
   friction (RK4 is stable while h lambda_max(M^-1 (D + F / v_s)) < 2.78; the check keeps
   :data:`PLANT_BOUND`).
@@ -23,7 +24,7 @@ import numpy as np
 
 from vffnull.control.gains import Gains
 from vffnull.control.limits import TorqueLimit, urdf_efforts
-from vffnull.control.stability import check_gains
+from vffnull.control.stability import check_gains, gain_warnings
 from vffnull.control.terms import JointLimitTerm, NullSpaceTerm
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.errors import ScenarioError, VffnullError
@@ -37,6 +38,7 @@ from vffnull.sim.plant import joint_dynamics_stiffness
 __all__ = ["PLANT_BOUND", "check_run", "safety_terms", "torque_limit_for", "warn_fast_obstacles"]
 
 _LOG = logging.getLogger("vffnull.obstacles")
+_GAINS_LOG = logging.getLogger("vffnull.control")
 #: the times sampled for an obstacle's speed, at most
 _SPEED_SAMPLES = 400
 
@@ -60,17 +62,20 @@ def check_run(
     c = scenario.controller
     if not c.check_gains:
         return
-    written = {"Ks": c.Ks, "Kp": c.Kp, "K_theta": c.K_theta, "Kv": c.Kv}
-    check_gains(
+    written = {k: gain_text(v) for k, v in (("Ks", c.Ks), ("Kp", c.Kp), ("K_theta", c.K_theta),
+                                             ("Kv", c.Kv))}  # fmt: skip
+    estimates = check_gains(
         robot,
         gains,
         configurations,
         c.rate_hz,
-        written={k: gain_text(v) for k, v in written.items()},
+        written=written,
         policy=policy,
         source=scenario.source,
         max_rate_hz=MAX_RATE_HZ,
     )
+    for warning in gain_warnings(estimates):
+        _GAINS_LOG.warning("%s: %s", scenario.source, warning)
     if scenario.sim.joint_dynamics == "urdf":
         rate = joint_dynamics_stiffness(robot, configurations[0])
         h = scenario.sim.dt
@@ -111,11 +116,23 @@ def torque_limit_for(scenario: Scenario, robot: Robot) -> TorqueLimit | None:
 
 
 def safety_terms(scenario: Scenario, robot: Robot) -> tuple[NullSpaceTerm, ...]:
-    """The null-space terms of ``[joint_limits]`` (none unless enabled)."""
+    """The null-space terms of ``[joint_limits]`` (none unless enabled; a warning names the
+    joints whose margin is cut to half their range)."""
     jl = scenario.joint_limits
     if not jl.enabled:
         return ()
-    return (JointLimitTerm(robot, jl.margin, jl.gain),)
+    term = JointLimitTerm(robot, jl.margin, jl.gain)
+    if term.cut_margins:
+        cut = ", ".join(f"{name} {m:.4g}" for name, m in term.cut_margins.items())
+        _GAINS_LOG.warning(
+            "%s: joint_limits.margin = %g is more than half the range of some joints; "
+            "there it acts from half the range (so that the two limits' zones do not "
+            "overlap): %s",
+            scenario.source,
+            jl.margin,
+            cut,
+        )
+    return (term,)
 
 
 def warn_fast_obstacles(scenario: Scenario, obstacles: Sequence[Obstacle]) -> list[str]:

@@ -49,7 +49,16 @@ from vffnull.dynamics import (
 from vffnull.errors import ScenarioError, SingularityError
 from vffnull.model.robot import Robot
 
-__all__ = ["BOUND", "LABELS", "SAFE", "StabilityEstimate", "check_gains", "estimate_stability"]
+__all__ = [
+    "BOUND",
+    "LABELS",
+    "SAFE",
+    "StabilityEstimate",
+    "check_gains",
+    "estimate_stability",
+    "format_figure",
+    "gain_warnings",
+]
 
 #: dt * lambda_max of a first-order loop under a zero-order hold must stay below this
 BOUND = 2.0
@@ -98,10 +107,20 @@ class StabilityEstimate(NamedTuple):
 
     def describe(self) -> str:
         """The figures in one line, for messages."""
-        parts = [f"{LABELS[k]} = {self.figure(k):.2g}" for k in LABELS]
+        parts = [f"{LABELS[k]} = {format_figure(self.figure(k))}" for k in LABELS]
         parts.append(f"task loop radius {self.task_radius:.3g}")
         parts.append(f"null-space loop radius {self.null_radius:.3g}")
         return ", ".join(parts)
+
+
+def format_figure(x: float) -> str:
+    """A figure to two significant digits, or to six where two would round it onto or across
+    :data:`BOUND` or :data:`SAFE` (1.96 is not written "2")."""
+    shown = f"{x:.2g}"
+    for mark in (BOUND, SAFE):
+        if (float(shown) >= mark) != (x >= mark) or float(shown) == mark != x:
+            return f"{x:.6g}"
+    return shown
 
 
 def _gen_eig(K: np.ndarray, inertia: np.ndarray) -> np.ndarray:
@@ -201,13 +220,11 @@ def _worst(estimates: Sequence[StabilityEstimate]) -> _Problem | None:
     return None
 
 
-def _gain_message(
-    problem: _Problem,
-    gains: Gains,
-    written: Mapping[str, str],
-    rate_hz: float,
-    max_rate_hz: float = math.inf,
+def _suggestion(
+    problem: _Problem, gains: Gains, rate_hz: float, max_rate_hz: float = math.inf
 ) -> str:
+    """Values that bring ``problem``'s figure to :data:`SAFE`: the gain (or its rate) scaled,
+    for a plain Kp or K_theta a rate, and a control rate."""
     key, figure, est = problem
     shrink = SAFE / figure  # the factor that brings the figure to SAFE
     rate = {"Kp": gains.Kp_rate, "K_theta": gains.K_theta_rate}.get(key, 0.0)
@@ -221,6 +238,8 @@ def _gain_message(
     else:
         use = f"scale {key} by {_num(_floor2(shrink))} or less{margin}"
     if key in ("Kp", "K_theta") and not rate:
+        # the rate that keeps the refused gain's slowest decay (its heaviest mode), with a
+        # figure dt R of at most a quarter of the bound
         slowest = est.slowest_s_rate if key == "Kp" else est.slowest_theta_rate
         suggested = min(_floor2(slowest), _floor2(0.25 * BOUND / est.period))
         use += f", or {{ rate = {_num(max(suggested, 1.0))} }}"
@@ -230,14 +249,41 @@ def _gain_message(
         if needed <= max_rate_hz
         else f"no allowed rate_hz (at most {max_rate_hz:g} Hz) holds it"
     )
-    shown = f"{figure:.2g}"
-    if float(shown) <= BOUND:  # (just over the bound, or at it: enough digits to tell)
-        shown = f"{figure:.6g}"
+    return f"{use}, {faster}"
+
+
+def _gain_message(
+    problem: _Problem,
+    gains: Gains,
+    written: Mapping[str, str],
+    rate_hz: float,
+    max_rate_hz: float = math.inf,
+) -> str:
+    key, figure, _ = problem
+    shown = format_figure(figure)
     versus = f"> {BOUND:g}" if float(shown) > BOUND else f"at the bound {BOUND:g}"
     return (
         f"controller.{key} = {written.get(key, '?')}: unstable at {rate_hz:g} Hz on this robot "
-        f"({LABELS[key]} = {shown} {versus}); {use}, {faster}"
+        f"({LABELS[key]} = {shown} {versus}); "
+        f"{_suggestion(problem, gains, rate_hz, max_rate_hz)}"
     )
+
+
+def gain_warnings(estimates: Sequence[StabilityEstimate]) -> list[str]:
+    """What :func:`check_gains` could not check, one line each: no configuration (the
+    decomposition fails at each, ``estimates`` empty).
+
+    A figure accepted between :data:`SAFE` and :data:`BOUND` gets no warning: how far it moves
+    along a run depends on the robot and the motion (about x1.03 on panda_sphere, whose K_theta
+    gives 1.5 and settles; x2 on paper_case1), and a run that diverges says where its figures
+    crossed the bound (:mod:`vffnull.sim.divergence`).
+    """
+    if estimates:
+        return []
+    return [
+        "controller.check_gains: the decomposition fails at q0 and at q_rest (the task "
+        "Jacobian is singular there): the gains were not checked"
+    ]
 
 
 def check_gains(
@@ -265,7 +311,8 @@ def check_gains(
         max_rate_hz: The highest rate a message may suggest [Hz] (the scenario's bound).
 
     Returns:
-        The estimates at the configurations.
+        The estimates at the configurations (empty if the decomposition fails at each: see
+        :func:`gain_warnings`).
 
     Raises:
         ScenarioError: A figure at or above :data:`BOUND`, or a sampled loop whose spectral

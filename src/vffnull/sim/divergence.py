@@ -9,13 +9,16 @@ each recorded tick into its task and null-space parts,
     1/2 v^T M v = 1/2 dx^T Lambda dx + 1/2 theta^T Xi theta
 
 (exact: the extended inertia is block diagonal). It evaluates the gain check
-(:func:`vffnull.control.stability.estimate_stability`) at the first recorded tick, a state
-before the blow-up: the sampled loop whose spectral radius exceeds 1 (the larger one) is the
-one that blows up first, and its quantity is named: the task error e (the task loop, gains Ks
-and Kp) or the null-space velocity theta (the null-space loop, K_theta and Kv), with its growth
-over the window, the share of the kinetic energy it ends with and the fastest joint. When both
-sampled loops are stable the gains are not the cause: the fastest joint's velocity is named
-(look at the plant step or the joint dynamics). Without an estimate (the decomposition fails
+(:func:`vffnull.control.stability.estimate_stability`) at the recorded ticks, oldest first,
+and keeps the first where a sampled loop is unstable (the inertias change along a run: a
+figure below the bound at q0 can cross it later): the loop whose spectral radius exceeds 1
+there (the larger one) is the one that blows up first, and its quantity is named: the task
+error e (the task loop, gains Ks and Kp) or the null-space velocity theta (the null-space loop,
+K_theta and Kv), with its growth over the window, the share of the kinetic energy it ends with
+and the fastest joint. When both
+sampled loops are stable at every recorded tick the gains are not the cause: the fastest
+joint's velocity is named (look at the plant step or the joint dynamics), with the gain check
+at the last tick. Without an estimate (the decomposition fails
 there), the part with the larger kinetic energy at the end is named.
 """
 
@@ -116,7 +119,7 @@ class DivergenceWatch:
         fastest = int(np.argmax(v_last))
         task_energy, null_energy = _energies(last.dec)
         total = max(task_energy + null_energy, 1e-300)
-        estimate = self._estimate(first)
+        at, estimate = self._first_unstable(ticks)
         if estimate is None:
             loop = "null" if null_energy >= task_energy else "task"
         elif max(estimate.task_radius, estimate.null_radius) > 1.0 + 1e-9:
@@ -163,8 +166,23 @@ class DivergenceWatch:
                 verdict = f"each dt·λ figure below the bound {BOUND:g}"
             if radii:
                 verdict += f"; the sampled {' and '.join(radii)} loop's radius is over 1"
-            text += f"; the gain check at t = {first.t:.4f} s: {estimate.describe()} ({verdict})"
+            if radii and at > first.t:
+                verdict += f"; stable at t = {first.t:.4f} s: the inertias changed since"
+            text += f"; the gain check at t = {at:.4f} s: {estimate.describe()} ({verdict})"
         return text
+
+    def _first_unstable(self, ticks: list[_Tick]) -> tuple[float, StabilityEstimate | None]:
+        """The gain check at the first kept tick where a sampled loop is unstable (its time
+        [s] and estimate); if there is none, at the last tick where it could be evaluated."""
+        found: tuple[float, StabilityEstimate | None] = (ticks[0].t, None)
+        for tick in ticks:
+            estimate = self._estimate(tick)
+            if estimate is None:
+                continue
+            found = (tick.t, estimate)
+            if max(estimate.task_radius, estimate.null_radius) > 1.0 + 1e-9:
+                break
+        return found
 
     def _estimate(self, tick: _Tick) -> StabilityEstimate | None:
         c = self.controller

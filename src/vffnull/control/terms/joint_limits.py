@@ -58,6 +58,10 @@ class JointLimitTerm:
         lim = self.limits
         margins = np.minimum(self.margin, 0.5 * (lim.upper - lim.lower))
         self._inv_margin = 1.0 / margins
+        #: the joints whose margin is cut to half their range, and that margin [rad or m]
+        self.cut_margins: dict[str, float] = {
+            name: float(m) for name, m in zip(lim.names, margins, strict=True) if m < self.margin
+        }
 
     def torque(self, ctx: StepContext) -> np.ndarray:
         """gain (phi(q - lower) - phi(upper - q)) on the limited joints [N m], (n,)."""
