@@ -41,8 +41,9 @@ def _limits() -> None:  # runs in the child, before exec
 
 
 def command(*args: str) -> list[str]:
-    """The ``vffnull`` command line with these arguments."""
-    return [sys.executable, "-m", "vffnull.app.cli", *args]
+    """The ``vffnull`` command line with these arguments (``python -m vffnull``: the
+    installed command's entry point, :func:`vffnull.app.entry.entry`)."""
+    return [sys.executable, "-m", "vffnull", *args]
 
 
 def run(

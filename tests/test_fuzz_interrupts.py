@@ -71,6 +71,22 @@ def test_signal_while_loading_writes_nothing(tmp_path: Path, sig: int) -> None:
     assert not (tmp_path / "o").exists()
 
 
+def test_signal_while_the_command_is_imported_ends_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The entry point installs its handlers before it imports the command's modules (about
+    a second): a Ctrl-C then is one line and exit 130, not an import's traceback."""
+    monkeypatch.setenv("PYTHONPROFILEIMPORTTIME", "1")  # (each import, as it ends, on stderr)
+    r = _start(tmp_path, "--duration", "60")
+    r.wait_until(lambda: _handlers_installed(r))
+    r.signal(INT)
+    importing = not re.search(r"\|\s*vffnull\.app\.cli\s*$", r.stderr, re.M)
+    _, err = _end(r, CODE[INT])
+    assert importing  # (the signal was sent before the command's module was imported)
+    assert "vffnull: interrupted (SIGINT) while starting" in err
+    assert not (tmp_path / "o").exists()
+
+
 @pytest.mark.parametrize("sig", [INT, TERM], ids=["SIGINT", "SIGTERM"])
 @pytest.mark.parametrize("when", [0.0, 50.0], ids=["early", "midway"])
 def test_signal_during_the_simulation_keeps_its_data(tmp_path: Path, sig: int, when: float) -> None:
@@ -104,8 +120,9 @@ def test_second_signal_during_the_writes_aborts_them_cleanly(tmp_path: Path, sig
     r = _start(tmp_path, "--duration", "3", "--quiet")
     r.wait_until(lambda: _writing(tmp_path / "o"), timeout=180)
     r.signal(sig, times=2, gap=0.2)
-    _end(r, CODE[sig])
+    _, err = _end(r, CODE[sig])
     assert check_outputs(tmp_path / "o") is None
+    assert "while its outputs were written (the unfinished set was removed)" in err
 
 
 def test_signal_in_the_simulation_then_in_the_writes(tmp_path: Path) -> None:

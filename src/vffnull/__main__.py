@@ -1,8 +1,8 @@
-"""``python -m vffnull``: the ``vffnull`` command (see :mod:`vffnull.app.cli`)."""
+"""``python -m vffnull``: the ``vffnull`` command (see :mod:`vffnull.app.entry`)."""
 
 import sys
 
-from vffnull.app.cli import entry
+from vffnull.app.entry import entry
 
 if __name__ == "__main__":
     sys.exit(entry())

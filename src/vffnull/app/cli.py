@@ -292,20 +292,29 @@ def _cmd_scenarios(args: argparse.Namespace, interrupts: Interrupts) -> int:
 
 
 def entry() -> int:
-    """The ``vffnull`` command's entry point: :func:`main`, whose signal handlers stay until
-    the process exits (a signal after the command is done changes nothing)."""
+    """:func:`main` with the signal handlers kept until the process exits (a signal after the
+    command is done changes nothing); the installed command's entry point is
+    :func:`vffnull.app.entry.entry`, which installs them before importing this module."""
     return main(keep_handlers=True)
 
 
-def main(argv: Sequence[str] | None = None, *, keep_handlers: bool = False) -> int:
+def main(
+    argv: Sequence[str] | None = None,
+    *,
+    keep_handlers: bool = False,
+    interrupts: Interrupts | None = None,
+) -> int:
     """Run the ``vffnull`` command with ``argv`` (the process's arguments if None).
 
     Args:
         argv: The arguments, without the program name.
         keep_handlers: Leave the SIGINT and SIGTERM handlers in place when done, ignoring
             signals (for the process's own entry point, which exits right after).
+        interrupts: Handlers already installed (by :func:`vffnull.app.entry.entry`, before
+            this module was imported); None: installed now.
     """
-    interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
+    if interrupts is None:
+        interrupts = Interrupts().install()  # first: Ctrl-C from now on ends in one line
     shown = warnings.showwarning
     unraisable = sys.unraisablehook
 
@@ -345,7 +354,13 @@ def main(argv: Sequence[str] | None = None, *, keep_handlers: bool = False) -> i
         if not caused_by_interrupt(exc) and not interrupts.received:
             raise
         what = f" ({interrupts.signal_name})" if interrupts.signal_name else ""
-        lost = " before its outputs were written" if command in ("run", "demo") else ""
+        lost = ""
+        if command in ("run", "demo"):
+            lost = (
+                " while its outputs were written (the unfinished set was removed)"
+                if interrupts.aborted_writing
+                else " before its outputs were written"
+            )
         print(f"\nvffnull: interrupted{what}{lost}", file=sys.stderr)
         return interrupts.exit_code() or 130
     except BrokenPipeError:  # output piped into `head` and the like

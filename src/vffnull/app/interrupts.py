@@ -74,6 +74,8 @@ class Interrupts:
         self._phase = "load"
         self._pending = False
         self._aborting = False
+        #: whether a second signal aborted the writing of the outputs
+        self.aborted_writing = False
 
     def install(self) -> Interrupts:
         """Install the handlers (in the main thread only; elsewhere this does nothing)."""
@@ -106,6 +108,7 @@ class Interrupts:
                 )
                 return
             self._aborting = True
+            self.aborted_writing = True
         raise Interrupted
 
     def check(self, info: object = None) -> None:
