@@ -65,6 +65,31 @@ def test_plain_lines_at_each_tenth_after_the_first_second() -> None:
     assert lines[-1] == "case: 100.0%  t = 20.00 of 20.00 s, 4 s elapsed, eta 0 s"
 
 
+def test_the_time_left_leaves_the_first_tick_out() -> None:
+    """A first tick of 7 s (the kernels compiled), then 2e-4 s a tick: the time left is that
+    of the ticks to come, not the first tick's 7 s spread over the run."""
+    progress, stream, clock = _progress(terminal=False)
+    for k in range(3001):
+        clock[0] = 7.0 + k * 2e-4 if k else 0.0
+        progress(SimpleNamespace(k=k, n_ticks=3000, t=k * 1e-3))
+    first = stream.getvalue().splitlines()[0]
+    assert first.startswith("case:   2.1%  t = 0.06 of 3.00 s, 7 s elapsed, eta 1 s"), first
+
+
+def test_a_terminal_without_a_width_gets_plain_lines() -> None:
+    """A pty that reports 0 columns (no window size set): tqdm would draw nothing there."""
+    master, slave = pty.openpty()
+    try:
+        with os.fdopen(slave, "w", closefd=False) as tty:
+            assert tty.isatty()
+            assert not RunProgress("case", True, tty).terminal
+            fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+            assert RunProgress("case", True, tty).terminal
+    finally:
+        os.close(slave)
+        os.close(master)
+
+
 def test_plain_lines_at_least_every_minute() -> None:
     progress, stream, clock = _progress(terminal=False)
     _simulate(progress, clock, 10_000, 0.1)  # 10 s at 1/100 real time: 100 s a tenth

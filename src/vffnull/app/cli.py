@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from vffnull.app.folders import check_folder_path
-from vffnull.app.interrupts import Interrupts, caused_by_interrupt
+from vffnull.app.interrupts import Interrupts, caused_by_interrupt, line_break
 from vffnull.app.report import (
     EXIT_USER_ERROR,
     exit_code,
@@ -361,7 +361,7 @@ def main(
                 if interrupts.aborted_writing
                 else " before its outputs were written"
             )
-        print(f"\nvffnull: interrupted{what}{lost}", file=sys.stderr)
+        print(f"{line_break()}vffnull: interrupted{what}{lost}", file=sys.stderr)
         return interrupts.exit_code() or 130
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()

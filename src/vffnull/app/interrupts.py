@@ -38,7 +38,7 @@ from collections.abc import Iterator
 from types import FrameType
 from typing import Any
 
-__all__ = ["Interrupted", "Interrupts", "caused_by_interrupt"]
+__all__ = ["Interrupted", "Interrupts", "caused_by_interrupt", "line_break"]
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -59,6 +59,15 @@ def caused_by_interrupt(exc: BaseException) -> bool:
         seen.add(id(current))
         current = current.__cause__ or current.__context__
     return False
+
+
+def line_break() -> str:
+    """A newline to end a progress bar's line on a terminal before a message ('' on a pipe or
+    in a file, whose progress lines are whole lines)."""
+    try:
+        return "\n" if sys.stderr.isatty() else ""
+    except (AttributeError, ValueError):  # (no stderr, or a closed one)
+        return ""
 
 
 class Interrupts:
@@ -103,8 +112,8 @@ class Interrupts:
         if self._phase == "write":
             if first:
                 sys.stderr.write(
-                    f"\nvffnull: {signal.Signals(signum).name} received: finishing the output "
-                    "files (send it again to abort them)\n"
+                    f"{line_break()}vffnull: {signal.Signals(signum).name} received: finishing "
+                    "the output files (send it again to abort them)\n"
                 )
                 return
             self._aborting = True

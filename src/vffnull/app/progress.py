@@ -10,7 +10,10 @@ summary; ``--quiet`` shows nothing.
   it was when the run ends, however it ends, and a newline is written after it.
 - **A pipe, a log file, CI**: one plain line each time the run passes a tenth of its duration
   (and at least every minute), never a carriage return:
-  ``paper_case1:  52.0%  t = 10.40 of 20.00 s, 2 s elapsed, eta 2 s``.
+  ``paper_case1:  52.0%  t = 10.40 of 20.00 s, 2 s elapsed, eta 2 s``; the time left is
+  extrapolated from the ticks after the first (which loads, or compiles, the kernels). So does
+  a terminal that reports a width of 0 columns (a pty without a window size), where tqdm would
+  draw nothing.
 
 The choice, measured: tqdm, which the sweep already uses (:mod:`vffnull.app.sweep.progress`),
 rather than rich, which the project does not otherwise need. tqdm draws the bar, fits it to the
@@ -30,6 +33,7 @@ sessions. A control tick of paper case 1 costs about 100 us: the bar adds 0.2 % 
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -71,21 +75,30 @@ class RunProgress:
         self.label = printable(label)
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled and self.stream is not None
-        self.terminal = self.enabled and _isatty(self.stream)
+        # (a terminal that reports no width, e.g. a pty without a window size: tqdm would
+        # draw nothing there, so it gets the plain lines)
+        self.terminal = self.enabled and _isatty(self.stream) and _columns(self.stream) > 0
         self.clock = clock
         self.start = clock()
         self.due = self.start + DELAY  # the bar: its next redraw; plain lines: the delay
         self.next_tenth = 0  # plain lines: the next tenth of the run that prints one
         self.last_line = self.start  # and when the last one was printed
+        # plain lines: (wall-clock time, fraction done) at tick 1, after the first tick and
+        # its plant step, whose kernel loading must not enter the time left
+        self.since: tuple[float, float] | None = None
         self.bar: Any = None
         self.bar_start = (0.0, 0.0)  # wall-clock and simulated time when the bar appeared [s]
 
     def __call__(self, info: Any) -> None:
         """After a tick: redraw the bar, or print a line, if one is due."""
         k, last = info.k, info.n_ticks
-        if (k & (TICK_STRIDE - 1) and k != last) or not k or not self.enabled:
+        if (k & (TICK_STRIDE - 1) and k != last and k != 1) or not k or not self.enabled:
             return
         now = self.clock()
+        if k == 1:  # the first tick (its kernel loading) is over: the time left counts from here
+            self.since = (now, 1 / last)
+            if k != last:
+                return
         if now < self.due and (self.bar is None or k != last):
             return
         if self.terminal:
@@ -123,7 +136,8 @@ class RunProgress:
         # the next line at the next tenth, or at the one after if this is within 5 % of it
         self.next_tenth, self.last_line = int(10 * frac + 0.5) + 1, now
         elapsed = now - self.start
-        eta = elapsed * (1 - frac) / max(frac, 1e-9)
+        wall0, frac0 = self.since if self.since is not None else (self.start, 0.0)
+        eta = (now - wall0) * (1 - frac) / max(frac - frac0, 1e-9)
         duration = info.t / frac if frac else 0.0
         print(
             f"{self.label}: {100 * frac:5.1f}%  t = {info.t:.2f} of {duration:.2f} s, "
@@ -137,6 +151,14 @@ class RunProgress:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+
+
+def _columns(stream: TextIO) -> int:
+    """The terminal's width in columns (0 if it reports none)."""
+    try:
+        return os.get_terminal_size(stream.fileno()).columns
+    except (AttributeError, ValueError, OSError):  # (no file descriptor: a test's stream)
+        return 80
 
 
 def _isatty(stream: TextIO) -> bool:
