@@ -16,6 +16,7 @@ the two runs' arms move differently).
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -62,22 +63,25 @@ def main() -> None:
     parser.add_argument("--c", type=float, default=5.0, help="damping [N m s/rad]")
     args = parser.parse_args()
 
-    scenario = vffnull.load_scenario(args.scenario).with_duration(args.duration)
-    plain = vffnull.build_run(scenario)
-    spring = JointSpring(plain.robot, args.joint, args.angle, args.k, args.c)
-    rows = {}
-    for label, run in (
-        ("without", plain),
-        ("with", vffnull.build_run(scenario, extra_terms=[spring])),
-    ):
-        out = vffnull.run_scenario(run)  # nothing written
-        angles = out.result.series["joint_angles"][-1]  # [rad] at the end of the run
-        rows[label] = (
-            out.summary["status"],
-            float(angles[plain.robot.joint_names.index(args.joint)]),
-            out.summary["final_tracking_error_m"],
-            out.summary["max_task_leakage"],
-        )
+    try:
+        scenario = vffnull.load_scenario(args.scenario).with_duration(args.duration)
+        plain = vffnull.build_run(scenario)
+        spring = JointSpring(plain.robot, args.joint, args.angle, args.k, args.c)
+        rows = {}
+        for label, run in (
+            ("without", plain),
+            ("with", vffnull.build_run(scenario, extra_terms=[spring])),
+        ):
+            out = vffnull.run_scenario(run)  # nothing written
+            angles = out.result.series["joint_angles"][-1]  # [rad] at the end of the run
+            rows[label] = (
+                out.summary["status"],
+                float(angles[plain.robot.joint_names.index(args.joint)]),
+                out.summary["final_tracking_error_m"],
+                out.summary["max_task_leakage"],
+            )
+    except vffnull.VffnullError as exc:  # e.g. a joint name that is not one: one line
+        sys.exit(f"custom_term.py: error: {exc}")
     print(
         f"{scenario.name}, {args.duration:g} s; spring on {args.joint} toward {args.angle:g} rad "
         f"(k = {args.k:g} N m/rad, c = {args.c:g} N m s/rad), in the null space"

@@ -14,6 +14,7 @@ scenario: the two agree to rounding, since both loops compute the same thing.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -64,9 +65,12 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=3.0, help="simulated time [s]")
     args = parser.parse_args()
 
-    scenario = vffnull.load_scenario(args.scenario).with_duration(args.duration)
-    mine = own_loop(scenario)
-    summary = vffnull.run_scenario(scenario).summary  # vffnull's simulator, nothing written
+    try:
+        scenario = vffnull.load_scenario(args.scenario).with_duration(args.duration)
+        mine = own_loop(scenario)
+        summary = vffnull.run_scenario(scenario).summary  # vffnull's simulator, nothing written
+    except vffnull.VffnullError as exc:  # e.g. a scenario name that is not one: one line
+        sys.exit(f"own_loop.py: error: {exc}")
     theirs = {
         "final tip error [m]": summary["final_tracking_error_m"],
         "min clearance [m]": summary["min_clearance_m"],

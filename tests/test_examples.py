@@ -99,3 +99,24 @@ def test_example_runs_and_prints_what_it_shows(path: Path, tmp_path: Path) -> No
     assert "Traceback" not in proc.stderr, proc.stderr
     CHECKS[path.name](proc.stdout)
     assert not list(tmp_path.iterdir()), "an example wrote files into its working folder"
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
+def test_example_says_a_mistake_in_one_line(path: Path, tmp_path: Path) -> None:
+    """A scenario name that is not one: one error line naming the script, exit 1, no traceback
+    (for custom_term.py also a joint that is not one)."""
+    mistakes = [["--scenario", "no_such_scenario"]]
+    if path.name == "custom_term.py":
+        mistakes.append(["--joint", "jointX"])
+    for args in mistakes:
+        proc = subprocess.run(
+            [sys.executable, str(path), "--duration", DURATION, *args],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=600,
+            check=False,
+        )
+        assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
+        assert proc.stderr.startswith(f"{path.name}: error: "), proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
