@@ -234,11 +234,11 @@ def scenario_text(**replace: str) -> str:
 
 
 def write_case1(folder: Path, text: str | None = None, name: str = "case.toml") -> Path:
-    """A scenario file in ``folder`` (paper case 1's text by default) whose URDF path resolves."""
+    """A scenario file in ``folder`` (paper case 1's text by default: its URDF, a bare file
+    name, is the shipped robot's wherever the copy is)."""
     text = CASE1.read_text(encoding="utf-8") if text is None else text
-    urdf = (ROOT / "robots" / "planar_4dof.urdf").as_posix()
     path = folder / name
-    path.write_text(text.replace('"../robots/planar_4dof.urdf"', f'"{urdf}"'), encoding="utf-8")
+    path.write_text(text, encoding="utf-8")
     return path
 
 

@@ -281,13 +281,13 @@ def _mesh_case(tmp_path: Path, package_dirs: str | None = None) -> Path:
     (tmp_path / "robot").mkdir()
     (tmp_path / "robot" / "arm.urdf").write_text(urdf, encoding="utf-8")
     text = (SCENARIOS / "paper_case1.toml").read_text(encoding="utf-8")
-    assert text.count('urdf = "../robots/planar_4dof.urdf"') == 1
+    assert text.count('urdf = "planar_4dof.urdf"') == 1
     own = 'urdf = "../robot/arm.urdf"'
     if package_dirs is not None:
         own += f"\npackage_dirs = {package_dirs}"
     (tmp_path / "scenario").mkdir()
     scenario = tmp_path / "scenario" / "case.toml"
-    scenario.write_text(text.replace('urdf = "../robots/planar_4dof.urdf"', own), encoding="utf-8")
+    scenario.write_text(text.replace('urdf = "planar_4dof.urdf"', own), encoding="utf-8")
     return scenario
 
 

@@ -55,14 +55,30 @@ def test_names_resolve_from_another_folder(tmp_path: Path, monkeypatch: pytest.M
     assert path == ROOT / "robots" / "planar_4dof.urdf" and ROOT / "robots" in dirs
 
 
+def test_a_copied_shipped_scenario_runs_anywhere(tmp_path: Path) -> None:
+    """The paper's scenarios name their URDF by file name: copied into another folder, the
+    copy finds the shipped robot; a URDF of that name beside the copy comes first; a name of
+    neither is refused, listing the shipped robots."""
+    copy = tmp_path / "mine.toml"
+    copy.write_text((ROOT / "scenarios" / "paper_case1.toml").read_text())
+    assert vffnull.load_scenario(copy).robot.urdf == ROOT / "robots" / "planar_4dof.urdf"
+    own = tmp_path / "planar_4dof.urdf"
+    own.write_text((ROOT / "robots" / "planar_4dof.urdf").read_text())
+    assert vffnull.load_scenario(copy).robot.urdf == own
+    copy.write_text(copy.read_text().replace('"planar_4dof.urdf"', '"planar_5dof.urdf"'))
+    refused = (
+        r"robot\.urdf: URDF file not found: 'planar_5dof\.urdf' .*robot's: planar_4dof\.urdf\)"
+    )
+    with pytest.raises(vffnull.ScenarioError, match=refused):
+        vffnull.load_scenario(copy)
+
+
 def test_a_local_file_wins_over_a_shipped_name(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)
     text = (ROOT / "scenarios" / "paper_case1.toml").read_text()
-    text = text.replace('name = "paper_case1"', 'name = "mine"').replace(
-        "../robots/planar_4dof.urdf", str(ROOT / "robots" / "planar_4dof.urdf")
-    )
+    text = text.replace('name = "paper_case1"', 'name = "mine"')
     Path("paper_case1").write_text(text)
     assert vffnull.load_scenario("paper_case1").name == "mine"
 
@@ -74,11 +90,7 @@ def test_a_name_finds_its_toml_file_here_first(
     shipped scenario, edited, is what the user means), saying so when it shadows a shipped
     file; a name of neither is not found."""
     monkeypatch.chdir(tmp_path)
-    text = (
-        (ROOT / "scenarios" / "paper_case1.toml")
-        .read_text()
-        .replace("../robots/planar_4dof.urdf", str(ROOT / "robots" / "planar_4dof.urdf"))
-    )
+    text = (ROOT / "scenarios" / "paper_case1.toml").read_text()  # (a copy runs anywhere)
     Path("myscen.toml").write_text(text.replace('name = "paper_case1"', 'name = "mine"'))
     Path("paper_case1.toml").write_text(text.replace('name = "paper_case1"', 'name = "copy"'))
     with caplog.at_level("WARNING", logger="vffnull.scenario"):

@@ -28,6 +28,7 @@ __all__ = [
     "find_scenario_file",
     "find_shipped_robot",
     "find_shipped_scenario",
+    "shipped_robot_names",
     "shipped_robots_folder",
     "shipped_scenarios_folder",
     "unknown_scenario_hint",
@@ -139,8 +140,18 @@ def find_scenario_file(path: str | os.PathLike[str]) -> tuple[Path, str | None]:
 
 
 def find_shipped_robot(name: str) -> Path | None:
-    """The shipped URDF of a robot name (``planar_4dof``), or None when none ships."""
+    """The shipped URDF of a robot name (``planar_4dof`` or ``planar_4dof.urdf``), or None
+    when none ships."""
     return _find(shipped_robots_folder(), name, ".urdf")
+
+
+def shipped_robot_names() -> list[str]:
+    """The names of the shipped robots (their URDF files' stems), sorted; [] if the
+    installation lacks them."""
+    try:
+        return sorted(p.stem for p in shipped_robots_folder().glob("*.urdf"))
+    except VffnullError:
+        return []
 
 
 def _describe(path: Path) -> tuple[str, str]:

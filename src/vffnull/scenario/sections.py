@@ -21,6 +21,7 @@ from vffnull.control.laws import LAWS
 from vffnull.field.params import MESH_MODES
 from vffnull.model.meshes import GEOMETRY_SOURCES
 from vffnull.obstacles.trajectory import Trajectory
+from vffnull.resources import find_shipped_robot, shipped_robot_names
 from vffnull.scenario.checks import Checker, found
 from vffnull.scenario.gains import Gain, PlainGain, inertial_gain, plain_gain, resolve_gain
 from vffnull.scenario.limits import (
@@ -76,7 +77,8 @@ Raw = dict[str, Any]
 
 
 def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
-    """``[robot]``; a ``urdf`` path is resolved against ``base_dir`` and must exist."""
+    """``[robot]``; a ``urdf`` path is resolved against ``base_dir`` and must exist (a bare
+    file name that is not there may be a shipped robot's, ``planar_4dof.urdf``)."""
     d = c.table(value, "robot", ROBOT)
     has_urdf, has_example = "urdf" in d, "example_robot" in d
     if has_urdf == has_example:
@@ -92,6 +94,8 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
     if has_urdf:
         text = c.string(d["urdf"], "robot.urdf")
         urdf = (base_dir / Path(text).expanduser()).resolve()
+        if not urdf.exists():  # a bare file name: then a shipped robot's (a copied scenario's)
+            urdf = find_shipped_robot(text) or urdf
         if urdf.is_dir():
             raise c.fail(
                 "robot.urdf",
@@ -99,10 +103,11 @@ def robot(c: Checker, value: object, base_dir: Path) -> tuple[RobotSpec, Raw]:
                 ".urdf file in it",
             )
         if not urdf.is_file():
+            shipped = ", ".join(f"{name}.urdf" for name in shipped_robot_names())
             raise c.fail(
                 "robot.urdf",
                 f"URDF file not found: {text!r} (resolved against the scenario's folder to "
-                f"{str(urdf)!r})",
+                f"{str(urdf)!r}; a bare file name may also be a shipped robot's: {shipped})",
             )
         raw["urdf"] = text
     else:
