@@ -128,3 +128,58 @@ def test_the_log_axis_has_readable_labels() -> None:
     assert len(labels) >= 3, labels
     assert not any("$" in t or "mathdefault" in t for t in labels), labels
     assert all(float(t.replace("\u2212", "-")) > 0 for t in labels), labels  # (unicode minus)
+
+
+def _drawn(series: dict, panel: str) -> tuple[list[str], list[str], list[str], str]:
+    """Draw one panel of ``vffnull.viz.plots.panels`` on the series: its y tick labels (major
+    and minor, non-empty), its lines' labels, their markers, and its title."""
+    import matplotlib.pyplot as plt
+
+    from vffnull.viz.plots import panels
+    from vffnull.viz.plots.figures import STYLE
+    from vffnull.viz.plots.series import _Series
+
+    with plt.rc_context(STYLE):
+        fig, ax = plt.subplots()
+        try:
+            getattr(panels, panel)(ax, _Series(series, "xy"))
+            fig.canvas.draw()
+            ticks = [
+                t.get_text()
+                for t in [*ax.get_yticklabels(), *ax.get_yticklabels(minor=True)]
+                if t.get_text()
+            ]
+            lines = [str(line.get_label()) for line in ax.get_lines()]
+            markers = [str(line.get_marker()) for line in ax.get_lines()]
+            return ticks, lines, markers, ax.get_title()
+        finally:
+            plt.close(fig)
+
+
+def test_a_log_axis_within_a_decade_still_has_numbers() -> None:
+    """An error between 1.8 and 5.8 m (a diverged run) spans no power of 10: the minor ticks
+    are labelled then."""
+    series = make_series()
+    series["x"] = series["x_ref"] + np.linspace(1.8, 5.8, len(series["t"]))[:, None] / np.sqrt(2)
+    ticks, *_ = _drawn(series, "_plot_error_log")
+    assert len(ticks) >= 2, ticks
+    assert all(1.0 <= float(t.replace("\u2212", "-")) <= 10.0 for t in ticks), ticks
+
+
+def test_a_set_point_reference_is_marked_on_the_tip_path() -> None:
+    series = make_series()
+    _, lines, markers, _ = _drawn(series, "_plot_tip_path")
+    assert lines[1] == "reference" and markers[1] == "None"  # a moving reference: a line
+    series["x_ref"] = np.tile(series["x_ref"][0], (len(series["t"]), 1))
+    _, lines, markers, _ = _drawn(series, "_plot_tip_path")
+    assert lines[1] == "reference (set point)" and markers[1] == "+"
+
+
+def test_the_joint_angle_title_says_what_is_drawn() -> None:
+    series = make_series()  # angles within +-0.3 rad
+    series["joint_limits"] = np.array([[-0.4, 0.4], [-0.4, 0.4], [-3.0, 3.0], [-3.0, 0.1]])
+    *_, title = _drawn(series, "_plot_joint_angles")
+    assert title == "Joint angles (dashed: limits; filled: beyond)"  # joint 4 beyond 0.1
+    series["joint_limits"] = np.full((4, 2), [-3.0, 3.0])
+    *_, title = _drawn(series, "_plot_joint_angles")
+    assert title == "Joint angles (limits out of view)"

@@ -69,13 +69,15 @@ def _plot_error_components(ax: Axes, s: _Series) -> None:
 
 def _plot_error_log(ax: Axes, s: _Series) -> None:
     """The tracking-error norm on a log scale."""
-    from matplotlib.ticker import LogFormatter, NullFormatter
+    from matplotlib.ticker import LogFormatter
 
     ax.semilogy(s.t, _error_norm_clipped(s), color="black", label="||e||")
     # plain "1e-05" labels: matplotlib's default log labels are mathtext, which the figures
     # turn off (names from the user's files are shown as written)
     ax.yaxis.set_major_formatter(LogFormatter(base=10.0))
-    ax.yaxis.set_minor_formatter(NullFormatter())
+    # minor ticks labelled only when the axis spans about a decade or less (no power of 10
+    # may be in view then: without them, no label at all)
+    ax.yaxis.set_minor_formatter(LogFormatter(base=10.0, labelOnlyBase=False))
     ax.set_xlabel("time [s]")
     ax.set_ylabel("||e|| [m] (log)")
     ax.set_title(f"Tracking error norm (log scale, clipped at {LOG_ERROR_FLOOR:g} m)")
@@ -102,10 +104,11 @@ _LIMIT_ALPHA = 0.35
 
 def _plot_joint_angles(ax: Axes, s: _Series) -> None:
     """Each joint angle; with ``joint_limits``, each joint's range in its colour: dashed lines
-    at its limits, and the stretches where the joint is beyond one filled between the limit
-    and the curve (so that with many joints a shading says which joint, and when), the view
-    kept near the angles (limits farther than :data:`_LIMIT_VIEW` of their span are out of
-    view). A joint without limits (continuous) is drawn unwrapped, without jumps of 2 pi."""
+    at its limits (in gray for a limit several joints share), and the stretches where the
+    joint is beyond one filled between the limit and the curve (so that with many joints a
+    shading says which joint, and when), the view kept near the angles (limits farther than
+    :data:`_LIMIT_VIEW` of their span are out of view). A joint without limits (continuous) is
+    drawn unwrapped, without jumps of 2 pi."""
     limits = s.joint_limits
     angles = s.joint_angles
     if limits is not None and angles.shape[0] > 1:
@@ -115,10 +118,9 @@ def _plot_joint_angles(ax: Axes, s: _Series) -> None:
             angles[:, free] = np.unwrap(angles[:, free], axis=0)
     _plot_per_joint(ax, s.t, angles, s.joint_names)
     ax.set_ylabel("joint angle [rad] (prismatic: [m])")
-    ax.set_title("Joint angles (dashed: limits; filled: beyond them)")
+    ax.set_title("Joint angles")
     finite = angles[np.isfinite(angles)]
     if limits is None or not np.isfinite(limits).any() or finite.size == 0:
-        ax.set_title("Joint angles")
         return
     low, high = float(finite.min()), float(finite.max())
     reach = _LIMIT_VIEW * max(high - low, 0.2)
@@ -130,20 +132,32 @@ def _plot_joint_angles(ax: Axes, s: _Series) -> None:
     pad = 0.05 * max(view_high - view_low, 0.2)
     bottom, top = view_low - pad, view_high + pad
     lines = ax.get_lines()
+    bounds = [float(b) for b in limits.ravel() if math.isfinite(b)]
+    drawn, filled = set(), False
     for j, (lower, upper) in enumerate(limits):
         color = lines[j].get_color() if j < len(lines) else "gray"
         angle = angles[:, j]
         for bound, beyond in ((upper, angle > upper), (lower, angle < lower)):
             if not math.isfinite(bound):
                 continue
-            if bottom < bound < top:
-                ax.axhline(bound, color=color, linestyle="--", linewidth=1.0)
+            if bottom < bound < top and bound not in drawn:
+                # (a limit that several joints share is drawn once, in gray: no joint's colour)
+                shared = bounds.count(float(bound)) > 1
+                ax.axhline(bound, color="dimgray" if shared else color, linestyle="--",
+                           linewidth=1.0)  # fmt: skip
+                drawn.add(float(bound))
             if np.any(beyond):
+                filled = True
                 ax.fill_between(
                     s.t, angle, bound, where=beyond, interpolate=True, color=color,
                     alpha=_LIMIT_ALPHA, linewidth=0,
                 )  # fmt: skip
     ax.set_ylim(bottom, top)
+    # the title says what is drawn: limits in view (and whether they coincide), fills
+    notes = ["dashed: limits" if drawn else "limits out of view"]
+    if filled:
+        notes.append("filled: beyond")
+    ax.set_title("Joint angles (" + "; ".join(notes) + ")")
 
 
 def _plot_field_torque(ax: Axes, s: _Series) -> None:
@@ -188,7 +202,12 @@ def _plot_clearance(ax: Axes, s: _Series, eta0: float | None) -> None:
 def _plot_tip_path(ax: Axes, s: _Series) -> None:
     """The tip path in the plane of the first two task components, with the obstacles."""
     ax.plot(s.x[:, 0], s.x[:, 1], label="tip")
-    ax.plot(s.x_ref[:, 0], s.x_ref[:, 1], "--", color="black", label="reference")
+    ref = s.x_ref[:, :2]
+    if ref.shape[0] and np.all(ref == ref[0]):  # a set point: a line of no length shows nothing
+        ax.plot(ref[0, 0], ref[0, 1], "+", color="black", markersize=14, markeredgewidth=2,
+                label="reference (set point)")  # fmt: skip
+    else:
+        ax.plot(ref[:, 0], ref[:, 1], "--", color="black", label="reference")
     ax.plot(s.x[0, 0], s.x[0, 1], "o", color="tab:green", label="start")
     count = 3
     a, b = s.axes[0], s.axes[1]
