@@ -377,3 +377,18 @@ def test_the_command_line_warns_of_what_went_beyond_the_urdfs_limits() -> None:
     assert near.startswith("the task Jacobian came near a singularity (smallest singular value")
     assert limit_warnings({"min_jacobian_singular_value": 0.47}) == []  # (case 1)
     assert limit_warnings({"max_torque_ratio": None, "min_joint_limit_margin": None}) == []
+
+
+def test_a_diverged_run_prints_no_limit_warnings(capsys: pytest.CaptureFixture[str]) -> None:
+    """After a divergence the limits' figures are the blow-up's (2.7e+63 times the effort):
+    the divergence line alone is printed; a failed run keeps its warnings."""
+    from vffnull.app.interrupts import Interrupts
+    from vffnull.app.report import report_status
+
+    blown = {"max_torque_ratio": 2.7e63, "joint_limit_violation_s": 0.002,
+             "min_joint_limit_margin": -1.8e15, "out_dir": "o"}  # fmt: skip
+    report_status({**blown, "status": "diverged", "error": "t = 0.0030 s: ..."}, Interrupts())
+    err = capsys.readouterr().err
+    assert err == "vffnull: run diverged: t = 0.0030 s: ...\n"
+    report_status({**blown, "status": "failed", "error": "t = 1 s: ..."}, Interrupts())
+    assert capsys.readouterr().err.count("vffnull: warning: ") == 2

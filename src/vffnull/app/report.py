@@ -66,7 +66,8 @@ def report_status(s: dict, interrupts: Interrupts) -> None:
             f"are complete in {printable(s['out_dir'])}",
             file=sys.stderr,
         )
-    for line in limit_warnings(s):
+    # (after a divergence the limits' figures are those of the blow-up: its line says it all)
+    for line in limit_warnings(s) if status != "diverged" else []:
         print(f"vffnull: warning: {line}", file=sys.stderr)
     # (an error, exit 2, for a run that ended well; beside a run's own failure, a warning)
     kind = "error" if status == "ok" else "warning"
@@ -107,8 +108,11 @@ def limit_warnings(s: dict) -> list[str]:
     return out
 
 
-def fmt(x: object, spec: str = ".3g") -> str:
-    return "-" if x is None else format(x, spec)
+def fmt(x: object, spec: str = ".3g", unit: str = "") -> str:
+    """``x`` formatted, followed by `` unit``; ``"-"`` alone (no unit) when it is None."""
+    if x is None:
+        return "-"
+    return format(x, spec) + (f" {unit}" if unit else "")
 
 
 def format_summary(s: dict) -> str:
@@ -119,14 +123,14 @@ def format_summary(s: dict) -> str:
         f"scenario {name}: {s['status']}  ({robot}, task {task}, "
         f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall{compile_note}, "
         f"x{fmt(s['real_time_factor'])} real time)",
-        f"  final tip error          {fmt(s['final_tracking_error_m'])} m",
+        f"  final tip error          {fmt(s['final_tracking_error_m'], unit='m')}",
         f"  max tip error after {s['settle_time_s']:g} s "
-        f"{fmt(s['max_tracking_error_after_settle_m'])} m",
-        f"  rms tip error            {fmt(s['rms_tracking_error_m'])} m",
-        f"  min clearance            {fmt(s['min_clearance_m'])} m",
-        f"  max |tau|, |tau_e|       {fmt(s['max_abs_torque_Nm'])} N m, "
-        f"{fmt(s['max_abs_field_torque_Nm'])} N m",
-        f"  max task leakage         {fmt(s['max_task_leakage'])} m/s^2",
+        f"{fmt(s['max_tracking_error_after_settle_m'], unit='m')}",
+        f"  rms tip error            {fmt(s['rms_tracking_error_m'], unit='m')}",
+        f"  min clearance            {fmt(s['min_clearance_m'], unit='m')}",
+        f"  max |tau|, |tau_e|       {fmt(s['max_abs_torque_Nm'], unit='N m')}, "
+        f"{fmt(s['max_abs_field_torque_Nm'], unit='N m')}",
+        f"  max task leakage         {fmt(s['max_task_leakage'], unit='m/s^2')}",
         f"  outputs in               {printable(s['out_dir'])}",
     ]
     return "\n".join(lines)
