@@ -598,3 +598,27 @@ def test_replay_of_a_robot_without_visual_geometry(tmp_path: Path) -> None:
     paths = {c["path"] for c in decode_commands(out) if c["type"] == "set_object"}
     assert "/meshcat/vffnull/obstacles/disk" in paths
     assert not any(p.startswith("/meshcat/vffnull/robot/") for p in paths)
+
+
+def test_a_run_that_did_not_end_well_says_so_in_its_replay(tmp_path: Path) -> None:
+    """The legend shows how a run ended that did not reach its duration (escaped, shortened),
+    and a run of milliseconds gets the digits to tell its samples apart."""
+    from vffnull.app.replay_bridge import run_ending
+
+    model, visual = planar_models(tmp_path)
+    t = np.array([0.0, 0.001, 0.002, 0.003])
+    ending = run_ending(
+        {"status": "diverged", "simulated_s": 0.004, "error": "t = 0.0040 s: <q> not finite"}
+    )
+    assert ending == "diverged at t = 0.0040 s: <q> not finite"
+    page = replay_html(ReplayData(model, visual, t, np.zeros((4, 4)), ending=ending))
+    assert '<div class="ending">diverged at t = 0.0040 s: &lt;q&gt; not finite</div>' in page
+    assert re.search(r'"time_digits":\s*4', page)
+    long = replay_html(ReplayData(model, visual, t, np.zeros((4, 4)), ending="x" * 1000))
+    assert '<div class="ending">' + "x" * 237 + "...</div>" in long
+    plain = replay_html(ReplayData(model, visual, 10 * t, np.zeros((4, 4))))
+    assert 'class="ending"' not in plain and re.search(r'"time_digits":\s*3', plain)
+    assert run_ending({"status": "ok", "error": None}) == ""
+    stopped = {"status": "interrupted", "simulated_s": 3.25, "error": "interrupted at t = 3.25 s"}
+    assert run_ending(stopped) == "interrupted at t = 3.25 s"
+    assert run_ending({**stopped, "error": None}) == "interrupted at t = 3.25 s"

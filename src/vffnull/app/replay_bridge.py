@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from vffnull.app.run import Run
     from vffnull.viz.viewer import ReplayData
 
-__all__ = ["reference_points", "replay_data", "replay_page", "write_replay"]
+__all__ = ["reference_points", "replay_data", "replay_page", "run_ending", "write_replay"]
 
 
 def reference_points(run: Run, series: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -30,12 +30,13 @@ def reference_points(run: Run, series: Mapping[str, np.ndarray]) -> np.ndarray:
     return points
 
 
-def replay_data(run: Run, series: Mapping[str, np.ndarray]) -> ReplayData:
+def replay_data(run: Run, series: Mapping[str, np.ndarray], ending: str = "") -> ReplayData:
     """The replay of a run: robot, obstacles, reference and the field's pairs within eta0.
 
     Args:
         run: The assembled run.
         series: Its logged time series (see :class:`~vffnull.sim.log.RunLog`).
+        ending: How the run ended, if not at its duration (see :func:`run_ending`).
     """
     from vffnull.viz.viewer import ObstacleTrack, Overlays, ReplayData
 
@@ -74,18 +75,37 @@ def replay_data(run: Run, series: Mapping[str, np.ndarray]) -> ReplayData:
         reference=reference_points(run, series),
         overlays=overlays,
         title=f"{run.scenario.name}: {run.scenario.description}".rstrip(": "),
+        ending=ending,
     )
 
 
-def replay_page(run: Run, series: Mapping[str, np.ndarray]) -> str:
-    """The run's self-contained replay page as text (see :func:`vffnull.viz.replay.replay_html`)."""
+def run_ending(summary: Mapping[str, object]) -> str:
+    """How a run ended, for its replay's legend: ``""`` for ``ok``, else its status, time and
+    error (``"diverged at t = 0.004 s: ..."``)."""
+    status = summary.get("status")
+    if status == "ok" or status is None:
+        return ""
+    error = str(summary.get("error") or "")
+    if error.startswith("t = "):  # (the error names the time itself)
+        return f"{status} at {error}"
+    if error.startswith(f"{status} "):  # ("interrupted at t = ...")
+        return error
+    t = summary.get("simulated_s")
+    when = f" at t = {t:.6g} s" if isinstance(t, float | int) else ""
+    return f"{status}{when}" + (f": {error}" if error else "")
+
+
+def replay_page(run: Run, series: Mapping[str, np.ndarray], ending: str = "") -> str:
+    """The run's self-contained replay page as text (see :func:`vffnull.viz.replay.replay_html`;
+    ``ending``: see :func:`replay_data`)."""
     from vffnull.viz.replay import replay_html
 
-    return replay_html(replay_data(run, series))
+    return replay_html(replay_data(run, series, ending))
 
 
-def write_replay(run: Run, series: Mapping[str, np.ndarray], path: Path) -> Path:
-    """Write the run's self-contained replay page (see :func:`vffnull.viz.replay.save_replay`)."""
+def write_replay(run: Run, series: Mapping[str, np.ndarray], path: Path, ending: str = "") -> Path:
+    """Write the run's self-contained replay page (see :func:`vffnull.viz.replay.save_replay`;
+    ``ending``: see :func:`replay_data`)."""
     from vffnull.viz.replay import save_replay
 
-    return save_replay(path, replay_data(run, series))
+    return save_replay(path, replay_data(run, series, ending))

@@ -348,10 +348,10 @@ def write_outputs(
                 for name, png in figures:
                     folder.write(f"figures/{name}", png)
         if replay and drawable:
-            from vffnull.app.replay_bridge import replay_page
+            from vffnull.app.replay_bridge import replay_page, run_ending
 
             try:
-                page = replay_page(run, series)
+                page = replay_page(run, series, run_ending(summary))
             except VffnullError as exc:
                 summary["replay_error"] = str(exc)
             else:

@@ -184,6 +184,20 @@ def _legend_rows(info: dict[str, Any], st: ViewerStyle) -> str:
     return "\n".join(rows)
 
 
+#: the longest ending text shown (the rest is in the run's summary.json)
+_ENDING_MAX = 240
+
+
+def _ending_row(info: dict[str, Any]) -> str:
+    """The legend's row of how a run ended that did not reach its duration ("" if it did)."""
+    ending = str(info.get("ending") or "")
+    if not ending:
+        return ""
+    if len(ending) > _ENDING_MAX:
+        ending = ending[: _ENDING_MAX - 3] + "..."
+    return f'<div class="ending">{html.escape(ending)}</div>\n'
+
+
 def _page(info: dict[str, Any], payload_b64: str, js: str, st: ViewerStyle) -> str:
     title = "vffnull replay" + (f" - {info['title']}" if info["title"] else "")
     full_title = f"{title} - force arrows {info['force_scale']:g} m/N"
@@ -211,6 +225,7 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; }}
 }}
 #vff-legend .sw-none {{ background: linear-gradient(135deg, #fff 45%, #888 55%); }}
 #vff-status {{ color: #555; font-size: 11px; }}
+#vff-legend .ending {{ color: #b00020; font-weight: 600; font-size: 12px; }}
 #vff-legend.hidden {{ display: none; }}
 </style>
 </head>
@@ -218,7 +233,7 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; }}
 <div id="meshcat-pane"></div>
 <div id="vff-legend">
 <div class="title">{html.escape(title)}</div>
-<div id="vff-time">t = 0.00 s</div>
+{_ending_row(info)}<div id="vff-time">t = 0.00 s</div>
 <div>force arrows: {html.escape(info["force_scale_text"])}</div>
 {_legend_rows(info, st)}
 <div id="vff-status">loading</div>
@@ -290,8 +305,9 @@ _PAGE_JS = r"""
   function play() { seekTime = null; viewer.animator.play(); }
   function pause() { seekTime = animTime(); viewer.animator.pause(); }
   function showTime() {
-    timeEl.textContent = "t = " + simTime().toFixed(2) + " s / " +
-      (info.t0 + info.duration).toFixed(2) + " s" + (seekTime !== null ? " (paused)" : "");
+    var digits = info.time_digits || 2;
+    timeEl.textContent = "t = " + simTime().toFixed(digits) + " s / " +
+      (info.t0 + info.duration).toFixed(digits) + " s" + (seekTime !== null ? " (paused)" : "");
   }
   function applyParams() {
     var p = params();

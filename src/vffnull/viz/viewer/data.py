@@ -183,13 +183,18 @@ class ReplayData:
             or None.
         overlays: The field's link-obstacle pairs at those times, or None.
         title: Free text shown in the replay page's title and legend.
+        ending: How the run ended, for one that did not reach its duration (``"diverged at
+            t = 0.004 s: ..."``), shown under the title; ``""`` for a run that did.
 
     Raises:
         StateError: No sample, decreasing times, arrays of other shapes or not finite, repeated
             obstacle names, or obstacles or overlays with another number of samples.
     """
 
-    __slots__ = ("_model", "_obstacles", "_overlays", "_q", "_reference", "_t", "_title", "_visual")
+    __slots__ = (
+        "_ending", "_model", "_obstacles", "_overlays", "_q", "_reference", "_t", "_title",
+        "_visual",
+    )  # fmt: skip
 
     def __init__(
         self,
@@ -201,6 +206,7 @@ class ReplayData:
         reference: ArrayLike | None = None,
         overlays: Overlays | None = None,
         title: str = "",
+        ending: str = "",
     ) -> None:
         times = _float_array(t, (None,), "t")
         n = times.shape[0]
@@ -229,6 +235,7 @@ class ReplayData:
         self._reference = ref
         self._overlays = overlays
         self._title = title
+        self._ending = ending
 
     @property
     def model(self) -> pin.Model:
@@ -269,6 +276,11 @@ class ReplayData:
     def title(self) -> str:
         """Free text shown in the replay page's title and legend."""
         return self._title
+
+    @property
+    def ending(self) -> str:
+        """How the run ended, if it did not reach its duration ("" if it did)."""
+        return self._ending
 
     @property
     def duration(self) -> float:

@@ -72,7 +72,10 @@ def _replay_scene(
     cmds.append(anim)
     info = {
         "title": data.title,
+        "ending": data.ending,
         "duration": duration,
+        # decimals of the time shown: enough for a run of a few milliseconds
+        "time_digits": _time_digits(float(data.t[-1] - data.t[0])),
         "t0": float(data.t[0]),
         "fps": float(fps),
         "force_scale": scene.force_scale,
@@ -95,3 +98,11 @@ def _replay_scene(
         },
     }
     return scene, cmds, info
+
+
+def _time_digits(duration: float) -> int:
+    """Decimals of the time shown for a run of ``duration`` [s]: 2 from 0.1 s up, 3 from
+    0.01 s, 4 below (a run of a few milliseconds shows them)."""
+    if duration <= 0.0:
+        return 2
+    return max(2, min(4, 1 + math.ceil(-math.log10(duration))))
