@@ -132,7 +132,11 @@ def test_sweep_csv(done: Done) -> None:
 def test_sweep_json(done: Done) -> None:
     data = json.loads((done.out / "sweep.json").read_text())
     spec = load_sweep(done.sweep)
-    assert data["spec"] == json.loads(json.dumps(spec.as_dict()))
+    from vffnull.model.digest import compute_robot_digest
+
+    robot = hashlib.sha256(compute_robot_digest(ROOT / "robots" / "planar_4dof.urdf").encode())
+    expected = spec.as_dict() | {"robot_sha256": robot.hexdigest()}
+    assert data["spec"] == json.loads(json.dumps(expected))
     assert data["keys"] == ["external_force.force", "robot.q0"]
     assert data["counts"] == {"ok": 2, "failed": 1}
     assert [r[0] for r in data["runs"]] == ["0000", "0001", "0002"]
@@ -195,7 +199,7 @@ def test_a_changed_spec_is_refused_unless_force(
 
 def test_a_changed_scenario_file_is_a_changed_sweep(tmp_path: Path) -> None:
     scenario = tmp_path / "case.toml"
-    text = SCENARIO.read_text().replace('"../robots/', f'"{ROOT / "robots"}/')
+    text = SCENARIO.read_text()  # (its URDF, a bare name, is the shipped robot's)
     scenario.write_text(text)
     sweep = tmp_path / "s.toml"
     sweep.write_text('scenario = "case.toml"\nduration = 0.05\n[grid]\n"field.gamma" = [0.05]\n')
@@ -204,6 +208,37 @@ def test_a_changed_scenario_file_is_a_changed_sweep(tmp_path: Path) -> None:
     scenario.write_text(text + "\n# edited\n")
     with pytest.raises(SweepError, match="the scenario file has changed since"):
         run_sweep(sweep, out, workers=1, stream=None)
+
+
+def test_an_edited_urdf_or_mesh_is_a_changed_sweep(tmp_path: Path) -> None:
+    """The URDF beside the scenario, then a mesh file it names, edited after a sweep: a
+    resume would mix runs of two robots, so it is refused unless ``force``, which reruns
+    them all."""
+    shutil.copy(ROOT / "robots" / "planar_4dof.urdf", tmp_path / "planar_4dof.urdf")
+    (tmp_path / "case.toml").write_text(SCENARIO.read_text())
+    sweep = tmp_path / "s.toml"
+    sweep.write_text('scenario = "case.toml"\nduration = 0.05\n[grid]\n"field.gamma" = [0.05]\n')
+    out = tmp_path / "out"
+    assert run_sweep(sweep, out, workers=1, stream=None).code == 0
+    assert run_sweep(sweep, out, workers=1, stream=None).skipped == 1  # (unchanged: resumed)
+    urdf = tmp_path / "planar_4dof.urdf"
+    urdf.write_text(urdf.read_text().replace('<mass value="1"/>', '<mass value="3"/>', 1))
+    with pytest.raises(SweepError, match=r"the robot's files \(its URDF or meshes\) have changed"):
+        run_sweep(sweep, out, workers=1, stream=None)
+    assert run_sweep(sweep, out, workers=1, force=True, stream=None).skipped == 0
+    # a mesh the URDF names: its bytes count too
+    (tmp_path / "meshes").mkdir()
+    mesh = tmp_path / "meshes" / "link1.stl"
+    mesh.write_bytes(b"solid a\nendsolid a\n")
+    text = urdf.read_text()
+    visual = text.index("<geometry>", text.index('<visual name="link1_visual">'))
+    end = text.index("</geometry>", visual)
+    urdf.write_text(text[:visual] + '<geometry><mesh filename="meshes/link1.stl"/>' + text[end:])
+    from vffnull.model.digest import compute_robot_digest
+
+    before = compute_robot_digest(urdf)
+    mesh.write_bytes(b"solid b\nendsolid b\n")
+    assert compute_robot_digest(urdf) != before
 
 
 def test_a_folder_that_is_not_a_sweep_is_refused(done: Done, tmp_path: Path) -> None:
@@ -243,7 +278,8 @@ def test_a_run_folder_is_written_whole_or_not_at_all(done: Done, tmp_path: Path)
     shutil.copytree(done.out, out)
     spec = load_sweep(done.sweep)
     points = expand(spec)
-    folder = SweepFolder(out, spec, points)
+    robot = json.loads((out / "sweep.json").read_text())["spec"]["robot_sha256"]
+    folder = SweepFolder(out, spec, points, robot)
     before = sorted(p.name for p in (out / "runs" / "0002").iterdir())
     bad = RunResult("0002", "ok", None, "{}", (("summary.json", b"{}"), ("../escape", b"x")), 0.0)
     with pytest.raises(SweepError, match="a worker returned the path"):

@@ -10,6 +10,7 @@ it comes, with a progress bar (:mod:`.progress`), and at the end (or on Ctrl-C) 
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import signal
@@ -32,7 +33,10 @@ from vffnull.app.sweep.ray_pool import import_ray, ray_results
 from vffnull.app.sweep.report import PENDING, csv_text, json_text, make_row
 from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
 from vffnull.app.sweep.task import RunResult, RunTask, load_run
+from vffnull.errors import VffnullError
 from vffnull.kernel.cache import cache_present
+from vffnull.model.digest import compute_robot_digest
+from vffnull.scenario import load_scenario
 from vffnull.viz.files import write_atomic
 
 __all__ = [
@@ -116,6 +120,22 @@ class _Terminate:
             signal.signal(signal.SIGTERM, self.previous)
 
 
+def _robot_digest(spec: SweepSpec, points: tuple[SweepPoint, ...], dirs: Sequence[str]) -> str:
+    """One digest of the robot files of every run (:func:`compute_robot_digest` of each
+    robot the runs use: the scenario's, and those of runs that set robot keys); "" when a
+    scenario or robot is refused (the checks before the runs then say why)."""
+    variants = {(), *(tuple(o for o in p.overrides if o.startswith("robot.")) for p in points)}
+    digests = set()
+    try:
+        for overrides in sorted(variants):
+            robot = load_scenario(spec.scenario_path, overrides).with_package_dirs(dirs).robot
+            source = robot.urdf if robot.urdf is not None else str(robot.example_robot)
+            digests.add(compute_robot_digest(source, robot.package_dirs))
+    except VffnullError:
+        return ""
+    return hashlib.sha256("\n".join(sorted(digests)).encode()).hexdigest()
+
+
 def _results(
     tasks: list[RunTask], workers: int, ray: bool, address: str | None
 ) -> Generator[RunResult, None, None]:
@@ -169,7 +189,10 @@ def run_sweep(
     if ray:
         import_ray()
     folder = SweepFolder(
-        out if out is not None else Path("out") / Path(spec.source).stem, spec, points
+        out if out is not None else Path("out") / Path(spec.source).stem,
+        spec,
+        points,
+        _robot_digest(spec, points, dirs),
     )
     folder.check(force)
     if stream is not None and len(points) >= 200:

@@ -5,15 +5,18 @@ Layout: ``DIR/sweep.json`` (the spec, the runs and their rows), ``DIR/sweep.csv`
 replay when asked, and ``run.json``: the run's overrides and the scenario's hash).
 
 - A run folder appears whole or not at all: it is written as ``runs/.<id>.partial-<pid>/`` and
-  renamed. A run is done when its ``run.json`` matches the run (same overrides, duration and
-  scenario file) and its ``summary.json`` reads, with a final status (any but
-  ``"interrupted"``), the files it lists present and those of its manifest with their size and
-  SHA-256 (:mod:`vffnull.app.outputs`); a rerun of the same sweep skips it.
+  renamed. A run is done when its ``run.json`` matches the run (same overrides, duration,
+  scenario file and robot files: the URDF and its meshes,
+  :func:`~vffnull.model.digest.compute_robot_digest`) and its ``summary.json`` reads, with a
+  final status (any but ``"interrupted"``), the files it lists present and those of its
+  manifest with their size and SHA-256 (:mod:`vffnull.app.outputs`); a rerun of the same
+  sweep skips it.
 - The tables and the figure are written atomically (:func:`vffnull.viz.files.write_atomic`).
 - ``sweep.json`` is written before any run: a folder that holds another sweep (another spec,
-  another scenario file) is refused unless ``force``, and so is a non-empty folder that holds
-  no sweep. Nothing but the sweep's own files is ever removed (with ``force``: the run folders
-  of the replaced sweep that the new one does not have, recognised by their ``run.json``).
+  another scenario file, edited robot files) is refused unless ``force``, and so is a
+  non-empty folder that holds no sweep. Nothing but the sweep's own files is ever removed
+  (with ``force``: the run folders of the replaced sweep that the new one does not have,
+  recognised by their ``run.json``).
 - One sweep at a time writes into a folder (an exclusive lock on ``DIR/.sweep.lock``).
 """
 
@@ -71,6 +74,8 @@ def _differs(old: dict[str, Any], new: dict[str, Any]) -> str:
         return f"scenario {a.get('scenario')!r} there, {b['scenario']!r} here"
     if a.get("scenario_sha256") != b["scenario_sha256"]:
         return "the scenario file has changed since"
+    if a.get("robot_sha256") != b.get("robot_sha256"):
+        return "the robot's files (its URDF or meshes) have changed since"
     for key in ("duration", "grid", "random"):
         if a.get(key) != b.get(key):
             return f"its {key} differs"
@@ -86,15 +91,23 @@ class SweepFolder:
         points: Its runs.
     """
 
-    def __init__(self, root: str | Path, spec: SweepSpec, points: tuple[SweepPoint, ...]) -> None:
+    def __init__(
+        self,
+        root: str | Path,
+        spec: SweepSpec,
+        points: tuple[SweepPoint, ...],
+        robot_sha256: str = "",
+    ) -> None:
         self._given = root  # (as given: Path("") would be the current folder)
         self.root = Path(root)
         self.runs = self.root / "runs"
         self.spec = spec
         self.points = points
+        self.robot_sha256 = robot_sha256
+        spec_record = spec.as_dict() | {"robot_sha256": robot_sha256}
         self.record = json.loads(
             json.dumps(
-                {"spec": spec.as_dict(), "runs": [[p.run_id, list(p.overrides)] for p in points]}
+                {"spec": spec_record, "runs": [[p.run_id, list(p.overrides)] for p in points]}
             )
         )
 
@@ -177,6 +190,7 @@ class SweepFolder:
             "duration": self.spec.duration,
             "scenario": self.spec.scenario,
             "scenario_sha256": self.spec.scenario_sha256,
+            "robot_sha256": self.robot_sha256,
         }
 
     def completed(self, point: SweepPoint) -> dict[str, Any] | None:
