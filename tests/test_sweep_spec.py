@@ -169,6 +169,12 @@ BIG = "".join(f'"k{i}" = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n' for i in range(5)) +
         (R + '"field.eta0" = { beta = [1, 2] }', "[random] field.eta0"),
         (R, "no key to draw"),
         (R + '"a.b" = { uniform = [0, 1] }\n[grid]\n"a.b" = [1]', "swept twice"),
+        (
+            S + '[grid]\n"field.gamma" = [1]\n"field. gamma" = [2]',
+            "swept twice (as 'field.gamma' and 'field. gamma')",
+        ),
+        (S + '[grid]\n"obstacles.0.radius" = [1]\n"obstacles.00.radius" = [2]', "swept twice"),
+        (S + '[grid]\n"robot.q0" = [[0, 0, 0, 0]]\n"robot .q0.01" = [0.1]', "inside robot.q0"),
         (S + '[grid]\n"robot.q0" = [[0, 0, 0, 0]]\n"robot.q0.1" = [0.1]', "inside robot.q0"),
         (S + '[grid]\n"field.gamma" = [1979-05-27]', "dates"),
         (S + "[grid]\n" + BIG, "at most 100,000"),

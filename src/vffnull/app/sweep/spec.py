@@ -220,18 +220,30 @@ def _random(source: str, table: Any) -> tuple[int, int, tuple[tuple[str, Distrib
     return samples, seed, tuple(out)
 
 
+def _canonical(key: str) -> str:
+    """The key as ``--set`` reads it: each part stripped, an index without leading zeros
+    (``"field. gamma"`` and ``"obstacles.00.radius"`` name ``field.gamma`` and
+    ``obstacles.0.radius``)."""
+    parts = [p.strip() for p in key.split(".")]
+    return ".".join(str(int(p)) if p.isdigit() and len(p) <= 18 else p for p in parts)
+
+
 def _check_keys(source: str, keys: list[str]) -> None:
-    seen: set[str] = set()
+    seen: dict[str, str] = {}
     for key in keys:
         parts = key.split(".")
         if not key or any(not p.strip() for p in parts) or "=" in key:
             raise _fail(source, key or "''", "expected a dotted key path such as field.gamma")
-        if key in seen:
-            raise _fail(source, key, "swept twice (in [grid] and [random], or written twice)")
-        seen.add(key)
+        same = _canonical(key)
+        if same in seen:
+            written = "" if seen[same] == key else f" (as {seen[same]!r} and {key!r})"
+            raise _fail(
+                source, key, f"swept twice{written} (in [grid] and [random], or written twice)"
+            )
+        seen[same] = key
     for key in keys:
         for other in keys:
-            if other != key and other.startswith(key + "."):
+            if other != key and _canonical(other).startswith(_canonical(key) + "."):
                 raise _fail(source, other, f"inside {key}, which is swept too")
 
 
