@@ -288,3 +288,64 @@ def test_a_run_folder_is_written_whole_or_not_at_all(done: Done, tmp_path: Path)
     assert not [p for p in (out / "runs").iterdir() if p.name.startswith(".")]
     assert not (out / "escape").exists() and not (out / "runs" / "escape").exists()
     assert folder.completed(points[2]) is not None
+
+
+THREE = 'scenario = "paper_case1"\nduration = 0.05\n[grid]\n"field.gamma" = [0.02, 0.05, 0.1]\n'
+
+
+def test_a_run_that_cannot_be_written_stops_the_sweep_in_one_line(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A full disk while run 0001 is written: one error line (exit 2) naming the run and the
+    reason, sweep.csv and sweep.json written for the run done before, which a rerun keeps."""
+    import errno
+
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(THREE)
+    out = tmp_path / "out"
+    store = SweepFolder._store
+
+    def full(self: SweepFolder, point: Any, *args: Any) -> None:
+        if point.run_id == "0001":
+            raise OSError(errno.ENOSPC, "No space left on device", str(self.runs / "0001"))
+        store(self, point, *args)
+
+    monkeypatch.setattr(SweepFolder, "_store", full)
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert "run 0001 could not be written" in err[0] and "no space left on the device" in err[0]
+    with (out / "sweep.csv").open() as fh:
+        statuses = [row["status"] for row in csv.DictReader(fh)]
+    assert statuses[0] == "ok" and statuses[1] == "pending"
+    monkeypatch.setattr(SweepFolder, "_store", store)
+    again = run_sweep(sweep, out, workers=1, stream=None)
+    assert again.code == 0 and again.skipped >= 1
+
+
+def test_a_runs_entry_that_is_a_file_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(THREE)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "runs").write_text("not a folder")
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the sweep's files cannot be written there" in err[0], err
+    assert (tmp_path / "out" / "runs").read_text() == "not a folder"
+
+
+def test_a_figure_that_cannot_be_drawn_is_a_warning(tmp_path: Path) -> None:
+    """eta0 of 1.7e308, which the scenario accepts: matplotlib cannot place it; the sweep ends
+    as its runs did, with its tables, and says so."""
+    import io
+
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(
+        'scenario = "paper_case1"\nduration = 0.01\n[grid]\n"field.eta0" = [0.8, 1.7e308]\n'
+    )
+    stream = io.StringIO()
+    outcome = run_sweep(sweep, tmp_path / "out", workers=1, stream=stream)
+    assert outcome.code == 0 and (tmp_path / "out" / "sweep.csv").is_file()
+    assert "vffnull: warning: sweep.png could not be drawn" in stream.getvalue()

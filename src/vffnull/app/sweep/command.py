@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
+from vffnull.app.folders import reason
 from vffnull.app.interrupts import Interrupted, Interrupts
 from vffnull.app.runner import simulate_run
 from vffnull.app.sweep.checks import check_points
@@ -36,6 +37,7 @@ from vffnull.app.sweep.task import RunResult, RunTask, load_run
 from vffnull.errors import VffnullError
 from vffnull.kernel.cache import cache_present
 from vffnull.model.digest import compute_robot_digest
+from vffnull.obstacles.names import printable
 from vffnull.scenario import load_scenario
 from vffnull.viz.files import write_atomic
 
@@ -201,6 +203,7 @@ def run_sweep(
     by_id = {p.run_id: p for p in points}
     rows: dict[str, dict[str, Any]] = {}
     interrupted = False
+    failure: SweepError | None = None  # an output that could not be written (the sweep stops)
     with folder.locked(), _Terminate():
         folder.check(force)
         folder.prepare(force)
@@ -232,11 +235,15 @@ def run_sweep(
                 try:
                     for result in results:
                         point = by_id[result.run_id]
-                        rows[point.run_id] = _finish(folder, point, result)
+                        try:
+                            rows[point.run_id] = _finish(folder, point, result)
+                            if time.perf_counter() - last > _WRITE_EVERY:
+                                _write_tables(folder, spec, _ordered(points, rows))
+                                last = time.perf_counter()
+                        except OSError as exc:
+                            failure = _unwritable(folder, f"run {point.run_id}", exc)
+                            break
                         progress.update(rows[point.run_id], result.wall_time)
-                        if time.perf_counter() - last > _WRITE_EVERY:
-                            _write_tables(folder, spec, _ordered(points, rows))
-                            last = time.perf_counter()
                 finally:
                     results.close()
         except KeyboardInterrupt:
@@ -244,16 +251,51 @@ def run_sweep(
         finally:
             progress.close()
         ordered = _ordered(points, rows)
-        _write_tables(folder, spec, ordered)
-        if any(r["summary"] for r in ordered):
-            centres = {k: d.centre for k, d in spec.random}
-            title = f"sweep {Path(spec.source).stem}: {spec.scenario}"
-            write_atomic(
-                folder.root / "sweep.png", sweep_figure(spec.keys, centres, ordered, title)
-            )
+        try:
+            _write_tables(folder, spec, ordered)
+        except OSError as exc:
+            failure = failure or _unwritable(folder, "sweep.csv and sweep.json", exc)
+        if any(r["summary"] for r in ordered) and failure is None:
+            failure = _write_figure(folder, spec, ordered, stream)
+    if failure is not None:
+        raise failure
     bad = any(r["status"] != "ok" for r in ordered)
     code = EXIT_INTERRUPTED if interrupted else EXIT_NOT_OK if bad else 0
     return SweepOutcome(folder.root, tuple(ordered), skipped, interrupted, code)
+
+
+def _unwritable(folder: SweepFolder, what: str, exc: OSError) -> SweepError:
+    """The error of an output the sweep could not write (it stops; what was written stays)."""
+    where = f" ({exc.filename})" if exc.filename else ""
+    return SweepError(
+        f"--out {folder.root}: {what} could not be written{where}: {reason(exc)}; the runs "
+        "written before are kept: run the same command again to resume once the folder takes "
+        "files"
+    )
+
+
+def _write_figure(
+    folder: SweepFolder, spec: SweepSpec, rows: list[dict[str, Any]], stream: TextIO | None
+) -> SweepError | None:
+    """Draw and write sweep.png; a figure that cannot be drawn from the rows (values beyond
+    what matplotlib can place) is a warning, a file that cannot be written an error."""
+    centres = {k: d.centre for k, d in spec.random}
+    title = f"sweep {Path(spec.source).stem}: {spec.scenario}"
+    try:
+        png = sweep_figure(spec.keys, centres, rows, title)
+    except (ValueError, OverflowError, FloatingPointError) as exc:
+        if stream is not None:
+            print(
+                f"vffnull: warning: sweep.png could not be drawn ({type(exc).__name__}: "
+                f"{printable(str(exc))}); sweep.csv and sweep.json hold the rows",
+                file=stream,
+            )
+        return None
+    try:
+        write_atomic(folder.root / "sweep.png", png)
+    except OSError as exc:
+        return _unwritable(folder, "sweep.png", exc)
+    return None
 
 
 def _finish(folder: SweepFolder, point: SweepPoint, result: RunResult) -> dict[str, Any]:

@@ -31,7 +31,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from vffnull.app.folders import OutputError, check_folder_path, create_folder, probe_folder
+from vffnull.app.folders import (
+    OutputError,
+    check_folder_path,
+    create_folder,
+    probe_folder,
+    reason,
+)
 from vffnull.app.sweep.expand import SweepPoint
 from vffnull.app.sweep.spec import SweepError, SweepSpec
 from vffnull.app.sweep.task import RunResult
@@ -171,7 +177,23 @@ class SweepFolder:
 
     def prepare(self, force: bool) -> None:
         """Clear what an interrupted writer left, and (``force``) the replaced sweep's extra
-        runs; write the record."""
+        runs; write the record.
+
+        Raises:
+            SweepError: ``runs/`` or the record cannot be written (``runs`` a file, say).
+        """
+        try:
+            self._prepare(force)
+        except OSError as exc:
+            where = f" ({exc.filename})" if exc.filename else ""
+            raise SweepError(
+                f"--out {self._shown()}: the sweep's files cannot be written there{where}: "
+                f"{reason(exc)}"
+            ) from None
+
+    def _prepare(self, force: bool) -> None:
+        if self.runs.exists() and not self.runs.is_dir():
+            raise NotADirectoryError(20, "runs is not a folder", str(self.runs))
         self.runs.mkdir(parents=True, exist_ok=True)
         ids = {p.run_id for p in self.points}
         for entry in self.runs.iterdir():
