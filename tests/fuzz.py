@@ -160,15 +160,16 @@ class Running:
     Args:
         args: The arguments of ``vffnull``.
         cwd: Its working folder.
+        limit_memory: Cap its address space (Ray, which reserves far more, cannot start so).
     """
 
-    def __init__(self, *args: str, cwd: Path) -> None:
+    def __init__(self, *args: str, cwd: Path, limit_memory: bool = True) -> None:
         self.proc = subprocess.Popen(
             command(*args),
             cwd=cwd,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
-            preexec_fn=_limits,
+            preexec_fn=_limits if limit_memory else None,
             env=dict(os.environ, PYTHONUNBUFFERED="1"),
         )
         self._err = bytearray()

@@ -30,7 +30,7 @@ from vffnull.app.sweep.folder import RECORD, SweepFolder
 from vffnull.app.sweep.plot import METRICS, sweep_figure
 from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
-from vffnull.app.sweep.ray_pool import INSTALL_HINT, import_ray, ray_results
+from vffnull.app.sweep.ray_pool import INSTALL_HINT, connect_ray, import_ray, ray_results
 from vffnull.app.sweep.report import (
     PENDING,
     columns,
@@ -65,6 +65,7 @@ __all__ = [
     "cell",
     "check_points",
     "columns",
+    "connect_ray",
     "csv_text",
     "default_workers",
     "draw_samples",

@@ -10,13 +10,14 @@ it comes, with a progress bar (:mod:`.progress`), and at the end (or on Ctrl-C) 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import signal
 import sys
 import time
-from collections.abc import Generator, Sequence
+from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -30,7 +31,7 @@ from vffnull.app.sweep.folder import SweepFolder
 from vffnull.app.sweep.plot import sweep_figure
 from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
-from vffnull.app.sweep.ray_pool import import_ray, ray_results
+from vffnull.app.sweep.ray_pool import connect_ray, import_ray, ray_results
 from vffnull.app.sweep.report import PENDING, csv_text, json_text, make_row
 from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
 from vffnull.app.sweep.task import RunResult, RunTask, load_run
@@ -138,10 +139,21 @@ def _robot_digest(spec: SweepSpec, points: tuple[SweepPoint, ...], dirs: Sequenc
     return hashlib.sha256("\n".join(sorted(digests)).encode()).hexdigest()
 
 
-def _results(
-    tasks: list[RunTask], workers: int, ray: bool, address: str | None
-) -> Generator[RunResult, None, None]:
-    return ray_results(tasks, workers, address) if ray else pool_results(tasks, workers)
+@contextlib.contextmanager
+def _ray_session(ray: bool, workers: int, address: str | None) -> Iterator[None]:
+    """With ``ray``: connected to Ray (:func:`connect_ray`) until the block ends."""
+    if not ray:
+        yield
+        return
+    module = connect_ray(workers, address)
+    try:
+        yield
+    finally:
+        module.shutdown()
+
+
+def _results(tasks: list[RunTask], workers: int, ray: bool) -> Generator[RunResult, None, None]:
+    return ray_results(tasks, workers) if ray else pool_results(tasks, workers)
 
 
 def _write_tables(folder: SweepFolder, spec: SweepSpec, rows: list[dict[str, Any]]) -> None:
@@ -204,7 +216,8 @@ def run_sweep(
     rows: dict[str, dict[str, Any]] = {}
     interrupted = False
     failure: SweepError | None = None  # an output that could not be written (the sweep stops)
-    with folder.locked(), _Terminate():
+    # (Ray first: a connection that fails leaves the output folder as it was)
+    with _ray_session(ray, n_workers, address), folder.locked(), _Terminate():
         folder.check(force)
         folder.prepare(force)
         for p in points:
@@ -230,7 +243,7 @@ def run_sweep(
                     )
                     for p in todo
                 ]
-                results = _results(tasks, min(n_workers, len(tasks)), ray, address)
+                results = _results(tasks, min(n_workers, len(tasks)), ray)
                 last = time.perf_counter()
                 try:
                     for result in results:
