@@ -101,3 +101,24 @@ def test_a_signal_stops_the_sweep_and_a_rerun_resumes(
     record = json.loads((out / "sweep.json").read_text())
     assert record["counts"] == {"ok": 8}
     assert os.path.getsize(out / "sweep.png") > 0
+
+
+def test_a_signal_swallowed_while_loading_stops_the_sweep_before_anything_is_written(
+    tmp_path: Path,
+) -> None:
+    """A SIGINT whose exception an import swallowed (the command's handlers recorded it):
+    the sweep stops before it writes anything, as a run stops before its first tick."""
+    import signal
+
+    from vffnull.app.interrupts import Interrupted, Interrupts
+
+    sweep = tmp_path / "s.toml"
+    sweep.write_text('scenario = "paper_case1"\nduration = 0.05\n[grid]\n"field.gamma" = [0.05]\n')
+    interrupts = Interrupts()
+    interrupts.received.append(signal.SIGINT)
+    with pytest.raises(Interrupted):
+        run_sweep(sweep, tmp_path / "o", workers=1, stream=None, interrupts=interrupts)
+    assert not (tmp_path / "o").exists()
+    assert (
+        run_sweep(sweep, tmp_path / "o", workers=1, stream=None, interrupts=Interrupts()).code == 0
+    )

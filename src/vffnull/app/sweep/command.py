@@ -173,6 +173,7 @@ def run_sweep(
     replay: bool = False,
     stream: TextIO | None = sys.stderr,
     package_dirs: Sequence[str | os.PathLike[str]] = (),
+    interrupts: Interrupts | None = None,
 ) -> SweepOutcome:
     """Run a sweep (see the module docstring).
 
@@ -189,6 +190,9 @@ def run_sweep(
         stream: Where progress and notices go (None: nowhere).
         package_dirs: Folders where the URDF's mesh paths are looked up first (the
             ``--package-dir`` option; relative to the current folder).
+        interrupts: The command line's signal handlers: a signal they received while the
+            sweep was set up, whose exception a library's import swallowed, stops it before
+            anything is written.
 
     Raises:
         SweepError: A bad sweep file, key or value, folder, worker count, or no Ray with
@@ -216,6 +220,8 @@ def run_sweep(
     rows: dict[str, dict[str, Any]] = {}
     interrupted = False
     failure: SweepError | None = None  # an output that could not be written (the sweep stops)
+    if interrupts is not None and interrupts.received:
+        raise Interrupted  # (received while loading, and swallowed there)
     # (Ray first: a connection that fails leaves the output folder as it was)
     with _ray_session(ray, n_workers, address), folder.locked(), _Terminate():
         folder.check(force)
@@ -373,6 +379,7 @@ def sweep_command(args: Any, interrupts: Interrupts | None = None) -> int:
         replay=args.replay,
         stream=None if args.quiet else sys.stderr,
         package_dirs=getattr(args, "package_dir", ()),
+        interrupts=interrupts,
     )
     print(format_outcome(outcome))
     if outcome.interrupted:
