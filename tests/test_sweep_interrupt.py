@@ -122,3 +122,34 @@ def test_a_signal_swallowed_while_loading_stops_the_sweep_before_anything_is_wri
     assert (
         run_sweep(sweep, tmp_path / "o", workers=1, stream=None, interrupts=Interrupts()).code == 0
     )
+
+
+def test_workers_exit_when_their_sweep_is_killed(tmp_path: Path) -> None:
+    """SIGKILL leaves the sweep no chance to stop its workers: they notice their parent is
+    gone and exit (within a few seconds) instead of idling on."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    args = [sys.executable, "-m", "vffnull", "sweep", str(sweep), "--out", str(tmp_path / "o")]
+    proc = subprocess.Popen(
+        [*args, "--workers", "2"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 300  # a bound on the wait, not a timing check
+        while len(workers) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            workers = [pid for pid in _workers(proc.pid) if _alive(pid)]
+            time.sleep(0.05)
+        assert len(workers) >= 2, "the pool never started"
+        proc.kill()
+        proc.wait()
+        deadline = time.monotonic() + 30
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        left = [pid for pid in workers if _alive(pid)]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, "workers outlived their sweep"

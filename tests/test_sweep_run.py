@@ -349,3 +349,16 @@ def test_a_figure_that_cannot_be_drawn_is_a_warning(tmp_path: Path) -> None:
     outcome = run_sweep(sweep, tmp_path / "out", workers=1, stream=stream)
     assert outcome.code == 0 and (tmp_path / "out" / "sweep.csv").is_file()
     assert "vffnull: warning: sweep.png could not be drawn" in stream.getvalue()
+
+
+def test_asking_for_figures_on_a_resumed_sweep_says_what_it_keeps(tmp_path: Path) -> None:
+    import io
+
+    sweep = tmp_path / "s.toml"
+    sweep.write_text(THREE)
+    out = tmp_path / "out"
+    assert run_sweep(sweep, out, workers=1, stream=None).code == 0
+    stream = io.StringIO()
+    again = run_sweep(sweep, out, workers=1, plots=True, stream=stream)
+    assert again.skipped == 3
+    assert "vffnull: note: 3 run(s) done before have no figures and are kept" in stream.getvalue()

@@ -13,6 +13,7 @@ import argparse
 import json
 import math
 import multiprocessing
+import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
@@ -71,7 +72,9 @@ def _pool_rows(
     chains: Sequence[ArmChain], options: SurveyOptions, jobs: int
 ) -> Iterator[SurveyRow]:
     context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(jobs, mp_context=context, initializer=ignore_sigint)
+    pool = ProcessPoolExecutor(
+        jobs, mp_context=context, initializer=ignore_sigint, initargs=(os.getpid(),)
+    )
     before = {p.pid for p in multiprocessing.active_children()}
     done_all = False
     try:

@@ -22,25 +22,22 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from vffnull.app.folders import reason
 from vffnull.app.interrupts import Interrupted, Interrupts
 from vffnull.app.runner import simulate_run
 from vffnull.app.sweep.checks import check_points
 from vffnull.app.sweep.expand import SweepPoint, expand
 from vffnull.app.sweep.folder import SweepFolder
-from vffnull.app.sweep.plot import sweep_figure
 from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
 from vffnull.app.sweep.ray_pool import connect_ray, import_ray, ray_results
-from vffnull.app.sweep.report import PENDING, csv_text, json_text, make_row
+from vffnull.app.sweep.report import PENDING, make_row
 from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
 from vffnull.app.sweep.task import RunResult, RunTask, load_run
+from vffnull.app.sweep.writing import missing_outputs, unwritable, write_figure, write_tables
 from vffnull.errors import VffnullError
 from vffnull.kernel.cache import cache_present
 from vffnull.model.digest import compute_robot_digest
-from vffnull.obstacles.names import printable
 from vffnull.scenario import load_scenario
-from vffnull.viz.files import write_atomic
 
 __all__ = [
     "EXIT_INTERRUPTED",
@@ -86,10 +83,8 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _warm_kernels(spec: SweepSpec, stream: TextIO | None, package_dirs: Sequence[str]) -> None:
-    """Load the numba kernels here, compiling them once if numba's cache lacks them or holds
-    them for an older source (two ticks of the scenario), so that the workers load them
-    instead of each compiling them."""
+def _compile_notice(stream: TextIO | None) -> None:
+    """Say so on a cold numba cache, before the checks (whose first run compiles them)."""
     if stream is not None and not cache_present():
         print(
             "vffnull: compiling the controller's numba kernels first (once; about 20-30 s, "
@@ -97,6 +92,13 @@ def _warm_kernels(spec: SweepSpec, stream: TextIO | None, package_dirs: Sequence
             file=stream,
             flush=True,
         )
+
+
+def _warm_kernels(spec: SweepSpec, stream: TextIO | None, package_dirs: Sequence[str]) -> None:
+    """Load the numba kernels here, compiling them once if numba's cache lacks them or holds
+    them for an older source (two ticks of the scenario), so that the workers load them
+    instead of each compiling them (the checks before, which assemble every run, have
+    usually compiled them already: see :func:`_compile_notice`)."""
     run = load_run(spec.scenario_path, (), spec.duration, package_dirs)
     if simulate_run(run, duration=2 * run.scenario.controller.period).status == "interrupted":
         raise KeyboardInterrupt  # simulate turns Ctrl-C into a status: here it stops the sweep
@@ -156,11 +158,6 @@ def _results(tasks: list[RunTask], workers: int, ray: bool) -> Generator[RunResu
     return ray_results(tasks, workers) if ray else pool_results(tasks, workers)
 
 
-def _write_tables(folder: SweepFolder, spec: SweepSpec, rows: list[dict[str, Any]]) -> None:
-    write_atomic(folder.root / "sweep.csv", csv_text(spec.keys, rows))
-    write_atomic(folder.root / "sweep.json", json_text(folder.record, spec.keys, rows))
-
-
 def run_sweep(
     path: str | Path,
     out: str | Path | None = None,
@@ -215,6 +212,7 @@ def run_sweep(
     folder.check(force)
     if stream is not None and len(points) >= 200:
         print(f"vffnull: checking the {len(points)} runs", file=stream, flush=True)
+    _compile_notice(stream)
     check_points(spec, points, package_dirs=dirs)
     by_id = {p.run_id: p for p in points}
     rows: dict[str, dict[str, Any]] = {}
@@ -232,6 +230,9 @@ def run_sweep(
                 rows[p.run_id] = make_row(p, str(summary["status"]), summary)
         skipped = len(rows)
         todo = [p for p in points if p.run_id not in rows]
+        note = missing_outputs(folder, list(rows), plots, replay) if stream is not None else None
+        if note is not None:
+            print(note, file=stream, flush=True)
         old_ok = sum(r["status"] == "ok" for r in rows.values())
         progress = SweepProgress(len(points), old_ok, skipped - old_ok, stream is not None, stream)
         try:
@@ -257,10 +258,10 @@ def run_sweep(
                         try:
                             rows[point.run_id] = _finish(folder, point, result)
                             if time.perf_counter() - last > _WRITE_EVERY:
-                                _write_tables(folder, spec, _ordered(points, rows))
+                                write_tables(folder, spec, _ordered(points, rows))
                                 last = time.perf_counter()
                         except OSError as exc:
-                            failure = _unwritable(folder, f"run {point.run_id}", exc)
+                            failure = unwritable(folder, f"run {point.run_id}", exc)
                             break
                         progress.update(rows[point.run_id], result.wall_time)
                 finally:
@@ -271,50 +272,16 @@ def run_sweep(
             progress.close()
         ordered = _ordered(points, rows)
         try:
-            _write_tables(folder, spec, ordered)
+            write_tables(folder, spec, ordered)
         except OSError as exc:
-            failure = failure or _unwritable(folder, "sweep.csv and sweep.json", exc)
+            failure = failure or unwritable(folder, "sweep.csv and sweep.json", exc)
         if any(r["summary"] for r in ordered) and failure is None:
-            failure = _write_figure(folder, spec, ordered, stream)
+            failure = write_figure(folder, spec, ordered, stream)
     if failure is not None:
         raise failure
     bad = any(r["status"] != "ok" for r in ordered)
     code = EXIT_INTERRUPTED if interrupted else EXIT_NOT_OK if bad else 0
     return SweepOutcome(folder.root, tuple(ordered), skipped, interrupted, code)
-
-
-def _unwritable(folder: SweepFolder, what: str, exc: OSError) -> SweepError:
-    """The error of an output the sweep could not write (it stops; what was written stays)."""
-    where = f" ({exc.filename})" if exc.filename else ""
-    return SweepError(
-        f"--out {folder.root}: {what} could not be written{where}: {reason(exc)}; the runs "
-        "written before are kept: run the same command again to resume once the folder takes "
-        "files"
-    )
-
-
-def _write_figure(
-    folder: SweepFolder, spec: SweepSpec, rows: list[dict[str, Any]], stream: TextIO | None
-) -> SweepError | None:
-    """Draw and write sweep.png; a figure that cannot be drawn from the rows (values beyond
-    what matplotlib can place) is a warning, a file that cannot be written an error."""
-    centres = {k: d.centre for k, d in spec.random}
-    title = f"sweep {Path(spec.source).stem}: {spec.scenario}"
-    try:
-        png = sweep_figure(spec.keys, centres, rows, title)
-    except (ValueError, OverflowError, FloatingPointError) as exc:
-        if stream is not None:
-            print(
-                f"vffnull: warning: sweep.png could not be drawn ({type(exc).__name__}: "
-                f"{printable(str(exc))}); sweep.csv and sweep.json hold the rows",
-                file=stream,
-            )
-        return None
-    try:
-        write_atomic(folder.root / "sweep.png", png)
-    except OSError as exc:
-        return _unwritable(folder, "sweep.png", exc)
-    return None
 
 
 def _finish(folder: SweepFolder, point: SweepPoint, result: RunResult) -> dict[str, Any]:

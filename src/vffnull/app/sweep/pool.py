@@ -13,6 +13,7 @@ retries them), and a new pool takes the remaining runs.
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections import deque
 from collections.abc import Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -49,7 +50,9 @@ def pool_results(tasks: Sequence[RunTask], workers: int) -> Generator[RunResult,
     while queue:
         before = {p.pid for p in multiprocessing.active_children() if p.pid is not None}
         size = min(workers, len(queue))
-        pool = ProcessPoolExecutor(size, mp_context=context, initializer=ignore_sigint)
+        pool = ProcessPoolExecutor(
+            size, mp_context=context, initializer=ignore_sigint, initargs=(os.getpid(),)
+        )
         in_flight: dict[Future[RunResult], RunTask] = {}
         finished = False
         try:

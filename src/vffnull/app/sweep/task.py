@@ -15,8 +15,10 @@ from numba's on-disk cache.
 
 from __future__ import annotations
 
+import os
 import signal
 import tempfile
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -80,9 +82,30 @@ class RunResult:
     wall_time: float
 
 
-def ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers itself)."""
+#: how often [s] a worker checks that its parent is alive
+PARENT_CHECK = 1.0
+
+
+def ignore_sigint(parent: int | None = None) -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers itself);
+    and a worker whose parent is gone (killed with SIGKILL, which it cannot clean up after)
+    exits within :data:`PARENT_CHECK`, instead of idling on as an orphan.
+
+    Args:
+        parent: The parent's process id, passed by the parent (``initargs=(os.getpid(),)``):
+            a parent killed while the worker was still starting is noticed too. None: the
+            worker's parent now.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    expected = os.getppid() if parent is None else parent
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != expected:
+                os._exit(1)
+            time.sleep(PARENT_CHECK)
+
+    threading.Thread(target=watch, name="vffnull-parent-watch", daemon=True).start()
 
 
 def _robot_key(scenario: Scenario) -> tuple[object, ...]:
