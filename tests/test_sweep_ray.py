@@ -17,7 +17,7 @@ import pytest
 from vffnull.app.cli import main
 from vffnull.app.sweep import INSTALL_HINT, run_sweep
 
-TIMING = {"wall_time_s", "first_tick_wall_s", "real_time_factor"}
+TIMING = {"wall_time_s", "assembly_wall_s", "first_tick_wall_s", "real_time_factor"}
 SWEEP = """
 scenario = "paper_case1"
 duration = 0.2

@@ -30,7 +30,7 @@ from vffnull.app.sweep import (
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = (ROOT / "scenarios" / "paper_case1.toml").resolve()
-TIMING = {"wall_time_s", "first_tick_wall_s", "real_time_factor"}
+TIMING = {"wall_time_s", "assembly_wall_s", "first_tick_wall_s", "real_time_factor"}
 # run 0001 fails: its external force cannot be evaluated at the plant's RK4 stage t = 0.5 ms,
 # between two control ticks (the load-time check evaluates it at the ticks only)
 SWEEP = """

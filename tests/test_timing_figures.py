@@ -40,3 +40,20 @@ def test_cache_present_looks_in_numba_cache_dir(
     folder.mkdir()
     (folder / "decompose.decompose-17.py311.1.nbc").write_bytes(b"")
     assert cache_present()
+
+
+def test_the_assembly_time_is_reported() -> None:
+    """The summary's assembly_wall_s is the time build_run took (a cold numba cache compiles
+    most of the kernels there); a run assembled beforehand keeps its own; the command's line
+    names it from a second on."""
+    import vffnull
+    from vffnull.app.report import format_summary
+
+    scenario = vffnull.load_scenario("paper_case1").with_duration(0.01)
+    out = vffnull.run_scenario(scenario, plots=False, replay=False)
+    assert out.summary["assembly_wall_s"] == out.run.assembly_time > 0.0
+    run = vffnull.build_run(scenario)
+    again = vffnull.run_scenario(run, plots=False, replay=False)
+    assert again.summary["assembly_wall_s"] == run.assembly_time
+    line = format_summary(out.summary | {"assembly_wall_s": 14.2, "out_dir": "o"}).splitlines()[0]
+    assert ", after 14.2 s of assembly" in line

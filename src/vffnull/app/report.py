@@ -118,6 +118,9 @@ def fmt(x: object, spec: str = ".3g", unit: str = "") -> str:
 def format_summary(s: dict) -> str:
     first = s.get("first_tick_wall_s") or 0.0
     compile_note = f" incl. {first:.1f} s of kernel loading" if first >= 1.0 else ""
+    assembly = s.get("assembly_wall_s") or 0.0
+    if assembly >= 1.0:  # (a cold numba cache compiles most of the kernels there)
+        compile_note += f", after {assembly:.1f} s of assembly"
     name, robot, task = printable(s["scenario"]), printable(s["robot"]), printable(s["task"])
     lines = [
         f"scenario {name}: {s['status']}  ({robot}, task {task}, "

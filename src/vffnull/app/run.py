@@ -31,6 +31,9 @@ class Run:
         field: The force field (built even when disabled: it measures the clearance).
         controller: The controller.
         q0: Initial configuration, (nq,).
+        assembly_time: Wall-clock time [s] the assembly took (loading the robot, unless one
+            was given, the checks, the field): on a cold numba cache it includes compiling
+            the kernels that the gain check and the field call.
     """
 
     scenario: Scenario
@@ -39,3 +42,4 @@ class Run:
     field: ForceField
     controller: Controller
     q0: np.ndarray
+    assembly_time: float = 0.0

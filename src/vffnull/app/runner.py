@@ -5,6 +5,7 @@ This module sits outside the data flow and only assembles it.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -87,6 +88,7 @@ def build_run(
             cannot hold at q0 or q_rest (:func:`vffnull.control.check_gains`), or a plant step
             too long for the URDF's joint dynamics.
     """
+    start = time.perf_counter()
     _check_scenario(scenario, "build_run", Scenario)
     if not isinstance(extra_terms, list | tuple):
         raise ScenarioError(
@@ -176,7 +178,9 @@ def build_run(
         extra_terms=(*safety_terms(scenario, robot), *extra_terms),
         torque_limit=torque_limit_for(scenario, robot),
     )
-    return Run(scenario, robot, tuple(obstacles), field, controller, q0)
+    return Run(
+        scenario, robot, tuple(obstacles), field, controller, q0, time.perf_counter() - start
+    )
 
 
 def _check_scenario(scenario: object, caller: str, kinds: type | tuple[type, ...]) -> None:

@@ -177,6 +177,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "max_saturated_task_leakage": tick_figure(m.max_saturated_leakage),
         "min_jacobian_singular_value": tick_figure(m.min_sigma),
         "wall_time_s": result.wall_time,
+        "assembly_wall_s": run.assembly_time,
         "first_tick_wall_s": result.first_tick_time,
         # after the first tick, which may load or compile the numba kernels
         "real_time_factor": _num(result.real_time_factor),
