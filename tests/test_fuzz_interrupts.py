@@ -321,3 +321,18 @@ def test_a_signal_after_the_command_is_done_changes_nothing(
         signal.signal(signal.SIGINT, before_int)
     assert cli.main(["run", "paper_case1"]) == 0
     assert signal.getsignal(signal.SIGTERM) is before  # (a library call puts them back)
+
+
+def test_a_signal_swallowed_while_the_command_loaded_stops_it_before_it_starts(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """The entry point's handlers recorded a SIGINT whose exception an import swallowed: the
+    command does not start (``vffnull bench`` would run for 20 s), exit 130, one line."""
+    from vffnull.app.cli import main
+    from vffnull.app.interrupts import Interrupts
+
+    interrupts = Interrupts()
+    interrupts.received.append(INT)
+    assert main(["scenarios"], interrupts=interrupts) == CODE[INT]
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.strip() == "vffnull: interrupted (SIGINT)"

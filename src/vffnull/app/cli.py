@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from vffnull.app.folders import check_folder_path
-from vffnull.app.interrupts import Interrupts, caused_by_interrupt, line_break
+from vffnull.app.interrupts import Interrupted, Interrupts, caused_by_interrupt, line_break
 from vffnull.app.report import (
     EXIT_USER_ERROR,
     exit_code,
@@ -342,6 +342,8 @@ def main(
             "scenarios": _cmd_scenarios,
             "survey": _cmd_survey,
         }
+        if interrupts.received:  # (a signal while the modules loaded, its exception swallowed)
+            raise Interrupted
         code = commands[command](args, interrupts)
         interrupts.finish()
         return code

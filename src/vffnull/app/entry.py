@@ -28,7 +28,8 @@ def entry() -> int:
         # (a signal that lands in an import can surface as another exception)
         if not interrupts.received and not caused_by_interrupt(exc):
             raise
-        print(f"vffnull: interrupted ({interrupts.signal_name}) while starting", file=sys.stderr)
+        what = interrupts.signal_name or "SIGINT"
+        print(f"vffnull: interrupted ({what}) while starting", file=sys.stderr)
         interrupts.finish()
         return interrupts.exit_code() or 130
     return main(keep_handlers=True, interrupts=interrupts)
