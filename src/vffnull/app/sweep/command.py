@@ -127,9 +127,10 @@ class _Terminate:
 
 def _robot_digest(spec: SweepSpec, points: tuple[SweepPoint, ...], dirs: Sequence[str]) -> str:
     """One digest of the robot files of every run (:func:`compute_robot_digest` of each
-    robot the runs use: the scenario's, and those of runs that set robot keys); "" when a
-    scenario or robot is refused (the checks before the runs then say why)."""
-    variants = {(), *(tuple(o for o in p.overrides if o.startswith("robot.")) for p in points)}
+    robot the runs use: the scenario's, and those of runs that set the keys naming the robot's
+    files, :data:`_ROBOT_FILE_KEYS`); "" when a scenario or robot is refused (the checks
+    before the runs then say why)."""
+    variants = {(), *(tuple(o for o in p.overrides if _names_files(o)) for p in points)}
     digests = set()
     try:
         for overrides in sorted(variants):
@@ -139,6 +140,15 @@ def _robot_digest(spec: SweepSpec, points: tuple[SweepPoint, ...], dirs: Sequenc
     except VffnullError:
         return ""
     return hashlib.sha256("\n".join(sorted(digests)).encode()).hexdigest()
+
+
+#: the scenario keys that name the robot's files (a sweep of robot.q0 keeps one robot)
+_ROBOT_FILE_KEYS = ("robot.urdf", "robot.example_robot", "robot.package_dirs")
+
+
+def _names_files(override: str) -> bool:
+    key = "".join(override.partition("=")[0].split())
+    return key in _ROBOT_FILE_KEYS or key.startswith("robot.package_dirs.")
 
 
 @contextlib.contextmanager
