@@ -521,3 +521,75 @@ def test_the_plant_checks_its_inputs(case1, call, error, message) -> None:
     Pinocchio's C++ message, an overflow a NaN state, a bad force function a numpy error)."""
     with pytest.raises(error, match=message):
         call(vffnull.Plant(case1.robot), case1.robot, case1.q0)
+
+
+# --- the controller's parts fit each other; a law of the user's is named ------------------
+
+
+def test_a_first_step_that_fails_leaves_no_basis(case1) -> None:
+    """The null-space basis starts from the first step that succeeds, not from a failed one
+    (whose q the next step need not share): the next torques are an untouched controller's."""
+    c, clean = case1.controller, vffnull.build_run(case1.scenario).controller
+    q, v = case1.q0, np.zeros(4)
+    with pytest.raises(StateError, match="x_r"):
+        c.step(q + 0.3, v, np.array([np.nan, 1.0]), *REF[1:], DISK)
+    assert c.basis is None
+    assert np.array_equal(c.step(q, v, *REF, DISK).tau, clean.step(q, v, *REF, DISK).tau)
+
+
+def test_the_controllers_parts_must_fit_it(case1) -> None:
+    from vffnull.control import ImpedanceTerm, TorqueLimit
+
+    c = case1.controller
+    impedance = ImpedanceTerm(c.robot.model, c.q_rest, c.gains.Kv)
+    with pytest.raises(ScenarioError, match="no null-space term applies it: add FieldTerm"):
+        vffnull.Controller(c.robot, c.gains, c.q_rest, c.field, terms=[impedance])
+    with pytest.raises(ScenarioError, match="torque limit has 3 entries, the robot 4 joints"):
+        vffnull.Controller(c.robot, c.gains, c.q_rest, torque_limit=TorqueLimit([1, 2, 3], 3))
+    panda = vffnull.build_run(vffnull.load_scenario(ROOT / "scenarios" / "panda_sphere.toml"))
+    with pytest.raises(ScenarioError, match="the field was built for another robot"):
+        vffnull.Controller(c.robot, c.gains, c.q_rest, panda.field)
+    assert not c.q_rest.flags.writeable
+    assert not c.null_space_terms[0].q_rest.flags.writeable  # (the copy the term uses)
+
+
+class _Law:
+    name = "mine"
+
+    def __init__(self, tau):
+        self.tau = tau
+
+    def torque(self, terms, dec, task, tau_in, gains, term_names):
+        from vffnull.control import ControlTorque, PaperLaw
+
+        out = PaperLaw().torque(terms, dec, task, tau_in, gains, term_names)
+        return ControlTorque(np.concatenate([self.tau, out.packed[4:]]), 4, 2, term_names)
+
+
+def test_a_law_of_the_users_is_checked_and_named(case1) -> None:
+    c = case1.controller
+    with pytest.raises(ScenarioError, match=r"law must be a law name .* got int"):
+        vffnull.Controller(c.robot, c.gains, c.q_rest, law=42)  # type: ignore[arg-type]
+    bad = vffnull.Controller(c.robot, c.gains, c.q_rest, law=_Law(np.array([1.0, np.nan, 0, 0])))
+    with pytest.raises(
+        StateError, match=r"law 'mine' returned a non-finite torque at \['joint2'\]"
+    ):
+        bad.step(case1.q0, np.zeros(4), *REF)
+    good = vffnull.Controller(c.robot, c.gains, c.q_rest, law=_Law(np.array([1.0, 2.0, 3, 4])))
+    assert np.array_equal(good.step(case1.q0, np.zeros(4), *REF).tau, [1.0, 2.0, 3.0, 4.0])
+
+
+def test_a_law_giving_another_number_of_joints_is_refused(case1) -> None:
+    from vffnull.control import ControlTorque, PaperLaw
+
+    class Short:
+        name = "short"
+
+        def torque(self, terms, dec, task, tau_in, gains, term_names):
+            out = PaperLaw().torque(terms, dec, task, tau_in, gains, term_names)
+            return ControlTorque(out.packed, 3, 2, term_names)  # (3 joints of 4)
+
+    c = case1.controller
+    short = vffnull.Controller(c.robot, c.gains, c.q_rest, law=Short())
+    with pytest.raises(StateError, match=r"law 'short': .*tau of shape \(4,\), got tau of shape"):
+        short.step(case1.q0, np.zeros(4), *REF)

@@ -26,7 +26,7 @@ import numpy as np
 
 from vffnull.control.context import StepContext
 from vffnull.control.gains import Gains
-from vffnull.control.laws import Law, make_law
+from vffnull.control.laws import InverseDynamicsLaw, Law, PaperLaw, make_law
 from vffnull.control.limits import Saturation, TorqueLimit
 from vffnull.control.terms import (
     FieldTerm,
@@ -58,6 +58,8 @@ _F64 = np.dtype(np.float64)
 #: write into the step's arrays (a user's term gets a read-only context, and its torque is
 #: checked: see vffnull.control.user_terms)
 _OWN_TERMS = (ImpedanceTerm, FieldTerm, JointLimitTerm)
+#: vffnull's own laws (a non-finite torque of theirs is the inputs' doing, and said so)
+_OWN_LAWS = (PaperLaw, InverseDynamicsLaw)
 
 
 class ControllerStep(NamedTuple):
@@ -122,6 +124,35 @@ def _check_kinds(
             raise ScenarioError(f"Controller: {name} must be {what}, got {type(value).__name__}")
 
 
+def _check_fits(
+    robot: Robot,
+    field: ForceField | None,
+    torque_limit: TorqueLimit | None,
+    terms: Sequence[object],
+) -> None:
+    """Refuse a field of another robot, a field that no term applies, and a torque limit for
+    another number of joints."""
+    if field is not None:
+        if field.model is not robot.model and (
+            field.model.nv != robot.nv or field.model.njoints != robot.model.njoints
+        ):
+            raise ScenarioError(
+                f"Controller: the field was built for another robot ({field.model.nv} joints, "
+                f"this one has {robot.nv}); build it with ForceField(robot, obstacles, params)"
+            )
+        if not any(isinstance(t, FieldTerm) and t.field is field for t in terms):
+            raise ScenarioError(
+                "Controller: a field is given but no null-space term applies it: add "
+                "FieldTerm(field) to terms (terms= replaces the default impedance and field "
+                "terms), or leave field=None"
+            )
+    if torque_limit is not None and torque_limit.limits.shape != (robot.nv,):
+        raise ScenarioError(
+            f"Controller: the torque limit has {torque_limit.limits.shape[0]} entries, the "
+            f"robot {robot.nv} joints ({', '.join(robot.joint_names)})"
+        )
+
+
 class Controller:
     """Task tracking with null-space terms (impedance, force field, your own).
 
@@ -160,7 +191,8 @@ class Controller:
         self.robot = robot
         gains.check_for(robot.task.dim, robot.nv)
         self.gains = gains
-        self.q_rest = check_configuration(robot.model, q_rest, "q_rest")
+        self.q_rest = np.array(check_configuration(robot.model, q_rest, "q_rest"), dtype=float)
+        self.q_rest.flags.writeable = False  # (the impedance term keeps its own copy)
         self.field = field
         self.policy = policy or SingularityPolicy()
         self.law = make_law(law)
@@ -177,6 +209,7 @@ class Controller:
                     f"{type(given).__name__} (pass terms as a list: {what}=[term])"
                 )
         self.null_space_terms: tuple[NullSpaceTerm, ...] = (*terms, *extra_terms)
+        _check_fits(robot, field, torque_limit, self.null_space_terms)
         for term in self.null_space_terms:
             if not callable(getattr(term, "torque", None)) or not isinstance(
                 getattr(term, "name", None), str
@@ -262,8 +295,8 @@ class Controller:
         terms = self.dynamics.compute(q, v)
         task = self._task_input(x_r, dx_r, ddx_r, f_hat)
         positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
-        if self._basis is None:
-            self._basis = NullSpaceBasis(terms.J)
+        # (a first step that fails leaves no basis behind: the next starts afresh)
+        basis = self._basis if self._basis is not None else NullSpaceBasis(terms.J)
         ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)
         tau_in = np.empty(self._tau_in_shape)
         reports: dict[str, Any] = {}
@@ -280,21 +313,19 @@ class Controller:
         if fused is not None:
             try:
                 dec, torque = fused(
-                    terms, self._basis, self.policy, task, tau_in, self.gains, self.term_names
+                    terms, basis, self.policy, task, tau_in, self.gains, self.term_names
                 )
             except StateError:
                 self._checked_task_input(x_r, dx_r, ddx_r, f_hat)  # names the argument
                 raise
         else:
             self._checked_task_input(x_r, dx_r, ddx_r, f_hat)
-            dec = compute_decomposition(terms, self._basis, self.policy, advance=False)
-            torque = self.law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
-            if not all_finite(torque.tau, torque.tau):
-                inputs = task_inputs(task, tau_in, self.term_names)
-                raise StateError(not_finite_torque(terms, torque.tau, inputs))
+            dec = compute_decomposition(terms, basis, self.policy, advance=False)
+            torque = self._law_torque(terms, dec, task, tau_in)
         limit = self.torque_limit
         saturation = None if limit is None else limit.apply(torque, dec)
-        self._basis.commit()
+        basis.commit()
+        self._basis = basis
         result = reports.get("field")
         return ControllerStep(
             torque,
@@ -305,6 +336,32 @@ class Controller:
             MappingProxyType(reports),
             saturation,
         )
+
+    def _law_torque(
+        self, terms: Terms, dec: Decomposition, task: np.ndarray, tau_in: np.ndarray
+    ) -> ControlTorque:
+        """The torque of a law without the fused path, checked: a ControlTorque of n finite
+        joint torques (a law of the user's is named when it gives something else)."""
+        law = self.law
+        name = getattr(law, "name", type(law).__name__)
+        torque = law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
+        n = self.robot.nv
+        if not isinstance(torque, ControlTorque) or np.shape(torque.tau) != (n,):
+            got = np.shape(torque.tau) if isinstance(torque, ControlTorque) else None
+            what = f"tau of shape {got}" if got is not None else type(torque).__name__
+            raise StateError(
+                f"law {name!r}: torque() must return a ControlTorque with tau of shape ({n},), "
+                f"got {what}"
+            )
+        if not all_finite(torque.tau, torque.tau):
+            inputs = task_inputs(task, tau_in, self.term_names)
+            if not isinstance(law, _OWN_LAWS):
+                bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(torque.tau))]
+                raise StateError(
+                    f"law {name!r} returned a non-finite torque at {bad} from finite inputs"
+                )
+            raise StateError(not_finite_torque(terms, torque.tau, inputs))
+        return torque
 
     def _task_vector(self, value: Any, what: str, unit: str) -> np.ndarray:
         m = self.robot.task.dim

@@ -25,9 +25,16 @@ def make_law(law: str | Law) -> Law:
     """The law named ``law`` (or ``law`` itself, if it is already a law object).
 
     Raises:
-        ScenarioError: An unknown name; the message lists the valid ones.
+        ScenarioError: An unknown name (the message lists the valid ones), or an object
+            without a ``torque`` method.
     """
     if not isinstance(law, str):
+        if not callable(getattr(law, "torque", None)):
+            raise ScenarioError(
+                f"Controller: law must be a law name ({', '.join(map(repr, LAWS))}) or an "
+                f"object with a torque(terms, dec, task, tau_in, gains, term_names) method, "
+                f"got {type(law).__name__}"
+            )
         return law
     cls = LAWS.get(law)
     if cls is None:

@@ -35,6 +35,7 @@ class ImpedanceTerm:
         self.model = model
         self.omega = float(omega)
         self.q_rest = np.array(q_rest, dtype=float)
+        self.q_rest.setflags(write=False)
         self.Kv = np.array(Kv, dtype=float)
         self.Kv.setflags(write=False)
         self._minus_Kv = -self.Kv
