@@ -593,3 +593,35 @@ def test_a_law_giving_another_number_of_joints_is_refused(case1) -> None:
     short = vffnull.Controller(c.robot, c.gains, c.q_rest, law=Short())
     with pytest.raises(StateError, match=r"law 'short': .*tau of shape \(4,\), got tau of shape"):
         short.step(case1.q0, np.zeros(4), *REF)
+
+
+def test_a_term_reports_only_when_it_says_so(case1) -> None:
+    """A term with an unrelated ``evaluate`` method is a plain term (its torque() is called);
+    one with ``reports = True`` has its evaluate() called, its result in step.reports."""
+
+    calls: list[str] = []
+
+    class Plain:
+        name = "plain"
+
+        def evaluate(self, x):  # (not the reporting protocol's)
+            raise AssertionError("not called")
+
+        def torque(self, ctx):
+            calls.append(self.name)
+            return np.full(4, 0.5)
+
+    class Reporting(Plain):
+        name = "reporting"
+        reports = True
+
+        def evaluate(self, ctx):
+            from vffnull.control import TermOutput
+
+            return TermOutput(np.zeros(4), {"seen": float(ctx.t)})
+
+    c = case1.controller
+    both = vffnull.Controller(c.robot, c.gains, c.q_rest, extra_terms=[Plain(), Reporting()])
+    step = both.step(case1.q0, np.zeros(4), *REF, None, None, 0.25)
+    assert list(step.reports) == ["reporting"] and step.reports["reporting"] == {"seen": 0.25}
+    assert calls == ["plain"]  # (the reporting one's evaluate() was called instead)

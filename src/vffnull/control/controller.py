@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from vffnull.control.terms import (
     JointLimitTerm,
     NullSpaceTerm,
     ReportingTerm,
+    is_reporting,
 )
 from vffnull.control.torque import ControlTorque, not_finite_torque, task_inputs
 from vffnull.control.user_terms import read_only_context, user_torque
@@ -228,7 +229,7 @@ class Controller:
         self._calls = tuple(
             (
                 t.name,
-                t.evaluate if isinstance(t, ReportingTerm) else None,
+                cast(ReportingTerm, t).evaluate if is_reporting(t) else None,
                 t.torque,
                 type(t) in _OWN_TERMS,  # (a subclass is the user's code)
             )

@@ -8,7 +8,7 @@ term is a class with a ``name`` and a ``torque(ctx) -> (n,)`` method (:class:`Nu
 in ``control/terms/NAME.py``.
 """
 
-from vffnull.control.terms.base import NullSpaceTerm, ReportingTerm, TermOutput
+from vffnull.control.terms.base import NullSpaceTerm, ReportingTerm, TermOutput, is_reporting
 from vffnull.control.terms.field import FieldTerm
 from vffnull.control.terms.impedance import ImpedanceTerm
 from vffnull.control.terms.joint_limits import JointLimitTerm
@@ -20,4 +20,5 @@ __all__ = [
     "NullSpaceTerm",
     "ReportingTerm",
     "TermOutput",
+    "is_reporting",
 ]

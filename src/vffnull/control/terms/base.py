@@ -8,7 +8,7 @@ import numpy as np
 
 from vffnull.control.context import StepContext
 
-__all__ = ["NullSpaceTerm", "ReportingTerm", "TermOutput"]
+__all__ = ["NullSpaceTerm", "ReportingTerm", "TermOutput", "is_reporting"]
 
 
 @runtime_checkable
@@ -41,9 +41,18 @@ class TermOutput(NamedTuple):
 
 @runtime_checkable
 class ReportingTerm(Protocol):
-    """A null-space term that also reports a result of its own with each step."""
+    """A null-space term that also reports a result of its own with each step: it says so
+    with ``reports = True`` (a term that only happens to have an ``evaluate`` method is a
+    plain term), and the controller calls :meth:`evaluate` instead of :meth:`torque`; the
+    result is ``step.reports[name]``.
+
+    Attributes:
+        name: Unique among the controller's terms.
+        reports: True.
+    """
 
     name: str
+    reports: bool
 
     def torque(self, ctx: StepContext) -> np.ndarray:
         """The term's joint torque at this step [N m], (n,)."""
@@ -52,3 +61,9 @@ class ReportingTerm(Protocol):
     def evaluate(self, ctx: StepContext) -> TermOutput:
         """The torque and the term's result at this step."""
         ...
+
+
+def is_reporting(term: object) -> bool:
+    """Whether ``term`` is a :class:`ReportingTerm`: ``reports`` is True and it has a callable
+    ``evaluate``."""
+    return getattr(term, "reports", False) is True and callable(getattr(term, "evaluate", None))

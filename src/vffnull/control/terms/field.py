@@ -23,6 +23,7 @@ class FieldTerm:
     """
 
     name = "field"
+    reports = True  # (its result is step.reports["field"], and step.field)
 
     def __init__(self, field: ForceField) -> None:
         self.field = field
