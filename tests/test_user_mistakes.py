@@ -625,3 +625,14 @@ def test_a_term_reports_only_when_it_says_so(case1) -> None:
     step = both.step(case1.q0, np.zeros(4), *REF, None, None, 0.25)
     assert list(step.reports) == ["reporting"] and step.reports["reporting"] == {"seen": 0.25}
     assert calls == ["plain"]  # (the reporting one's evaluate() was called instead)
+
+
+def test_none_is_named_as_none(case1) -> None:
+    c, q, v = case1.controller, case1.q0, np.zeros(4)
+    with pytest.raises(StateError, match=r"obstacle_positions is None, but the field has 1 "
+                       r"obstacle\(s\): .*in order: disk, shape \(1, 3\)"):  # fmt: skip
+        c.step(q, v, *REF)
+    with pytest.raises(StateError, match=r"q: expected 4 entries .*got None"):
+        c.step(None, v, *REF, DISK)
+    with pytest.raises(StateError, match=r"v: an entry is None, not a number"):
+        c.step(q, [0.0, None, 0.0, 0.0], *REF, DISK)

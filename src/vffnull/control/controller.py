@@ -48,6 +48,7 @@ from vffnull.dynamics import (
 )
 from vffnull.errors import ScenarioError, StateError
 from vffnull.field import FieldResult, ForceField
+from vffnull.field.positions import PositionsError
 from vffnull.kernel import all_finite
 from vffnull.model.robot import Robot
 from vffnull.model.state import as_real, check_configuration, check_vector
@@ -295,7 +296,16 @@ class Controller:
             t = _time(t)
         terms = self.dynamics.compute(q, v)
         task = self._task_input(x_r, dx_r, ddx_r, f_hat)
-        positions = self._no_obstacles if obstacle_positions is None else obstacle_positions
+        positions = obstacle_positions
+        if positions is None:
+            if self.field is not None and self.field.obstacles:
+                names = tuple(o.name for o in self.field.obstacles)
+                raise PositionsError(
+                    f"Controller.step: obstacle_positions is None, but the field has "
+                    f"{len(names)} obstacle(s): give one row of x, y, z [m] each, in order: "
+                    f"{', '.join(names)}, shape ({len(names)}, 3)"
+                )
+            positions = self._no_obstacles
         # (a first step that fails leaves no basis behind: the next starts afresh)
         basis = self._basis if self._basis is not None else NullSpaceBasis(terms.J)
         ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)

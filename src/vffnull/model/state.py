@@ -55,16 +55,21 @@ def check_vector(
     """
     if isinstance(values, np.ma.MaskedArray):
         raise StateError(f"{what}: a masked array; give plain numbers (fill the masked entries)")
+    extra = f" ({unit})" if unit else ""
+    if values is None:
+        raise StateError(f"{what}: expected {size} entries{extra}, got None")
     try:
-        kind = np.asarray(values).dtype.kind
+        raw = np.asarray(values)
+        kind = raw.dtype.kind
         if kind in "bcUS":
             found = NOT_REAL_KINDS[kind]
             raise StateError(f"{what}: expected real numbers, got {found}: {values!r}")
+        if kind == "O" and any(x is None for x in raw.ravel().tolist()):
+            raise StateError(f"{what}: an entry is None, not a number: {values!r}")
         arr = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:
         raise StateError(f"{what}: not a vector of numbers: {values!r}") from exc
     if arr.shape != (size,):
-        extra = f" ({unit})" if unit else ""
         raise StateError(f"{what}: expected {size} entries{extra}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = [int(i) for i in np.flatnonzero(~np.isfinite(arr))]
