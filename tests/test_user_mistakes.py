@@ -636,3 +636,24 @@ def test_none_is_named_as_none(case1) -> None:
         c.step(None, v, *REF, DISK)
     with pytest.raises(StateError, match=r"v: an entry is None, not a number"):
         c.step(q, [0.0, None, 0.0, 0.0], *REF, DISK)
+
+
+def test_the_controller_keeps_its_own_gains(case1) -> None:
+    """Gains(...) built from the caller's arrays: writing into them afterwards changes
+    nothing (the controller keeps read-only copies); a rate that is a bool is refused."""
+    c = case1.controller
+    g = c.gains
+    for law in ("paper", "inverse_dynamics"):
+        Ks = np.array(g.Ks)
+        mine = vffnull.Controller(c.robot, Gains(Ks, g.Kp, g.K_theta, g.Kv), c.q_rest, law=law)
+        other = vffnull.Controller(c.robot, Gains(g.Ks, g.Kp, g.K_theta, g.Kv), c.q_rest, law=law)
+        for ctrl in (mine, other):
+            ctrl.step(case1.q0, np.zeros(4), *REF)
+        Ks[...] = 99.0
+        assert not mine.gains.Ks.flags.writeable
+        a, b = (ctrl.step(case1.q0 + 0.01, np.zeros(4), *REF).tau for ctrl in (mine, other))
+        assert np.array_equal(a, b), law
+    with pytest.raises(
+        ScenarioError, match=r"Gains.Kp_rate must be a finite number >= 0, got True"
+    ):
+        Gains(g.Ks, g.Kp, g.K_theta, g.Kv, Kp_rate=True)  # type: ignore[arg-type]

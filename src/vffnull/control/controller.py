@@ -192,7 +192,7 @@ class Controller:
         _check_kinds(robot, gains, field, policy, torque_limit)
         self.robot = robot
         gains.check_for(robot.task.dim, robot.nv)
-        self.gains = gains
+        self.gains = gains.copy()  # (read-only copies: the caller's arrays are not shared)
         self.q_rest = np.array(check_configuration(robot.model, q_rest, "q_rest"), dtype=float)
         self.q_rest.flags.writeable = False  # (the impedance term keeps its own copy)
         self.field = field

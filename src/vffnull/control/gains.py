@@ -121,6 +121,10 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 class Gains:
     """Gain matrices (diagonal when built by :meth:`from_values`, then read-only).
 
+    ``Gains(...)`` itself takes the matrices as they are (any matrices, e.g. a negative Ks to
+    reproduce the paper's printed law; the controller checks their shapes and finiteness and
+    keeps a read-only copy, :meth:`copy`); :meth:`from_values` is the checked builder.
+
     Attributes:
         Ks: Sliding-variable gain [1/s], (m, m).
         Kp: Task damping on s [N s/m = kg/s], (m, m); zeros when ``Kp_rate`` is set (the law
@@ -145,8 +149,29 @@ class Gains:
     def __post_init__(self) -> None:
         for name in ("Kp_rate", "K_theta_rate", "Kv_omega"):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            if not (
+                isinstance(value, int | float)
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and value >= 0
+            ):
                 raise ScenarioError(f"Gains.{name} must be a finite number >= 0, got {value!r}")
+
+    def copy(self) -> Gains:
+        """The same gains with read-only copies of the matrices (the controller keeps one:
+        the caller's arrays, given to ``Gains(...)`` itself, are then not shared with it).
+
+        Raises:
+            ScenarioError: A matrix that is not numbers.
+        """
+        mats = []
+        for name in ("Ks", "Kp", "K_theta", "Kv"):
+            try:
+                mats.append(_frozen(np.array(getattr(self, name), dtype=float)))
+            except (TypeError, ValueError):
+                raise ScenarioError(f"Gains.{name}: every entry must be a finite number") from None
+        Ks, Kp, K_theta, Kv = mats
+        return Gains(Ks, Kp, K_theta, Kv, self.Kp_rate, self.K_theta_rate, self.Kv_omega)
 
     def check_for(self, m: int, n: int) -> None:
         """Check that these gains fit a task of dimension m on n joints.
