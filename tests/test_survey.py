@@ -18,6 +18,8 @@ from vffnull.app.survey.command import compute_chains
 from vffnull.dynamics.terms import TermsComputer
 from vffnull.model.robot import load_robot
 
+ROOT = Path(__file__).resolve().parent.parent
+
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -111,3 +113,55 @@ def test_ctrl_c_keeps_the_rows_done() -> None:
     # 2 runs of 300 ticks for the first chain; the signal comes in the second's first run
     rows, interrupted = run_survey(chains, SurveyOptions(duration=0.3), _StopAt(700))
     assert interrupted and [r.robot for r in rows] == ["panda"]
+
+
+def test_a_named_robot_without_an_arm_chain_gets_a_row() -> None:
+    """One of several named robots with no arm chain (legs only) is a row saying so, not left
+    out; the survey of every robot of example-robot-data leaves such robots out."""
+    chains, rows = compute_chains(["panda", "solo12"])
+    assert [c.label for c in chains] == ["panda"]
+    (row,) = rows
+    assert row.robot == "solo12" and row.status == "error" and "no arm chain" in row.reason
+    assert compute_chains(["panda", "solo12"], named=False)[1] == []
+
+
+def test_relative_urdf_paths_are_shown_and_seeded_alike(tmp_path: Path, monkeypatch) -> None:
+    """A URDF named by a relative path keeps its path in the table (it lost its folders), and
+    the same file typed as two paths draws the same q0 (the seed was the text typed)."""
+    import shutil
+
+    from vffnull.app.survey.case import compute_survey_case
+    from vffnull.app.survey.table import _cell
+
+    (tmp_path / "a" / "urdf").mkdir(parents=True)
+    shutil.copy(
+        ROOT / "tests" / "data" / "spatial_chain.urdf", tmp_path / "a" / "urdf" / "arm.urdf"
+    )
+    monkeypatch.chdir(tmp_path)
+    (near,) = compute_arm_chains("a/urdf/arm.urdf")
+    (far,) = compute_arm_chains(str(tmp_path / "a" / "urdf" / "arm.urdf"))
+    assert _cell(near.label) == "a/urdf/arm.urdf" and _cell(far.label) == "arm.urdf"
+    robot = load_robot(near.robot, near.tip, "xyz")
+    assert compute_survey_case(near, robot).q0 == compute_survey_case(far, robot).q0
+
+
+def test_survey_mistakes_are_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["survey", "--robots", "panda", "--duration", "1e9"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "more than the limit of 10,000,000" in err[0]
+
+
+def test_a_rows_warnings_include_the_runs_limits(monkeypatch) -> None:
+    """What a run did beyond the URDF's limits (vffnull run's warning lines) is in its row."""
+    from vffnull.app.survey import row as survey_row
+
+    calls = []
+
+    def limits(summary):
+        calls.append(summary["status"])
+        return ["a joint was beyond its URDF limits for 1.11 s"]
+
+    monkeypatch.setattr(survey_row, "limit_warnings", limits)
+    chains, _ = compute_chains(["panda"])
+    (done,), _ = run_survey(chains, SurveyOptions(duration=0.2), Interrupts())
+    assert calls == ["ok"] and "a joint was beyond its URDF limits for 1.11 s" in done.warning

@@ -25,6 +25,7 @@ from typing import Any, NamedTuple, cast
 import numpy as np
 
 from vffnull.control.context import StepContext
+from vffnull.control.controller_checks import check_fits, check_kinds
 from vffnull.control.gains import Gains
 from vffnull.control.laws import InverseDynamicsLaw, Law, PaperLaw, make_law
 from vffnull.control.limits import Saturation, TorqueLimit
@@ -110,51 +111,6 @@ def _time(t: object) -> float:
     return x
 
 
-def _check_kinds(
-    robot: object, gains: object, field: object, policy: object, torque_limit: object
-) -> None:
-    """Refuse arguments of the wrong kind, naming them (rather than failing at a step)."""
-    kinds: tuple[tuple[str, object, type, str], ...] = (
-        ("robot", robot, Robot, "vffnull.load_robot(...)"),
-        ("gains", gains, Gains, "vffnull.Gains.from_values(...)"),
-        ("field", field, ForceField, "vffnull.ForceField(...) or None"),
-        ("policy", policy, SingularityPolicy, "vffnull.SingularityPolicy(...) or None"),
-        ("torque_limit", torque_limit, TorqueLimit, "a TorqueLimit or None"),
-    )
-    for name, value, kind, what in kinds:
-        if (value is not None or name in ("robot", "gains")) and not isinstance(value, kind):
-            raise ScenarioError(f"Controller: {name} must be {what}, got {type(value).__name__}")
-
-
-def _check_fits(
-    robot: Robot,
-    field: ForceField | None,
-    torque_limit: TorqueLimit | None,
-    terms: Sequence[object],
-) -> None:
-    """Refuse a field of another robot, a field that no term applies, and a torque limit for
-    another number of joints."""
-    if field is not None:
-        if field.model is not robot.model and (
-            field.model.nv != robot.nv or field.model.njoints != robot.model.njoints
-        ):
-            raise ScenarioError(
-                f"Controller: the field was built for another robot ({field.model.nv} joints, "
-                f"this one has {robot.nv}); build it with ForceField(robot, obstacles, params)"
-            )
-        if not any(isinstance(t, FieldTerm) and t.field is field for t in terms):
-            raise ScenarioError(
-                "Controller: a field is given but no null-space term applies it: add "
-                "FieldTerm(field) to terms (terms= replaces the default impedance and field "
-                "terms), or leave field=None"
-            )
-    if torque_limit is not None and torque_limit.limits.shape != (robot.nv,):
-        raise ScenarioError(
-            f"Controller: the torque limit has {torque_limit.limits.shape[0]} entries, the "
-            f"robot {robot.nv} joints ({', '.join(robot.joint_names)})"
-        )
-
-
 class Controller:
     """Task tracking with null-space terms (impedance, force field, your own).
 
@@ -189,7 +145,7 @@ class Controller:
         extra_terms: Sequence[NullSpaceTerm] = (),
         torque_limit: TorqueLimit | None = None,
     ) -> None:
-        _check_kinds(robot, gains, field, policy, torque_limit)
+        check_kinds(robot, gains, field, policy, torque_limit)
         self.robot = robot
         gains.check_for(robot.task.dim, robot.nv)
         self.gains = gains.copy()  # (read-only copies: the caller's arrays are not shared)
@@ -211,7 +167,7 @@ class Controller:
                     f"{type(given).__name__} (pass terms as a list: {what}=[term])"
                 )
         self.null_space_terms: tuple[NullSpaceTerm, ...] = (*terms, *extra_terms)
-        _check_fits(robot, field, torque_limit, self.null_space_terms)
+        check_fits(robot, field, torque_limit, self.null_space_terms)
         for term in self.null_space_terms:
             if not callable(getattr(term, "torque", None)) or not isinstance(
                 getattr(term, "name", None), str

@@ -4,9 +4,10 @@ Everything is scaled by the arm's length L [m], the length of the polyline throu
 joint origins and its tip at q0, and by its moving mass m [kg]:
 
 - q0: of :data:`CANDIDATES` configurations drawn in the middle 60 % of each joint's range
-  (within +-pi/2 for a joint without limits; a generator seeded by the chain's label, so a
-  survey is reproducible), the one whose tip Jacobian has the largest smallest singular value;
-  the null-space impedance rests there, and the tip's reference is its position at q0;
+  (within +-pi/2 for a joint without limits; a generator seeded by the chain's label, or a
+  URDF's file name and tip, so a survey is reproducible), the one whose tip Jacobian has the
+  largest smallest singular value; the null-space impedance rests there, and the tip's
+  reference is its position at q0;
 - the sphere: radius 0.08 L; it crosses the arm's middle (the point at L/2 along the polyline)
   sideways, along d, horizontal and normal to the arm there, passing 0.5 radius above the
   arm's axis, from eta0 + radius + 0.3 L on one side to as far on the other, at constant
@@ -24,6 +25,7 @@ joint origins and its tip at q0, and by its moving mass m [kg]:
 from __future__ import annotations
 
 import math
+import os
 import re
 import zlib
 from pathlib import Path
@@ -37,10 +39,12 @@ from vffnull.app.survey.chains import ArmChain
 from vffnull.model.robot import Robot
 from vffnull.scenario import Scenario, scenario_from_dict
 
-__all__ = ["CANDIDATES", "SurveyCase", "compute_survey_case"]
+__all__ = ["CANDIDATES", "SURVEY_RATE_HZ", "SurveyCase", "compute_survey_case"]
 
 #: configurations tried for q0
 CANDIDATES = 48
+#: the control rate of the survey's runs [Hz]
+SURVEY_RATE_HZ = 1000.0
 _CHECKED = 12  # of them, the best conditioned checked for a clear path
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -114,6 +118,7 @@ class SurveyCase(NamedTuple):
             "robot": robot,
             "reference": {"position": [float(x) for x in self.tip]},
             "controller": {
+                "rate_hz": SURVEY_RATE_HZ,
                 "Ks": 8.0,
                 "Kp": {"rate": 20.0},
                 "K_theta": {"rate": 20.0},
@@ -219,10 +224,19 @@ def _candidate(robot: Robot, rng: np.random.Generator) -> np.ndarray:
     return robot.configuration(values)
 
 
+def _seed_key(chain: ArmChain) -> str:
+    """What seeds a chain's q0 draws: its label, or for a URDF path, the file's name and the
+    tip (the same file typed as another path draws the same configurations)."""
+    source = chain.robot
+    if Path(source).suffix.lower() in (".urdf", ".xml") or "/" in source or os.sep in source:
+        return f"{Path(source).name}:{chain.tip}"
+    return chain.label
+
+
 def compute_survey_case(chain: ArmChain, robot: Robot) -> SurveyCase:
     """The survey's scenario of ``chain`` (loaded as ``robot``; see the module docstring)."""
     data = robot.model.createData()
-    rng = np.random.default_rng(zlib.crc32(chain.label.encode()))
+    rng = np.random.default_rng(zlib.crc32(_seed_key(chain).encode()))
     candidates = [_candidate(robot, rng) for _ in range(CANDIDATES)]
     candidates.sort(key=lambda q: -_sigma(robot, data, q))
     best, best_clear = candidates[0], -math.inf

@@ -22,12 +22,14 @@ from pathlib import Path
 
 from vffnull.app.folders import OutputError, create_folder, prepare_folder, reason
 from vffnull.app.interrupts import Interrupts
-from vffnull.app.survey.chains import ArmChain, compute_arm_chains
+from vffnull.app.survey.case import SURVEY_RATE_HZ
+from vffnull.app.survey.chains import MIN_JOINTS, ArmChain, compute_arm_chains
 from vffnull.app.survey.row import SurveyOptions, SurveyRow, survey_chain
 from vffnull.app.survey.table import format_table
 from vffnull.app.sweep.task import ignore_sigint
 from vffnull.app.terminal import printable
 from vffnull.errors import ModelError, VffnullError
+from vffnull.sim.arguments import MAX_TICKS
 from vffnull.viz.files import write_atomic
 
 __all__ = ["EXIT_INTERRUPTED", "EXIT_NOT_OK", "compute_chains", "run_survey", "survey_command"]
@@ -39,7 +41,11 @@ EXIT_INTERRUPTED = 130
 
 
 def compute_chains(
-    robots: Sequence[str], arms: str = "all", package_dirs: Sequence[str] = ()
+    robots: Sequence[str],
+    arms: str = "all",
+    package_dirs: Sequence[str] = (),
+    *,
+    named: bool = True,
 ) -> tuple[list[ArmChain], list[SurveyRow]]:
     """The chains to survey, and a row for each robot whose URDF is refused or has none.
 
@@ -47,6 +53,8 @@ def compute_chains(
         robots: Robot names or URDF paths; ``ROBOT:TIP`` names the chain's tip.
         arms: ``"all"`` chains of each robot, or its ``"first"``.
         package_dirs: Extra folders for mesh paths.
+        named: The user named these robots: one without an arm chain gets a row saying so
+            (False, for every robot of example-robot-data: legged robots are left out).
     """
     chains: list[ArmChain] = []
     rows: list[SurveyRow] = []
@@ -62,8 +70,14 @@ def compute_chains(
                 SurveyRow(item, None, None, "error", reason=printable(" ".join(str(exc).split())))
             )
             continue
-        if not found and len(robots) == 1:
-            rows.append(SurveyRow(item, None, None, "error", reason="no arm chain"))
+        if not found and (named or len(robots) == 1):
+            rows.append(
+                SurveyRow(
+                    item, None, None, "error",
+                    reason=f"no arm chain (a path of at least {MIN_JOINTS} moving joints from "
+                    "the root that is not a leg, a finger or a head); give ROBOT:TIP",
+                )
+            )  # fmt: skip
         chains += found if arms == "all" else found[:1]
     return chains, rows
 
@@ -164,6 +178,11 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise VffnullError(f"--duration must be a finite number > 0 [s], got {args.duration}")
+    if args.duration is not None and args.duration * SURVEY_RATE_HZ > MAX_TICKS:
+        raise VffnullError(
+            f"--duration {args.duration:g} s is {args.duration * SURVEY_RATE_HZ:.3g} control "
+            f"ticks at {SURVEY_RATE_HZ:g} Hz, more than the limit of {MAX_TICKS:,}"
+        )
     if args.jobs < 1:
         raise VffnullError(f"--jobs must be at least 1, got {args.jobs}")
     if args.out is not None:
@@ -178,7 +197,9 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
                 "by commas, or leave --robots out for every robot of example-robot-data"
             )
     options = SurveyOptions(args.duration or 6.0, args.meshes, tuple(args.package_dir))
-    chains, refused = compute_chains(robots, args.arms, options.package_dirs)
+    chains, refused = compute_chains(
+        robots, args.arms, options.package_dirs, named=args.robots is not None
+    )
     start = time.perf_counter()
     rows, interrupted = run_survey(chains, options, interrupts, args.jobs, args.quiet)
     rows = refused + rows

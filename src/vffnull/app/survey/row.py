@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any, NamedTuple
 
+from vffnull.app.report import limit_warnings
 from vffnull.app.runner import build_run, simulate_run
 from vffnull.app.summary import compute_summary
 from vffnull.app.survey.case import compute_survey_case
@@ -208,7 +209,8 @@ def survey_chain(
         length_m=length,
         link=link,
         share=share,
-        warning=_one_line(lines),
+        # (the limits first: the table shows the start of the warnings; survey.json all)
+        warning=_one_line((limit_warnings(on) if on is not None else []) + lines, 2000),
         reason=_one_line([reason], 240),
     )
     return row._replace(reason=explain(row, on))

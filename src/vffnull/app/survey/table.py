@@ -20,8 +20,9 @@ def _f(x: float | None, spec: str) -> str:
     return "-" if x is None else format(x, spec)
 
 
-#: a path of two or more parts: the table keeps its last (a URDF's or a mesh's file name)
-_PATH = re.compile(r"(?:file://)?(?:/[^\s/:'\"|]+)+/([^\s/:'\"|]+)")
+#: an absolute path of two or more parts: the table keeps its last (a URDF's or a mesh's file
+#: name); a relative path, as the user typed it, is kept whole
+_PATH = re.compile(r"(?<![^\s(=:'\"])(?:file://)?(?:/[^\s/:'\"|]+)+/([^\s/:'\"|]+)")
 
 
 def _cell(text: str, limit: int = 200) -> str:
