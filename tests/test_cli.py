@@ -377,3 +377,18 @@ def test_inspect_without_tip_takes_the_longest_moving_chain(
     assert "tip frame 'r_gripper_l_finger_tip', task 'xyz': m = 3, n = 8 joints" in (
         capsys.readouterr().out
     )
+
+
+def test_duration_is_the_key_it_overrides(tmp_path: Path) -> None:
+    """``--duration 0.5`` is ``--set duration=0.5``: an expression that fails after 1 s is
+    checked over the shortened run only (the file's 10 s were checked before)."""
+    text = (SCENARIOS / "paper_case1.toml").read_text(encoding="utf-8")
+    text = text.replace('"2.1 - sin(t - 1)"', '"2.1 - sqrt(1 - t)"')
+    assert "sqrt(1 - t)" in text
+    scenario = tmp_path / "case.toml"
+    scenario.write_text(text, encoding="utf-8")
+    args = ["run", str(scenario), "--out", str(tmp_path / "o"), "--no-plots", "--no-replay"]
+    refused = _vffnull(*args, "--quiet")
+    assert refused.returncode == 2 and "cannot be evaluated at t = 1.0" in refused.stderr
+    ok = _vffnull(*args, "--quiet", "--duration", "0.5")
+    assert ok.returncode == 0, ok.stderr

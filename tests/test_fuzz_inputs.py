@@ -130,7 +130,10 @@ def _cases() -> dict[str, tuple[str | bytes | None, list[str], str]]:
     quick = short_run_args()
     cases: dict[str, tuple[str | bytes | None, list[str], str]] = {}
     for name, text, fragment in TOML_CASES:
-        cases[f"toml-{name}"] = (text, ["--out", "out", *quick], fragment)
+        # (a file whose duration is the fault runs without --duration, which replaces it)
+        own = isinstance(text, str) and "\nduration = 10.0\n" not in text
+        args = ["--no-plots", "--no-replay", "--quiet"] if own else quick
+        cases[f"toml-{name}"] = (text, ["--out", "out", *args], fragment)
     cases["toml-not-utf8"] = (b'name = "\xff\xfe"\n' + bytes(range(256)), ["--out", "out", *quick],
                               "case.toml")  # fmt: skip
     for name, expr, fragment in EXPRESSION_CASES:

@@ -148,9 +148,10 @@ def _run_one(
     from vffnull.app.summary import compute_summary
     from vffnull.scenario import load_scenario
 
-    scenario = load_scenario(path, overrides).with_package_dirs(package_dirs)
-    if duration is not None:
-        scenario = scenario.with_duration(duration)
+    # (--duration as the key it overrides: the load's checks of the expressions then cover
+    # the shortened run only)
+    extra = [f"duration={duration!r}"] if duration is not None else []
+    scenario = load_scenario(path, [*overrides, *extra]).with_package_dirs(package_dirs)
     out_dir = out if out is not None else _default_out(scenario.name)
     with OutputFolder(out_dir) as folder:  # checked before anything is simulated
         try:

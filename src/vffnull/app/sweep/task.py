@@ -126,9 +126,8 @@ def load_run(
     Raises:
         VffnullError: The scenario, its overrides or its robot are refused.
     """
-    scenario = load_scenario(scenario_file, overrides).with_package_dirs(package_dirs)
-    if duration is not None:
-        scenario = scenario.with_duration(duration)
+    extra = (f"duration={duration!r}",) if duration is not None else ()  # (as vffnull run)
+    scenario = load_scenario(scenario_file, (*overrides, *extra)).with_package_dirs(package_dirs)
     key = _robot_key(scenario)
     robot = _ROBOTS.get(key)
     run = build_run(scenario, robot=robot)
