@@ -392,3 +392,21 @@ def test_a_diverged_run_prints_no_limit_warnings(capsys: pytest.CaptureFixture[s
     assert err == "vffnull: run diverged: t = 0.0030 s: ...\n"
     report_status({**blown, "status": "failed", "error": "t = 1 s: ..."}, Interrupts())
     assert capsys.readouterr().err.count("vffnull: warning: ") == 2
+
+
+def test_the_warnings_fit_what_the_run_had_on() -> None:
+    from vffnull.app.report import limit_warnings
+
+    beyond = {"joint_limit_violation_s": 0.35, "min_joint_limit_margin": -0.4}
+    (off,) = limit_warnings(beyond)
+    assert "[joint_limits] enabled = true keeps the joints away" in off
+    (on,) = limit_warnings(beyond | {"joint_limits_enabled": True})
+    assert "the joint-limit term did not hold them: raise [joint_limits] gain or margin" in on
+    (sat,) = limit_warnings(
+        {"torque_saturated_s": 2.857, "simulated_s": 3.0, "max_saturated_task_leakage": 1e3}
+    )
+    assert sat == (
+        "the torque was saturated at controller.torque_limit for 2.86 s of 3 s: the tip does "
+        "not follow the law meanwhile, task leakage up to 1e+03 m/s^2"
+    )
+    assert limit_warnings({"torque_saturated_s": 0.0}) == []

@@ -93,9 +93,24 @@ def limit_warnings(s: dict) -> list[str]:
     beyond = s.get("joint_limit_violation_s")
     margin = s.get("min_joint_limit_margin")
     if isinstance(beyond, float) and beyond > 0.0 and isinstance(margin, float):
+        advice = (
+            "the joint-limit term did not hold them: raise [joint_limits] gain or margin; a "
+            "limit the task itself needs cannot be kept"
+            if s.get("joint_limits_enabled")
+            else "[joint_limits] enabled = true keeps the joints away from them"
+        )
         out.append(
             f"a joint was beyond its URDF limits for {beyond:.3g} s, by up to {-margin:.3g} rad "
-            "or m ([joint_limits] enabled = true keeps the joints away from them)"
+            f"or m ({advice})"
+        )
+    saturated = s.get("torque_saturated_s")
+    if isinstance(saturated, float) and saturated > 0.0:
+        leak = s.get("max_saturated_task_leakage")
+        lost = f", task leakage up to {leak:.3g} m/s^2" if isinstance(leak, float) else ""
+        out.append(
+            f"the torque was saturated at controller.torque_limit for {saturated:.3g} s of "
+            f"{s.get('simulated_s', 0.0):.3g} s: the tip does not follow the law meanwhile"
+            f"{lost}"
         )
     sigma = s.get("min_jacobian_singular_value")
     threshold = SingularityPolicy().threshold

@@ -156,6 +156,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "status": result.status,
         "error": result.error,
         "field_enabled": run.field.params.enabled,
+        "joint_limits_enabled": scen.joint_limits.enabled,
         "obstacles": [o.name for o in run.obstacles],
         "links_without_collision": list(_links_without_collision(run)),
         "final_tracking_error_m": tick_figure(m.final_error),
