@@ -65,3 +65,18 @@ def test_more_command_line_mistakes_are_one_line(
     """Found by a hostile-input session: each refused in one line, exit 2, before any work."""
     assert_user_error(run(*args, cwd=tmp_path, timeout=120), fragment)
     assert not list(tmp_path.iterdir())  # (nothing written: demo --out '' wrote into cwd)
+
+
+def test_inspect_refuses_lock_and_task_mistakes(capsys) -> None:  # type: ignore[no-untyped-def]
+    from vffnull.app.cli import main
+
+    cases = [
+        (["--task", ""], "--task '' is empty"),
+        (["--lock", "panda_finger_joint1=0.01", "--lock", "panda_finger_joint1=0.02"],
+         "--lock panda_finger_joint1: given twice (0.01 and 0.02)"),
+        (["--lock", "panda_joint8=0"], "'panda_joint8': it is a fixed joint in the URDF"),
+    ]  # fmt: skip
+    for extra, fragment in cases:
+        assert main(["inspect", "panda", "--tip", "panda_hand", *extra]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and fragment in err[0], err

@@ -18,15 +18,20 @@ __all__ = ["inspect_command"]
 
 def _parse_locks(items: Sequence[str]) -> dict[str, float]:
     """``--lock JOINT=VALUE`` options as joint values [rad or m]."""
-    out = {}
+    out: dict[str, float] = {}
     for item in items:
         name, sep, value = item.partition("=")
         try:
             if not sep:
                 raise ValueError
-            out[name] = float(value)
+            number = float(value)
         except ValueError:
             raise VffnullError(f"--lock {item!r}: expected JOINT=VALUE with a number") from None
+        if name in out and out[name] != number:
+            raise VffnullError(
+                f"--lock {name}: given twice ({out[name]:g} and {number:g}); give each joint once"
+            )
+        out[name] = number
     return out
 
 
@@ -44,6 +49,11 @@ def inspect_command(args: argparse.Namespace) -> int:
         return 0
     if not args.robot:
         raise VffnullError("inspect: give a URDF path or a robot name (or --list)")
+    if args.task is not None and not args.task.strip():
+        raise VffnullError(
+            "inspect: --task '' is empty; give distinct letters of 'xyz' (such as xy or xyz), "
+            "or leave --task out"
+        )
     from vffnull.model.inspection import compute_inspection, format_inspection
     from vffnull.model.robot import load_robot
 

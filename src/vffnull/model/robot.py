@@ -254,7 +254,10 @@ def load_robot(
     dirs = unique_folders(found_dirs)
     description = check_urdf(path, dirs)
     full, collision, visual = read_urdf(path, dirs, description)
-    parts = _Parts(full, collision, visual, path, os.fspath(source), description.mimics)
+    parts = _Parts(
+        full, collision, visual, path, os.fspath(source), description.mimics,
+        description.joint_types,
+    )  # fmt: skip
     return _reduce(parts, tip, the_task, dict(locked or {}), dirs, warn_missing_collision)
 
 
@@ -267,6 +270,7 @@ class _Parts(NamedTuple):
     path: Path
     source: str
     mimics: Mapping[str, MimicJoint]
+    joint_types: Mapping[str, str] = {}
 
 
 def _joints_renamed_apart(full: pin.Model, to_lock: Sequence[int]) -> pin.Model:
@@ -308,6 +312,12 @@ def _reduce(
             )
     joint_names = list(full.names)[1:]
     for name in locked_values:
+        if name not in joint_names and parts.joint_types.get(name) == "fixed":
+            raise ModelError(
+                f"{path}: cannot lock joint {name!r}: it is a fixed joint in the URDF (it never "
+                "moves: leave it out)",
+                argument="locked",
+            )
         if name not in joint_names:
             raise ModelError(
                 f"{path}: cannot lock joint {name!r}: no such joint; "
