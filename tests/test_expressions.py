@@ -502,3 +502,19 @@ def test_trajectory_pickles_with_its_source() -> None:
     clone = pickle.loads(pickle.dumps(traj))
     assert clone.source == "s.toml" and clone.paths == traj.paths
     np.testing.assert_array_equal(clone.evaluate(0.3).position, traj.evaluate(0.3).position)
+
+
+def test_a_refused_operator_is_found_where_it_is() -> None:
+    """The column is the operator's own (it was its left operand's: column 1 for 't^2'), and
+    '^' gets the hint to write '**'."""
+    from vffnull.errors import ExpressionError
+    from vffnull.obstacles.trajectory import Trajectory
+
+    for text, found in [
+        ("t^2", "the operator '^' (a power is written **) (column 2)"),
+        ("0.3 - 0.1*t^2", "the operator '^' (a power is written **) (column 12)"),
+        ("0.3 + t & 1", "the operator '&' (column 9)"),
+    ]:
+        with pytest.raises(ExpressionError) as info:
+            Trajectory.from_spec([text], "x")
+        assert found in str(info.value), str(info.value)

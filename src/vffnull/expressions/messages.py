@@ -34,8 +34,8 @@ OPERATOR_SYMBOLS: dict[type[ast.AST], str] = {
 class RefusedError(Exception):
     """A node outside the whitelist, with a description of what was found."""
 
-    def __init__(self, what: str, node: ast.AST | None = None) -> None:
-        col = getattr(node, "col_offset", None)
+    def __init__(self, what: str, node: ast.AST | None = None, column: int | None = None) -> None:
+        col = column if column is not None else getattr(node, "col_offset", None)
         if col is not None:
             what = f"{what} (column {col + 1})"
         super().__init__(what)

@@ -66,7 +66,7 @@ def parse(text: str, field: str) -> Node:
     except (ValueError, RecursionError, MemoryError) as exc:
         raise refused(f"cannot be parsed ({exc})") from None
     try:
-        return _Compiler().build(tree.body)
+        return _Compiler(text).build(tree.body)
     except RefusedError as exc:
         raise refused(f"is not an allowed function of time: found {exc}") from None
     except EVALUATION_ERRORS as exc:
@@ -90,8 +90,18 @@ def _fold(node: Node) -> Node:
 class _Compiler:
     """Build the evaluation tree of one parsed expression, refusing anything not whitelisted."""
 
-    def __init__(self) -> None:
+    def __init__(self, text: str = "") -> None:
         self.depth = 0
+        self.text = text
+
+    def _operator_column(self, node: ast.BinOp, symbol: str) -> int | None:
+        """The 0-based column of a binary operator in a one-line text (the node's own column
+        is its left operand's)."""
+        start, end = getattr(node.left, "end_col_offset", None), node.right.col_offset
+        if start is None or "\n" in self.text:
+            return None
+        found = self.text.find(symbol, start, end)
+        return found if found >= 0 else None
 
     def build(self, node: ast.AST) -> Node:
         self.depth += 1
@@ -121,7 +131,10 @@ class _Compiler:
         if isinstance(node, ast.BinOp):
             symbol = _symbol(node.op)
             if symbol != "**" and symbol not in BINARY_OPERATORS:
-                raise RefusedError(f"the operator {symbol!r}", node)
+                hint = " (a power is written **)" if symbol == "^" else ""
+                raise RefusedError(
+                    f"the operator {symbol!r}{hint}", node, self._operator_column(node, symbol)
+                )
             left = self.build(node.left)
             right = self.build(node.right)
             if symbol != "**":
