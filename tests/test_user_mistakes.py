@@ -657,3 +657,23 @@ def test_the_controller_keeps_its_own_gains(case1) -> None:
         ScenarioError, match=r"Gains.Kp_rate must be a finite number >= 0, got True"
     ):
         Gains(g.Ks, g.Kp, g.K_theta, g.Kv, Kp_rate=True)  # type: ignore[arg-type]
+
+
+def test_more_parts_that_are_refused_by_name(case1) -> None:
+    """Obstacle positions given to a controller without a field must still be positions;
+    two obstacles of one name, a field switch that is not a boolean and task sizes that are
+    not sizes are refused naming them."""
+    from vffnull.field import FieldParams, ForceField
+
+    c = case1.controller
+    bare = vffnull.Controller(c.robot, c.gains, c.q_rest)
+    bare.step(case1.q0, np.zeros(4), *REF, DISK)  # (not used, but positions)
+    for bad in (np.full((1, 3), np.nan), np.zeros((5, 7)), "here"):
+        with pytest.raises(StateError, match=r"obstacle_positions must be finite numbers of shape"):
+            bare.step(case1.q0, np.zeros(4), *REF, bad)
+    with pytest.raises(ScenarioError, match=r"obstacle names must be unique .*\['ball'\]"):
+        ForceField(c.robot, [OTHER, OTHER], c.field.params)
+    with pytest.raises(ScenarioError, match=r"field.enabled must be true or false, got 'no'"):
+        FieldParams(gamma=0.1, eta0=0.8, eta_min=0.1, enabled="no")  # type: ignore[arg-type]
+    with pytest.raises(ScenarioError, match=r"m must be a whole number >= 1, got -1"):
+        Gains.from_values(-1, 4, Ks=1.0, Kp=1.0, K_theta=1.0, Kv=1.0)

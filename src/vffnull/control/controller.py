@@ -25,7 +25,11 @@ from typing import Any, NamedTuple, cast
 import numpy as np
 
 from vffnull.control.context import StepContext
-from vffnull.control.controller_checks import check_fits, check_kinds
+from vffnull.control.controller_checks import (
+    check_fits,
+    check_kinds,
+    check_positions_without_field,
+)
 from vffnull.control.gains import Gains
 from vffnull.control.laws import InverseDynamicsLaw, Law, PaperLaw, make_law
 from vffnull.control.limits import Saturation, TorqueLimit
@@ -262,6 +266,8 @@ class Controller:
                     f"{', '.join(names)}, shape ({len(names)}, 3)"
                 )
             positions = self._no_obstacles
+        elif self.field is None:  # (not used: but what is given must be positions)
+            check_positions_without_field(positions)
         # (a first step that fails leaves no basis behind: the next starts afresh)
         basis = self._basis if self._basis is not None else NullSpaceBasis(terms.J)
         ctx = StepContext(t, terms.q, terms.v, terms, positions, self._data, not defer)

@@ -5,15 +5,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from vffnull.control.gains import Gains
 from vffnull.control.limits import TorqueLimit
 from vffnull.control.terms import FieldTerm
 from vffnull.dynamics import SingularityPolicy
-from vffnull.errors import ScenarioError
+from vffnull.errors import ScenarioError, StateError
 from vffnull.field import ForceField
 from vffnull.model.robot import Robot
 
-__all__ = ["check_fits", "check_kinds"]
+__all__ = ["check_fits", "check_kinds", "check_positions_without_field"]
 
 
 def check_kinds(
@@ -58,4 +60,26 @@ def check_fits(
         raise ScenarioError(
             f"Controller: the torque limit has {torque_limit.limits.shape[0]} entries, the "
             f"robot {robot.nv} joints ({', '.join(robot.joint_names)})"
+        )
+
+
+def check_positions_without_field(positions: object) -> None:
+    """Refuse obstacle positions given to a controller without a field that are not a finite
+    (k, 3) array of real numbers (the controller does not use them, but a caller who passes
+    something else has made a mistake).
+
+    Raises:
+        StateError: Not a (k, 3) array of finite real numbers.
+    """
+    try:
+        arr = np.asarray(positions)
+        ok = arr.dtype.kind in "fiu" and arr.ndim == 2 and arr.shape[1] == 3
+        ok = ok and bool(np.all(np.isfinite(arr)))
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise StateError(
+            "Controller.step: obstacle_positions must be finite numbers of shape (k, 3), one row "
+            f"of x, y, z [m] per obstacle, or None (this controller has no field), got "
+            f"{positions!r}"[:400]
         )

@@ -248,6 +248,15 @@ class Gains:
             ScenarioError: A wrong length, or a gain that is negative (or zero for Ks, Kp,
                 K_theta).
         """
+        for name, value in (("m", m), ("n", n)):
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+                raise ScenarioError(
+                    f"Gains.from_values: {name} must be a whole number >= 1, got {value!r}"
+                )
+        if m > n:
+            raise ScenarioError(
+                f"Gains.from_values: a task of m = {m} axes needs at least as many joints, n = {n}"
+            )
         r = n - m
         kp_rate = Kp.rate if isinstance(Kp, Rate) else 0.0
         kt_rate = K_theta.rate if isinstance(K_theta, Rate) else 0.0

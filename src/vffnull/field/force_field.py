@@ -16,7 +16,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from vffnull.errors import StateError
+from vffnull.errors import ScenarioError, StateError
 from vffnull.field.cores import MeshDistances, add_cores
 from vffnull.field.deferred import DeferredQueries
 from vffnull.field.geometry import geometry_data, hull_object
@@ -56,6 +56,13 @@ class ForceField:
         self.model = robot.model
         self.params = params
         self.obstacles = tuple(obstacles)
+        names = [getattr(o, "name", None) for o in self.obstacles]
+        twice = sorted({n for n in names if names.count(n) > 1}, key=str)
+        if twice:
+            raise ScenarioError(
+                f"ForceField: obstacle names must be unique (results and positions are keyed "
+                f"by them), got {twice} more than once"
+            )
         groups = robot.link_geometries()
         self.link_names: tuple[str, ...] = tuple(groups)
         gm = pin.GeometryModel()

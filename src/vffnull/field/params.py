@@ -44,6 +44,14 @@ class FieldParams:
     meshes: str = "exact"
 
     def __post_init__(self) -> None:
+        for name in ("gamma", "eta0", "eta_min") + (("f_max",) if self.f_max is not None else ()):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ScenarioError(f"field.{name} must be a number, got {value!r}")
+        for name in ("enabled", "exact_gradient"):
+            value = getattr(self, name)
+            if not isinstance(value, bool | np.bool_):
+                raise ScenarioError(f"field.{name} must be true or false, got {value!r}")
         if not self.gamma >= 0:
             raise ScenarioError(f"field.gamma must be >= 0, got {self.gamma}")
         if not 0 < self.eta_min < self.eta0:
