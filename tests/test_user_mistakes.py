@@ -677,3 +677,19 @@ def test_more_parts_that_are_refused_by_name(case1) -> None:
         FieldParams(gamma=0.1, eta0=0.8, eta_min=0.1, enabled="no")  # type: ignore[arg-type]
     with pytest.raises(ScenarioError, match=r"m must be a whole number >= 1, got -1"):
         Gains.from_values(-1, 4, Ks=1.0, Kp=1.0, K_theta=1.0, Kv=1.0)
+
+
+def test_a_law_of_the_users_that_raises_fails_the_run_naming_it(case1) -> None:
+    class Broken:
+        name = "broken"
+
+        def torque(self, terms, dec, task, tau_in, gains, term_names):
+            raise KeyError("gain")
+
+    c = case1.controller
+    ctrl = vffnull.Controller(c.robot, c.gains, c.q_rest, c.field, law=Broken())
+    with pytest.raises(TermError, match=r"law 'broken' raised KeyError: 'gain'"):
+        ctrl.step(case1.q0, np.zeros(4), *REF, DISK)
+    run = dataclasses.replace(case1, controller=ctrl)
+    result = simulate_run(run, duration=0.01)
+    assert result.status == "failed" and "law 'broken' raised KeyError" in str(result.error)

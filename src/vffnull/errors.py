@@ -52,8 +52,8 @@ class ExpressionError(ScenarioError):
 
 
 class TermError(StateError):
-    """A null-space term of the user's that raised, or returned something that is not one
-    finite joint torque per joint (the message names the term)."""
+    """A null-space term (or a control law) of the user's that raised, or returned something
+    that is not one finite joint torque per joint (the message names the term or the law)."""
 
 
 class DivergenceError(VffnullError):

@@ -51,7 +51,7 @@ from vffnull.dynamics import (
     TermsComputer,
     compute_decomposition,
 )
-from vffnull.errors import ScenarioError, StateError
+from vffnull.errors import ScenarioError, StateError, TermError, VffnullError
 from vffnull.field import FieldResult, ForceField
 from vffnull.field.positions import PositionsError
 from vffnull.kernel import all_finite
@@ -316,23 +316,29 @@ class Controller:
         """The torque of a law without the fused path, checked: a ControlTorque of n finite
         joint torques (a law of the user's is named when it gives something else)."""
         law = self.law
+        own = isinstance(law, _OWN_LAWS)
         name = getattr(law, "name", type(law).__name__)
-        torque = law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
+        try:
+            torque = law.torque(terms, dec, task, tau_in, self.gains, self.term_names)
+        except Exception as exc:
+            if own or isinstance(exc, VffnullError):
+                raise
+            raise TermError(f"law {name!r} raised {type(exc).__name__}: {exc}") from exc
         n = self.robot.nv
         if not isinstance(torque, ControlTorque) or np.shape(torque.tau) != (n,):
             got = np.shape(torque.tau) if isinstance(torque, ControlTorque) else None
             what = f"tau of shape {got}" if got is not None else type(torque).__name__
-            raise StateError(
+            raise TermError(
                 f"law {name!r}: torque() must return a ControlTorque with tau of shape ({n},), "
                 f"got {what}"
             )
         if not all_finite(torque.tau, torque.tau):
-            inputs = task_inputs(task, tau_in, self.term_names)
-            if not isinstance(law, _OWN_LAWS):
+            if not own:
                 bad = [self.robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(torque.tau))]
-                raise StateError(
+                raise TermError(
                     f"law {name!r} returned a non-finite torque at {bad} from finite inputs"
                 )
+            inputs = task_inputs(task, tau_in, self.term_names)
             raise StateError(not_finite_torque(terms, torque.tau, inputs))
         return torque
 
