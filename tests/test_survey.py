@@ -92,6 +92,14 @@ def test_survey_panda(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
     assert row["clearance_on_m"] > 0.0 > row["clearance_off_m"]  # and misses it with it
     assert row["reason"] == "" and 0.0 < row["share"] <= 1.0
     assert (tmp_path / "survey.md").read_text() == out.rstrip("\n")
+    # the row's scenario, read back, is the row's run
+    import vffnull
+    from vffnull.scenario import scenario_from_dict
+
+    again = scenario_from_dict(row["scenario"], base_dir=tmp_path, source="<row>")
+    summary = vffnull.run_scenario(again, plots=False, replay=False).summary
+    assert summary["min_clearance_m"] == row["clearance_on_m"]
+    assert summary["max_tracking_error_after_settle_m"] == row["tip_error_m"]
 
 
 class _StopAt(Interrupts):

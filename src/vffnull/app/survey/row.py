@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import copy
 import logging
 import time
 import warnings
@@ -61,6 +62,9 @@ class SurveyRow(NamedTuple):
             :func:`vffnull.app.summary.compute_null_space_share`).
         warning: The warnings of the runs, one line (empty: none).
         reason: Why the chain missed a target (empty: it met them all).
+        scenario: The chain's scenario as data (the field-on run's; ``field.enabled = false``
+            is the other), which :func:`vffnull.scenario.scenario_from_dict` reads back: the
+            row can be rerun; None if the chain could not be built.
     """
 
     robot: str
@@ -76,6 +80,7 @@ class SurveyRow(NamedTuple):
     share: float | None = None
     warning: str = ""
     reason: str = ""
+    scenario: dict[str, Any] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The row as a JSON object."""
@@ -154,6 +159,7 @@ def survey_chain(
     n = r = None
     length = None
     summaries: dict[bool, dict[str, Any]] = {}
+    data: dict[str, Any] | None = None
     try:
         with _warnings_of(lines):
             robot = load_robot(chain.robot, chain.tip, "xyz", package_dirs=options.package_dirs)
@@ -175,6 +181,8 @@ def survey_chain(
                     package_dirs=options.package_dirs,
                     geometry=geometry,
                 )
+                if enabled:
+                    data = copy.deepcopy(dict(scenario.raw))
                 run = build_run(scenario, robot=robot)
                 result = simulate_run(run, on_tick=on_tick)
                 summaries[enabled] = compute_summary(run, result)
@@ -212,5 +220,6 @@ def survey_chain(
         # (the limits first: the table shows the start of the warnings; survey.json all)
         warning=_one_line((limit_warnings(on) if on is not None else []) + lines, 2000),
         reason=_one_line([reason], 240),
+        scenario=data,
     )
     return row._replace(reason=explain(row, on))
