@@ -31,7 +31,7 @@ from vffnull.app.sweep.pool import pool_results
 from vffnull.app.sweep.progress import SweepProgress
 from vffnull.app.sweep.ray_pool import connect_ray, import_ray, ray_results
 from vffnull.app.sweep.report import PENDING, make_row
-from vffnull.app.sweep.spec import SweepError, SweepSpec, load_sweep
+from vffnull.app.sweep.spec import SweepError, SweepSpec, canonical_key, load_sweep
 from vffnull.app.sweep.task import RunResult, RunTask, load_run
 from vffnull.app.sweep.writing import missing_outputs, unwritable, write_figure, write_tables
 from vffnull.errors import VffnullError
@@ -147,7 +147,7 @@ _ROBOT_FILE_KEYS = ("robot.urdf", "robot.example_robot", "robot.package_dirs")
 
 
 def _names_files(override: str) -> bool:
-    key = "".join(override.partition("=")[0].split())
+    key = canonical_key(override.partition("=")[0])
     return key in _ROBOT_FILE_KEYS or key.startswith("robot.package_dirs.")
 
 

@@ -37,7 +37,14 @@ from vffnull.obstacles.names import printable
 from vffnull.resources import find_scenario_file, shipped_scenarios_folder
 from vffnull.scenario import MAX_FILE_BYTES
 
-__all__ = ["MAX_RUNS", "SweepError", "SweepSpec", "load_sweep", "shipped_scenarios"]
+__all__ = [
+    "MAX_RUNS",
+    "SweepError",
+    "SweepSpec",
+    "canonical_key",
+    "load_sweep",
+    "shipped_scenarios",
+]
 
 #: the most runs a sweep may expand to
 MAX_RUNS = 100_000
@@ -220,7 +227,7 @@ def _random(source: str, table: Any) -> tuple[int, int, tuple[tuple[str, Distrib
     return samples, seed, tuple(out)
 
 
-def _canonical(key: str) -> str:
+def canonical_key(key: str) -> str:
     """The key as ``--set`` reads it: each part stripped, an index without leading zeros
     (``"field. gamma"`` and ``"obstacles.00.radius"`` name ``field.gamma`` and
     ``obstacles.0.radius``)."""
@@ -234,7 +241,7 @@ def _check_keys(source: str, keys: list[str]) -> None:
         parts = key.split(".")
         if not key or any(not p.strip() for p in parts) or "=" in key:
             raise _fail(source, key or "''", "expected a dotted key path such as field.gamma")
-        same = _canonical(key)
+        same = canonical_key(key)
         if same in seen:
             written = "" if seen[same] == key else f" (as {seen[same]!r} and {key!r})"
             raise _fail(
@@ -243,7 +250,7 @@ def _check_keys(source: str, keys: list[str]) -> None:
         seen[same] = key
     for key in keys:
         for other in keys:
-            if other != key and _canonical(other).startswith(_canonical(key) + "."):
+            if other != key and canonical_key(other).startswith(canonical_key(key) + "."):
                 raise _fail(source, other, f"inside {key}, which is swept too")
 
 

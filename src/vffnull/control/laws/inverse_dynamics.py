@@ -39,6 +39,7 @@ class InverseDynamicsLaw:
 
     name = "inverse_dynamics"
 
+    @np.errstate(over="ignore", invalid="ignore")
     def torque(
         self,
         terms: Terms,
@@ -50,18 +51,6 @@ class InverseDynamicsLaw:
     ) -> ControlTorque:
         """The torque of one step (see :meth:`vffnull.control.laws.base.Law.torque`); an
         overflow gives a non-finite torque, which the controller reports (no numpy warning)."""
-        with np.errstate(over="ignore", invalid="ignore"):
-            return self._torque(terms, dec, task, tau_in, gains, term_names)
-
-    def _torque(
-        self,
-        terms: Terms,
-        dec: Decomposition,
-        task: np.ndarray,
-        tau_in: np.ndarray,
-        gains: Gains,
-        term_names: tuple[str, ...],
-    ) -> ControlTorque:
         x_r, dx_r, ddx_r, f_hat = task
         v, J, M = terms.v, terms.J, terms.M
         dx = J @ v
