@@ -571,6 +571,33 @@ def test_a_locked_joint_named_as_a_link_is_renamed_apart() -> None:
     assert "gripper" not in robot.joint_names
 
 
+def test_a_fixed_joint_named_as_its_link_does_not_stop_the_reduction(tmp_path: Path) -> None:
+    """b1-z1's fixed joint "gripperStator" has its child link's name: a fixed-joint frame and
+    a link frame of one name, which Pinocchio's reduction refuses ("Several frames match")
+    unless the joint's frame is renamed apart; the link keeps its name, and a tip beyond it
+    loads."""
+    text = SPATIAL_URDF.read_text(encoding="utf-8")
+    assert text.count('<joint name="mid_fixed" type="fixed">') == 1
+    path = write(
+        tmp_path,
+        "clash.urdf",
+        text.replace('name="mid_fixed"', 'name="link3_flange"'),
+    )
+    robot = load_robot(path, "link5", "xyz")  # (joint6 locked: the reduction runs)
+    assert robot.joint_names == ("joint1", "joint2", "joint3", "joint4", "joint5")
+    assert "joint6" in robot.locked
+    frames = {f.name: f.type for f in robot.model.frames}
+    assert frames["link3_flange"] == pin.FrameType.BODY
+    assert frames["link3_flange#joint"] == pin.FrameType.FIXED_JOINT
+    # the same robot as with the joint's own name
+    plain = load_robot(SPATIAL_URDF, "link5", "xyz")
+    q = pin.integrate(plain.model, plain.neutral(), np.full(plain.nv, 0.1))
+    da, db = plain.model.createData(), robot.model.createData()
+    pin.framesForwardKinematics(plain.model, da, q)
+    pin.framesForwardKinematics(robot.model, db, q)
+    assert np.allclose(da.oMf[plain.tip_id].translation, db.oMf[robot.tip_id].translation, atol=0)
+
+
 def test_missing_visual_meshes_only_draw_less(
     tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:
