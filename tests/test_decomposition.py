@@ -21,6 +21,7 @@ check in :data:`RESIDUALS` and the end of the test run reports them (tests/conft
 from __future__ import annotations
 
 import itertools
+import re
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -32,7 +33,7 @@ import scipy.linalg as sla
 from vffnull.dynamics.decomposition import Decomposition, SingularityPolicy, compute_decomposition
 from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.dynamics.terms import Terms, TermsComputer
-from vffnull.errors import SingularityError
+from vffnull.errors import SingularityError, StateError
 from vffnull.kernel import DECOMPOSITION_PARTS
 from vffnull.model.robot import Robot
 
@@ -498,3 +499,28 @@ def test_singularity_policy_damp(planar, where: str) -> None:
     else:
         assert dec.damping2 > 0.0
         assert dec.sigma_min < policy.threshold
+
+
+def test_compute_decomposition_refuses_arguments_that_do_not_fit(
+    planar: Robot, panda: Robot
+) -> None:
+    """The public decomposition checks what it is given before the compiled kernel, which
+    reads its arrays by the task Jacobian's shape: a wrong kind, a basis of another robot or
+    terms with inconsistent arrays are refused by name (the kernel would read past them)."""
+    rng = np.random.default_rng(1)
+    terms = TermsComputer(planar).compute(planar.random_configuration(rng), np.zeros(planar.nv))
+    other = TermsComputer(panda).compute(panda.random_configuration(rng), np.zeros(panda.nv))
+    cases: list[tuple[tuple[Any, ...], str]] = [
+        (([1, 2], NullSpaceBasis(terms.J)), "terms must be a Terms"),
+        ((terms, terms.J), "basis must be a NullSpaceBasis"),
+        ((terms, NullSpaceBasis(terms.J), "raise"), "policy must be a SingularityPolicy"),
+        ((other, NullSpaceBasis(terms.J)), "made for a task Jacobian of shape (2, 4)"),
+        ((terms._replace(M=np.eye(3)), NullSpaceBasis(terms.J)), "terms.M has shape (3, 3)"),
+        ((terms._replace(v=np.zeros(7)), NullSpaceBasis(terms.J)), "terms.v has shape (7,)"),
+    ]
+    for args, message in cases:
+        with pytest.raises(StateError, match=re.escape(message)):
+            compute_decomposition(*args)
+    # what fits is decomposed as before
+    dec = compute_decomposition(terms, NullSpaceBasis(terms.J))
+    assert np.allclose(terms.J @ dec.J_N, 0.0, atol=1e-12)

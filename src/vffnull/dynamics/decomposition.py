@@ -23,7 +23,7 @@ else holds.
 from __future__ import annotations
 
 from functools import cache
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 import scipy.linalg as sla
@@ -32,7 +32,7 @@ from vffnull.dynamics.nullspace import NullSpaceBasis
 from vffnull.dynamics.packed import decomposition_slices, freeze
 from vffnull.dynamics.singularity import SingularityPolicy
 from vffnull.dynamics.terms import Terms
-from vffnull.errors import SingularityError
+from vffnull.errors import SingularityError, StateError
 from vffnull.kernel import STATUS_OK, decompose
 
 __all__ = ["Decomposition", "compute_decomposition", "decomposition_record"]
@@ -200,7 +200,9 @@ def compute_decomposition(
     Raises:
         SingularityError: Near a singularity with the ``"raise"`` policy, or where a
             factorisation fails (J has lost rank).
+        StateError: An argument of the wrong kind, or a basis of another size than J's.
     """
+    _check_arguments(terms, basis, policy)
     policy = policy or _DEFAULT_POLICY
     packed, status = decompose(
         terms.M,
@@ -217,6 +219,43 @@ def compute_decomposition(
     if advance:
         basis.commit()
     return dec
+
+
+def _check_arguments(terms: object, basis: object, policy: object) -> None:
+    """Refuse arguments of the wrong kind, and a basis of another size than the task
+    Jacobian's (the compiled kernel would read past its arrays)."""
+    kinds = (
+        ("terms", terms, Terms, "vffnull.dynamics.TermsComputer(robot).compute(q, v)"),
+        ("basis", basis, NullSpaceBasis, "vffnull.dynamics.NullSpaceBasis(terms.J)"),
+    )
+    for name, value, kind, how in kinds:
+        if not isinstance(value, kind):
+            raise StateError(
+                f"compute_decomposition: {name} must be a {kind.__name__} ({how}), got "
+                f"{type(value).__name__}"
+            )
+    if policy is not None and not isinstance(policy, SingularityPolicy):
+        raise StateError(
+            f"compute_decomposition: policy must be a SingularityPolicy or None, got "
+            f"{type(policy).__name__}"
+        )
+    tm = cast(Terms, terms)
+    m, n = np.shape(tm.J)
+    expected = {"M": (n, n), "Minv": (n, n), "C": (n, n), "dJ": (m, n), "v": (n,)}
+    for name, shape in expected.items():
+        found = np.shape(getattr(tm, name))
+        if found != shape:
+            raise StateError(
+                f"compute_decomposition: terms.{name} has shape {found}, expected {shape} "
+                f"(J is ({m}, {n})); compute the terms with TermsComputer(robot).compute(q, v)"
+            )
+    b = cast(NullSpaceBasis, basis)
+    if (b.m, b.n) != (m, n):
+        raise StateError(
+            f"compute_decomposition: the basis was made for a task Jacobian of shape "
+            f"({b.m}, {b.n}), these terms' J is ({m}, {n}); make one for them: "
+            "NullSpaceBasis(terms.J)"
+        )
 
 
 def decomposition_record(
