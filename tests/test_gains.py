@@ -196,7 +196,15 @@ def test_rate_tables_are_parsed_and_round_trip() -> None:
     ("key", "value", "match"),
     [
         ("Kp", {"rat": 20}, r"controller\.Kp: expected a number, an array of numbers or \{ rate"),
-        ("K_theta", {"rate": -1}, r"controller\.K_theta\.rate: expected a finite number > 0"),
+        (
+            "K_theta",
+            {"rate": -1},
+            r"controller\.K_theta\.rate: expected a number > 0 and <= 1e\+09",
+        ),
+        ("Kp", {"rate": 2e9}, r"controller\.Kp\.rate: expected a number > 0 and <= 1e\+09 \[1/s\]"),
+        ("Kv", {"omega": 2e6}, r"controller\.Kv\.omega: .* <= 1e\+06 \[rad/s\], found 2000000\.0"),
+        ("K_theta", {"omega": 20}, r"K_theta = R Xi\(q\)\), found a table"),
+        ("Kp", {"omega": 20}, r"Kp = R Lambda\(q\)\), found a table"),
         ("K_theta", {"rate": True}, r"controller\.K_theta\.rate"),
         ("Kv", {"rate": 5}, r"controller\.Kv: .*\{ omega"),
         ("K_theta", {"omega": 5}, r"controller\.K_theta: .*\{ rate"),

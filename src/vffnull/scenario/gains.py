@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from vffnull.control.gains import Omega, Rate
+from vffnull.control.gains import OMEGA_MAX, RATE_MAX, Omega, Rate
 from vffnull.errors import ScenarioError
 
 __all__ = ["Gain", "PlainGain", "gain_text", "inertial_gain", "plain_gain", "resolve_gain"]
@@ -31,7 +31,12 @@ def inertial_gain(value: Mapping[str, Any], path: str, source: str, key: str) ->
     Raises:
         ScenarioError: Another key, or a value that is not a finite number > 0.
     """
-    kind = "a rate [1/s]: Kp = R Lambda(q)" if key == "rate" else "omega [rad/s]: Kv = W^2 M(q)"
+    if key == "omega":
+        kind = "omega [rad/s]: Kv = W^2 M(q)"
+    elif path.endswith("K_theta"):
+        kind = "a rate [1/s]: K_theta = R Xi(q)"
+    else:
+        kind = "a rate [1/s]: Kp = R Lambda(q)"
     if set(value) != {key}:
         raise ScenarioError(
             f"{source}: {path}: expected a number, an array of numbers or {{ {key} = ... }} "
@@ -44,7 +49,10 @@ def inertial_gain(value: Mapping[str, Any], path: str, source: str, key: str) ->
             return Rate(float(number)) if key == "rate" else Omega(float(number))
         except (ScenarioError, OverflowError):
             pass
-    raise ScenarioError(f"{source}: {path}.{key}: expected a finite number > 0, found {number!r}")
+    bound, unit = (RATE_MAX, "1/s") if key == "rate" else (OMEGA_MAX, "rad/s")
+    raise ScenarioError(
+        f"{source}: {path}.{key}: expected a number > 0 and <= {bound:g} [{unit}], found {number!r}"
+    )
 
 
 def plain_gain(gain: Gain) -> float | list[float] | dict[str, float]:

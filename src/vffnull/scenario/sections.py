@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, cast
 
-from vffnull.control.gains import Rate
+from vffnull.control.gains import GAIN_MAX, Rate
 from vffnull.control.laws import LAWS
 from vffnull.field.params import MESH_MODES
 from vffnull.model.meshes import GEOMETRY_SOURCES
@@ -216,8 +216,15 @@ def controller(c: Checker, value: object, m: int) -> tuple[ControllerSpec, Raw]:
     limit: str | tuple[float, ...]
     if isinstance(limit_in, list | tuple):
         limit = c.numbers(limit_in, "controller.torque_limit", minimum=0.0, strict=True)
+    elif isinstance(limit_in, str) and limit_in in _TORQUE_LIMITS:
+        limit = limit_in
     else:
-        limit = c.string(limit_in, "controller.torque_limit", choices=_TORQUE_LIMITS)
+        valid = ", ".join(repr(x) for x in _TORQUE_LIMITS)
+        raise c.fail(
+            "controller.torque_limit",
+            f"expected one of {valid} or an array of one limit [N m] > 0 per joint, "
+            f"{found(limit_in)}",
+        )
     kp_spec = (
         kp
         if isinstance(kp, Rate)
@@ -322,7 +329,14 @@ def joint_limits(c: Checker, value: object) -> tuple[JointLimitsSpec, Raw]:
     margin = c.number(
         d.get("margin", default.margin), "joint_limits.margin", minimum=0.0, strict=True
     )
-    gain = c.number(d.get("gain", default.gain), "joint_limits.gain", minimum=0.0)
+    gain = c.number(
+        d.get("gain", default.gain),
+        "joint_limits.gain",
+        minimum=0.0,
+        maximum=GAIN_MAX,
+        inclusive_maximum=True,
+        maximum_text=f"{GAIN_MAX:g} [N m] (the bound of every gain)",
+    )
     spec = JointLimitsSpec(enabled, margin, gain)
     return spec, {"enabled": enabled, "margin": margin, "gain": gain}
 
