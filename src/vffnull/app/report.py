@@ -86,9 +86,11 @@ def limit_warnings(s: dict) -> list[str]:
     out = []
     ratio = s.get("max_torque_ratio")
     if isinstance(ratio, float) and ratio > 1.0 + 1e-9:
+        joint = s.get("max_torque_ratio_joint")
+        at = f" (at joint {printable(joint)!r})" if isinstance(joint, str) else ""
         out.append(
-            f"the torque exceeded the URDF's effort limits, up to {ratio:.3g} times "
-            '(controller.torque_limit = "urdf" saturates it)'
+            f"the torque exceeded the URDF's effort limits, up to {ratio:.3g} times{at}; "
+            'controller.torque_limit = "urdf" saturates it at those limits'
         )
     beyond = s.get("joint_limit_violation_s")
     margin = s.get("min_joint_limit_margin")
@@ -99,10 +101,14 @@ def limit_warnings(s: dict) -> list[str]:
             if s.get("joint_limits_enabled")
             else "[joint_limits] enabled = true keeps the joints away from them"
         )
-        out.append(
-            f"a joint was beyond its URDF limits for {beyond:.3g} s, by up to {-margin:.3g} rad "
-            f"or m ({advice})"
+        joint, unit = s.get("min_joint_limit_margin_joint"), s.get("min_joint_limit_margin_unit")
+        unit = unit if isinstance(unit, str) else "rad or m"
+        how_far = (
+            f"the farthest {printable(joint)!r}, by {-margin:.3g} {unit}"
+            if isinstance(joint, str)
+            else f"by up to {-margin:.3g} {unit}"
         )
+        out.append(f"a joint was beyond its URDF limits for {beyond:.3g} s, {how_far} ({advice})")
     saturated = s.get("torque_saturated_s")
     if isinstance(saturated, float) and saturated > 0.0:
         leak = s.get("max_saturated_task_leakage")

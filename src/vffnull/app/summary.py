@@ -45,6 +45,15 @@ def _num(x: float | None) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _unit(run: Run, joint: str | None) -> str | None:
+    """The unit of a joint's position: "m" for a prismatic joint, "rad" otherwise (None
+    without a joint)."""
+    if joint is None:
+        return None
+    kinds = {j.name: j.kind for j in run.robot.joints}
+    return "m" if kinds.get(joint) == "prismatic" else "rad"
+
+
 def _links_without_collision(run: Run) -> tuple[str, ...]:
     """The moving links drawn without the geometry the field measures (none with
     ``field.geometry = "visual"``)."""
@@ -172,8 +181,11 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         # joint and torque limits: None without limited joints, without effort limits, or
         # without a saturated tick
         "min_joint_limit_margin": tick_figure(m.min_joint_limit_margin),
+        "min_joint_limit_margin_joint": m.joint_limit_worst_joint if ticked else None,
+        "min_joint_limit_margin_unit": _unit(run, m.joint_limit_worst_joint) if ticked else None,
         "joint_limit_violation_s": m.joint_limit_violation_s,
         "max_torque_ratio": tick_figure(m.max_torque_ratio),
+        "max_torque_ratio_joint": m.torque_ratio_joint if ticked else None,
         "torque_saturated_s": m.torque_saturated_s,
         "max_saturated_task_leakage": tick_figure(m.max_saturated_leakage),
         "min_jacobian_singular_value": tick_figure(m.min_sigma),

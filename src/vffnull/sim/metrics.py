@@ -9,6 +9,7 @@ plant's substeps between them are not seen).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,12 +39,16 @@ class RunMetrics:
         min_joint_limit_margin: Smallest distance of a joint to its nearer position limit
             [rad or m] over the ticks and the limited joints, negative beyond it (inf without
             limited joints or ticks).
-        joint_limit_violation_s: Time with some joint beyond a limit [s] (ticks x period).
+        joint_limit_violation_s: Time with some joint beyond a limit [s]: the ticks beyond
+            one times the period, but the last tick, whose interval the run does not cover.
         max_torque_ratio: max over the ticks and the joints with an effort limit of
             |tau_i| / effort_i, tau the applied torque (NaN without such joints).
-        torque_saturated_s: Time with a saturated torque [s].
+        torque_saturated_s: Time with a saturated torque [s] (the saturated ticks but the last,
+            whose torque is never applied, times the period).
         max_saturated_leakage: max |J M^-1 (tau - tau_task)| [m/s^2] over the saturated
             ticks (NaN if none).
+        joint_limit_worst_joint: The joint of ``min_joint_limit_margin`` (None without it).
+        torque_ratio_joint: The joint of ``max_torque_ratio`` (None without it).
     """
 
     settle_time: float
@@ -61,6 +66,8 @@ class RunMetrics:
     max_torque_ratio: float = np.nan
     torque_saturated_s: float = 0.0
     max_saturated_leakage: float = np.nan
+    joint_limit_worst_joint: str | None = None
+    torque_ratio_joint: str | None = None
 
     @property
     def rms_error(self) -> float:
@@ -91,6 +98,8 @@ class RunningMetrics:
         efforts: Effort limit per joint [N m or N], (n,), inf where there is none (None:
             none).
         period: The control period [s] (the time a tick counts for).
+        joint_names: The joints' names, (n,), to name the joint of the largest torque ratio
+            (empty: not named).
 
     Attributes:
         min_clearance_per_link: Running minimum clearance per link [m], (L,); the simulator
@@ -105,15 +114,20 @@ class RunningMetrics:
         joint_limits: JointLimits | None = None,
         efforts: np.ndarray | None = None,
         period: float = 0.0,
+        joint_names: Sequence[str] = (),
     ) -> None:
         self.settle_time = float(settle_time)
         self.min_clearance_per_link = np.full(n_links, np.inf)
         # max_error_after_settle starts at -1: "no tick after settling yet"
         self._acc = np.array([0.0, 0.0, -1.0, np.nan, 0.0, 0.0, 0.0, np.inf])
-        # min margin, ticks beyond a limit, max torque ratio, saturated ticks, their leakage
-        self._limits_acc = np.array([np.inf, 0.0, 0.0, 0.0, -1.0])
+        # min margin, ticks beyond a limit, max torque ratio, saturated ticks, their leakage,
+        # the joints of the margin and of the ratio, the last tick beyond, saturated (see
+        # vffnull.kernel.fold_limits)
+        self._limits_acc = np.array([np.inf, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0, 0.0, 0.0])
+        self._joint_names = tuple(joint_names)
         self.period = float(period)
         lim = joint_limits
+        self._limited_names = lim.names if lim is not None else ()
         self._idx_q = lim.idx_q if lim is not None else np.zeros(0, dtype=np.int64)
         if efforts is None:
             self._inv_effort: np.ndarray | None = None
@@ -204,7 +218,11 @@ class RunningMetrics:
             values["max_error_after_settle"] = float("nan")
         clearance = self.min_clearance_per_link.copy()
         clearance.setflags(write=False)
-        margin, beyond, ratio, saturated, leak = self._limits_acc.tolist()
+        margin, beyond, ratio, saturated, leak, worst, ratio_joint, last_beyond, last_saturated = (
+            self._limits_acc.tolist()
+        )
+        # (the last tick's interval is not run: its torque is never applied)
+        beyond, saturated = beyond - last_beyond, saturated - last_saturated
         return RunMetrics(
             settle_time=self.settle_time,
             ticks=int(values.pop("ticks")),
@@ -214,5 +232,15 @@ class RunningMetrics:
             joint_limit_violation_s=beyond * self.period,
             max_torque_ratio=ratio if self._has_effort else np.nan,
             torque_saturated_s=saturated * self.period,
-            max_saturated_leakage=leak if saturated else np.nan,
+            max_saturated_leakage=leak if saturated + last_saturated else np.nan,
+            joint_limit_worst_joint=_name(self._limited_names, worst),
+            torque_ratio_joint=(
+                _name(self._joint_names, ratio_joint) if self._has_effort else None
+            ),
         )
+
+
+def _name(names: Sequence[str], index: float) -> str | None:
+    """``names[index]``, or None for the accumulator's -1 (or without names)."""
+    i = int(index)
+    return names[i] if 0 <= i < len(names) else None

@@ -176,6 +176,7 @@ def simulate(
         joint_limits=JointLimits.from_robot(robot),
         efforts=urdf_efforts(robot),
         period=control_period,
+        joint_names=robot.joint_names,
     )
     watch = DivergenceWatch(controller, control_period)
     v = np.zeros(robot.nv)
