@@ -182,6 +182,9 @@ def test_torque_limit_keys(tmp_path: Path) -> None:
         ScenarioError, match=r"controller\.torque_limit: expected one of 'none', 'urdf'"
     ):
         load_scenario(CASE1, ['controller.torque_limit="all"'])
+    array = r"or an array of one limit \[N m\] > 0 per joint, found 5"
+    with pytest.raises(ScenarioError, match=array):
+        load_scenario(CASE1, ["controller.torque_limit=5"])
     with pytest.raises(ScenarioError, match=r"expected 4 values .*joint1, joint2"):
         build_run(load_scenario(CASE1, ["controller.torque_limit=[1, 2]"]))
     no_effort = efforts(tmp_path, "0")
@@ -367,11 +370,19 @@ def test_the_command_line_warns_of_what_went_beyond_the_urdfs_limits() -> None:
         {"max_torque_ratio": 1.22, "joint_limit_violation_s": 0.35, "min_joint_limit_margin": -0.4}
     )
     assert lines == [
-        "the torque exceeded the URDF's effort limits, up to 1.22 times (controller.torque_limit "
-        '= "urdf" saturates it)',
+        "the torque exceeded the URDF's effort limits, up to 1.22 times; controller.torque_limit "
+        '= "urdf" saturates it at those limits',
         "a joint was beyond its URDF limits for 0.35 s, by up to 0.4 rad or m ([joint_limits] "
         "enabled = true keeps the joints away from them)",
     ]
+    # with the joints named (as a run's summary names them)
+    named = limit_warnings(
+        {"max_torque_ratio": 1.22, "max_torque_ratio_joint": "joint2",
+         "joint_limit_violation_s": 0.35, "min_joint_limit_margin": -0.4,
+         "min_joint_limit_margin_joint": "joint4", "min_joint_limit_margin_unit": "rad"}
+    )  # fmt: skip
+    assert "up to 1.22 times (at joint 'joint2');" in named[0]
+    assert "for 0.35 s, the farthest 'joint4', by 0.4 rad ([joint_limits]" in named[1]
     assert limit_warnings({"max_torque_ratio": 1.0, "joint_limit_violation_s": 0.0}) == []
     (near,) = limit_warnings({"min_jacobian_singular_value": 1.7e-7})
     assert near.startswith("the task Jacobian came near a singularity (smallest singular value")
@@ -410,3 +421,40 @@ def test_the_warnings_fit_what_the_run_had_on() -> None:
         "not follow the law meanwhile, task leakage up to 1e+03 m/s^2"
     )
     assert limit_warnings({"torque_saturated_s": 0.0}) == []
+
+
+def test_saturated_time_is_that_of_the_applied_torques_and_the_joints_are_named() -> None:
+    """A run saturated at every tick counts the simulated time, not one period more (the last
+    tick's torque is never applied); the summary names the joint of each limit figure."""
+    s = load_scenario(CASE1, ["controller.torque_limit=[1, 1, 1, 1]", "duration=0.05"])
+    summary = run_scenario(s).summary
+    assert summary["steps"] == 51
+    assert summary["torque_saturated_s"] == pytest.approx(0.05, abs=1e-12)
+    assert summary["torque_saturated_s"] <= summary["simulated_s"] + 1e-12
+    # case 1's URDF gives 1000 N m to each joint: the largest ratio is joint1's, 1 N m
+    assert summary["max_torque_ratio"] == pytest.approx(1e-3)
+    assert summary["max_torque_ratio_joint"] in ("joint1", "joint2", "joint3", "joint4")
+    assert summary["min_joint_limit_margin_joint"] in ("joint1", "joint2", "joint3", "joint4")
+    assert summary["min_joint_limit_margin_unit"] == "rad"
+    free = run_scenario(load_scenario(CASE1, ["duration=0.05"])).summary
+    assert free["torque_saturated_s"] == 0.0
+
+
+def test_a_divergence_at_a_limit_names_the_joint_limit_term() -> None:
+    """A joint-limit term far too stiff for the control rate (gain 1e5 N m over a 0.01 rad
+    margin: 1.5e7 N m/rad near the limit) makes the z1's joint4 blow up once it reaches its
+    limit; the divergence message says it was within the term's zone, and gives the
+    stiffness and what to change. With the default gain and margin the run holds the limit."""
+    z1 = ROOT / "tests" / "data" / "z1_sphere.toml"
+    stiff = ["joint_limits.enabled=true", "joint_limits.gain=1e5", "joint_limits.margin=0.01"]
+    summary = run_scenario(load_scenario(z1, [*stiff, "duration=2"])).summary
+    assert summary["status"] == "diverged"
+    assert "the velocity of joint 'joint4' blew up first" in summary["error"]
+    assert "within the joint-limit term's zone (0.01 from its limit)" in summary["error"]
+    assert "1.5 gain / margin = 1.5e+07: lower joint_limits.gain" in summary["error"]
+    held = run_scenario(load_scenario(z1, ["joint_limits.enabled=true"])).summary
+    assert held["status"] == "ok" and held["min_joint_limit_margin"] > 0.0
+    free = run_scenario(load_scenario(z1)).summary
+    assert (
+        free["min_joint_limit_margin"] < -0.5 and free["min_joint_limit_margin_joint"] == "joint4"
+    )

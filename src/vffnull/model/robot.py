@@ -31,6 +31,7 @@ from vffnull.model.example_robots import find_example_robot
 from vffnull.model.joints import JointInfo, describe_joint
 from vffnull.model.load_arguments import check_load_arguments
 from vffnull.model.meshes import prepare_collision_geometry
+from vffnull.model.reduction import joints_renamed_apart
 from vffnull.model.robot_checks import (
     check_locked_value,
     check_mass_matrix,
@@ -273,40 +274,6 @@ class _Parts(NamedTuple):
     joint_types: Mapping[str, str] = {}
 
 
-def _joints_renamed_apart(full: pin.Model, to_lock: Sequence[int]) -> pin.Model:
-    """``full``, or a copy in which no joint frame shares a link's name.
-
-    Pinocchio's reduction looks frames up by name and refuses two frames of one name
-    ("Several frames match"): a locked joint that has a link's name (so100's "gripper")
-    becomes a fixed frame of that name, and a fixed joint named like its child link (b1-z1's
-    "gripperStator") already is one. Such joints (and their frames) are named ``NAME#joint``
-    in the copy; the links keep their names.
-    """
-    links = {f.name for f in full.frames if f.type == pin.FrameType.BODY}
-    clashes = [j for j in to_lock if full.names[j] in links]
-    fixed = [
-        k
-        for k, f in enumerate(full.frames)
-        if f.type == pin.FrameType.FIXED_JOINT and f.name in links
-    ]
-    if not clashes and not fixed:
-        return full
-    model = pin.Model(full)
-    for j in clashes:
-        name = full.names[j]
-        model.names[j] = f"{name}#joint"
-        for k in range(len(model.frames)):
-            frame = model.frames[k]
-            if frame.name == name and frame.type == pin.FrameType.JOINT:
-                frame.name = f"{name}#joint"
-                model.frames[k] = frame
-    for k in fixed:
-        frame = model.frames[k]
-        frame.name = f"{frame.name}#joint"
-        model.frames[k] = frame
-    return model
-
-
 def _reduce(
     parts: _Parts,
     tip: str,
@@ -364,7 +331,7 @@ def _reduce(
     if to_lock:
         try:
             model, (collision_r, visual_r) = pin.buildReducedModel(
-                _joints_renamed_apart(full, to_lock), [collision, visual], to_lock, q_ref
+                joints_renamed_apart(full, to_lock), [collision, visual], to_lock, q_ref
             )
         except ValueError as exc:
             raise ModelError(

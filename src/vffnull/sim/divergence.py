@@ -32,6 +32,7 @@ import numpy as np
 
 from vffnull.control.controller import Controller, ControllerStep
 from vffnull.control.stability import BOUND, StabilityEstimate, estimate_stability
+from vffnull.control.terms import JointLimitTerm
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition
 from vffnull.errors import VffnullError
@@ -150,6 +151,7 @@ class DivergenceWatch:
                 f"then {_percent(task_energy / total)} of the kinetic energy)"
             )
         text += f"; fastest joint then {names[fastest]!r} at {v_last[fastest]:.3g}"
+        text += self._near_a_limit(ticks, fastest)
         if estimate is not None:
             over = [k for k in ("Ks", "Kp", "K_theta") if estimate.figure(k) >= BOUND]
             radii = [
@@ -170,6 +172,29 @@ class DivergenceWatch:
                 verdict += f"; stable at t = {first.t:.4f} s: the inertias changed since"
             text += f"; the gain check at t = {at:.4f} s: {estimate.describe()} ({verdict})"
         return text
+
+    def _near_a_limit(self, ticks: list[_Tick], joint: int) -> str:
+        """What to say when velocity index ``joint`` entered the joint-limit term's zone at a
+        kept tick: when, and the term's stiffness there ('' otherwise)."""
+        for term in self.controller.null_space_terms:
+            if not isinstance(term, JointLimitTerm):
+                continue
+            lim = term.limits
+            where = np.flatnonzero(lim.idx_v == joint)
+            if not where.size:
+                return ""
+            k = int(where[0])
+            zone = 1.0 / float(term.inv_margins[k])
+            inside = [t for t in ticks if lim.margins(t.q)[k] < zone]
+            if not inside:
+                return ""
+            stiffness = float(term.max_stiffness()[joint, joint])
+            return (
+                f"; it was within the joint-limit term's zone ({zone:.3g} from its limit) from "
+                f"t = {inside[0].t:.4f} s, where the term's stiffness reaches 1.5 gain / margin "
+                f"= {stiffness:.3g}: lower joint_limits.gain or widen joint_limits.margin"
+            )
+        return ""
 
     def _first_unstable(self, ticks: list[_Tick]) -> tuple[float, StabilityEstimate | None]:
         """The gain check at the first kept tick where a sampled loop is unstable (its time
