@@ -179,7 +179,8 @@ def test_an_overflowing_torque_is_an_error(case1) -> None:
         ({"substeps": 1001}, r"substeps must be a whole number in \[1, 1,000\]"),
         ({"log_every": 0}, r"log_every must be a whole number in \[1, 10,000,000\]"),
         # (a run that would never end: refused before the first tick, as a scenario's is)
-        ({"duration": 1e12}, r"is 1,000,000,000,000,000 control ticks, more than the limit"),
+        ({"duration": 1e12}, r"is 1e\+15 control ticks, more than the limit"),
+        ({"duration": 1e6}, r"is 1,000,000,000 control ticks, more than the limit"),
         (
             {"obstacles": [OTHER]},
             r"obstacles\[0\] is 'ball' \(sphere, radius 0.2\), but the controller's field was "

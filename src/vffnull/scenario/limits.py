@@ -33,7 +33,7 @@ from vffnull.errors import ScenarioError
 from vffnull.obstacles.names import MAX_NAME_LENGTH, printable
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.checks import Checker
-from vffnull.sim.arguments import MAX_SUBSTEPS, MAX_TICKS
+from vffnull.sim.arguments import MAX_SUBSTEPS, MAX_TICKS, tick_count_text
 
 __all__ = [
     "GRAVITY_MAX",
@@ -94,8 +94,8 @@ def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
     if not ticks <= MAX_TICKS:  # also inf
         raise c.fail(
             "duration",
-            f"{duration:g} s at controller.rate_hz = {rate_hz:g} Hz is {ticks:,.0f} control "
-            f"ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
+            f"{duration:g} s at controller.rate_hz = {rate_hz:g} Hz is {tick_count_text(ticks)} "
+            f"control ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
             f"{MAX_TICKS / rate_hz:g} s at this rate",
         )
     count = round(duration / (1.0 / rate_hz))

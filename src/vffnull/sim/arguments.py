@@ -17,7 +17,7 @@ from vffnull.model.state import as_real, check_configuration
 from vffnull.obstacles.obstacle import Obstacle
 from vffnull.obstacles.trajectory import Trajectory
 
-__all__ = ["MAX_SUBSTEPS", "MAX_TICKS", "check_simulation"]
+__all__ = ["MAX_SUBSTEPS", "MAX_TICKS", "check_simulation", "tick_count_text"]
 
 #: The most control ticks of a run (``duration / control_period``; a scenario's
 #: ``duration * controller.rate_hz``).
@@ -92,9 +92,9 @@ def check_simulation(
     ticks = length / period
     if not ticks <= MAX_TICKS:
         raise ScenarioError(
-            f"simulate: duration {length:g} s at control_period {period:g} s is {ticks:,.0f} "
-            f"control ticks, more than the limit of {MAX_TICKS:,}; expected a duration <= "
-            f"{MAX_TICKS * period:g} s at this period"
+            f"simulate: duration {length:g} s at control_period {period:g} s is "
+            f"{tick_count_text(ticks)} control ticks, more than the limit of {MAX_TICKS:,}; "
+            f"expected a duration <= {MAX_TICKS * period:g} s at this period"
         )
     _count(substeps, "substeps", MAX_SUBSTEPS)
     _count(log_every, "log_every", MAX_TICKS)
@@ -128,3 +128,9 @@ def check_simulation(
                 "names, shapes and sizes (their paths may differ)"
             )
     return np.array(q, dtype=float)
+
+
+def tick_count_text(ticks: float) -> str:
+    """A tick count for messages: in full up to 1e12 (1,000,001), else in scientific notation
+    (a 300-digit count says nothing more)."""
+    return f"{ticks:,.0f}" if ticks < 1e12 else f"{ticks:.3g}"
