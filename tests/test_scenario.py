@@ -826,3 +826,30 @@ def test_with_duration_checks_the_new_run() -> None:
     with pytest.raises(ScenarioError, match=r"scenario\.toml: duration: expected a finite"):
         s.with_duration(10**400)
     assert s.with_duration(2.9).raw["duration"] == 2.9
+
+
+def test_a_bad_override_value_is_blamed_on_the_override() -> None:
+    """A value given on the command line (or a sweep's grid) that fails validation names the
+    override, not only the file, whose own value is fine; the file's own mistakes keep their
+    message."""
+    case1 = Path(__file__).resolve().parent.parent / "scenarios" / "paper_case1.toml"
+    cases = [
+        (["field.gamma=abc"], "override 'field.gamma=abc': field.gamma: expected a finite number"),
+        (["obstacles.0.radius=-1"], "override 'obstacles.0.radius=-1': obstacles[0].radius:"),
+        (
+            ["controller.Kp={rate=1e10}"],
+            "override 'controller.Kp={rate=1e10}': controller.Kp.rate:",
+        ),
+        # the last override of a key is the one used, and blamed
+        (["duration=1", "duration=-1"], "override 'duration=-1': duration: expected"),
+    ]
+    for overrides, message in cases:
+        with pytest.raises(ScenarioError) as info:
+            load_scenario(case1, overrides)
+        assert str(info.value).startswith(f"{case1}: override "), str(info.value)
+        assert message in str(info.value), str(info.value)
+    # an override of another key leaves a mistake elsewhere to its own message
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(case1, ["field.gamma=0.1", "obstacles.0.radius=0"])
+    assert "override 'obstacles.0.radius=0'" in str(info.value)
+    assert "field.gamma" not in str(info.value)

@@ -23,7 +23,7 @@ from vffnull.obstacles.names import printable
 from vffnull.resources import find_scenario_file, unknown_scenario_hint
 from vffnull.scenario import limits, obstacle_table, sections
 from vffnull.scenario.checks import Checker, found
-from vffnull.scenario.overrides import apply_overrides
+from vffnull.scenario.overrides import apply_overrides, blame_override
 from vffnull.scenario.schema import ROOT
 from vffnull.scenario.specs import Scenario
 
@@ -175,7 +175,13 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     data = _parse_toml(text, source)
     limits.check_nesting(data, source)
     data = apply_overrides(data, overrides, source=source)
-    return scenario_from_dict(data, base_dir=file.resolve().parent, source=source)
+    try:
+        return scenario_from_dict(data, base_dir=file.resolve().parent, source=source)
+    except ScenarioError as exc:
+        blamed = blame_override(str(exc), overrides, source) if overrides else None
+        if blamed is None:
+            raise
+        raise ScenarioError(blamed) from None
 
 
 def _parse_toml(text: str, source: str) -> dict[str, Any]:

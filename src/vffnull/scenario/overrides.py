@@ -17,7 +17,7 @@ from vffnull.obstacles.names import printable
 from vffnull.scenario.checks import found
 from vffnull.scenario.schema import ROOT, Map, SchemaNode, Table, Tables, join, valid_keys, where
 
-__all__ = ["apply_overrides"]
+__all__ = ["apply_overrides", "blame_override"]
 
 _Fail = Callable[[str], ScenarioError]
 
@@ -155,3 +155,26 @@ def apply_overrides(
             raise fail(f"expected a dotted key path before '=', found {key.strip()!r}")
         _set(out, parts, _parse_value(text.strip(), fail), fail)
     return out
+
+
+def blame_override(message: str, overrides: Sequence[str], source: str) -> str | None:
+    """The validation error ``message`` (``"<source>: <key path>: ..."``) told as the
+    override's when an override set that key path or a table holding it (the value is the
+    command line's, not the file's); None when no override did.
+
+    The last override of the key wins, as :func:`apply_overrides` applies them in order.
+    """
+    prefix = printable(f"{source}: ")
+    if not message.startswith(prefix):
+        return None
+    rest = message[len(prefix) :]
+    path = re.sub(r"\[(\d+)\]", r".\1", rest.split(": ", 1)[0])
+    for override in reversed(overrides):
+        if not isinstance(override, str) or "=" not in override:
+            continue
+        key = ".".join(p.strip() for p in override.partition("=")[0].strip().split("."))
+        if key and (path == key or path.startswith(key + ".")):
+            long = len(override) > 200
+            shown = override[:150] + "..." if long else override
+            return printable(f"{source}: override {shown!r}: {rest}")
+    return None
