@@ -783,7 +783,7 @@ def test_expressions_failing_during_the_run_are_refused_at_load(
         build(data)
     message = str(info.value)
     assert message.startswith(f"{SOURCE}: ") and key in message and why in message
-    assert f"t = {t!r} s" in message
+    assert f"t = {round(t, 9)!r} s" in message  # (to the nanosecond: no float noise)
     assert info.value.t == t and info.value.field.endswith(key)  # type: ignore[attr-defined]
 
 
@@ -853,3 +853,34 @@ def test_a_bad_override_value_is_blamed_on_the_override() -> None:
         load_scenario(case1, ["field.gamma=0.1", "obstacles.0.radius=0"])
     assert "override 'obstacles.0.radius=0'" in str(info.value)
     assert "field.gamma" not in str(info.value)
+
+
+def test_paths_forces_and_f_max_beyond_their_range_are_refused_at_load() -> None:
+    """A path leaving ±1e6 m during the run (a moving obstacle, the reference), a constant
+    reference or external force beyond it, and an f_max beyond 1e9 N are refused before the
+    run (they ended it 'failed' or 'diverged' after the first tick, with overflows)."""
+    case1 = Path(__file__).resolve().parent.parent / "scenarios" / "paper_case1.toml"
+    cases = [
+        (
+            ['obstacles.0.position=[1.8, "2.1 + 1e7*t", 0.0]'],
+            r"obstacles\[0\]\.position\[1\]: "
+            r"expression '2\.1 \+ 1e7\*t' cannot be evaluated at t = 0\.1 s: its value 1000002 is "
+            r"beyond ±1e\+06",
+        ),
+        (
+            ["reference.position=[3.2, 1e300]"],
+            r"reference\.position\[1\]: .* at t = 0\.0 s: its "
+            r"value 1e\+300 is beyond ±1e\+06",
+        ),
+        (
+            ['reference.position=[3.2, "1e300*t"]'],
+            r"reference\.position\[1\]: .* at t = 0\.0\d+ s: its",
+        ),
+        (["external_force.force=[0, 1e300, 0]"], r"external_force\.force\[1\]: .* beyond"),
+        (["field.f_max=1e200"], r"field\.f_max: expected a finite number > 0 and <= 1e\+09 \[N\]"),
+    ]
+    for overrides, match in cases:
+        with pytest.raises(ScenarioError, match=match):
+            load_scenario(case1, overrides)
+    # within the range: loads
+    load_scenario(case1, ['obstacles.0.position=[1.8, "2.1 + 9e4*t", 0.0]', "field.f_max=1e9"])

@@ -369,3 +369,30 @@ def test_the_divergence_watch_keeps_its_ticks_in_time_order(planar: Robot) -> No
         if ticks >= 2:
             assert times[-2] == pytest.approx((ticks - 2) * 1e-3)
         assert len(times) <= WINDOW // STRIDE + 2
+
+
+def test_a_divergence_after_one_tick_says_what_its_torque_was_made_of(planar: Robot) -> None:
+    """With one finite tick kept there is no growth to show: the watch says how large the
+    torque was, where, and which part made most of it (here the field's, 1e9 N on a link in
+    contact, through the null space)."""
+    from vffnull.sim.divergence import DivergenceWatch
+
+    q0 = planar.configuration(CASE1_Q0)
+    params = FieldParams(gamma=0.05, eta0=0.8, eta_min=0.02, f_max=1e9)
+    disk = Obstacle(
+        "disk", "cylinder", Trajectory.constant((0.3, 0.3, 0.0)), radius=0.3, length=1.0
+    )
+    field = ForceField(planar, [disk], params)
+    controller = Controller(planar, gains_of(planar), q0, field)
+    ref = Trajectory.constant(CASE1_REFERENCE).evaluate(0.0)
+    step = controller.step(q0, np.zeros(planar.nv), *ref, np.array([[0.3, 0.3, 0.0]]))
+    watch = DivergenceWatch(controller, 1e-3)
+    assert watch.explain() == ""  # (no tick)
+    watch.record(0.0, q0, step)
+    text = watch.explain()
+    j = int(np.argmax(np.abs(step.tau)))
+    assert text.startswith(
+        f"after one tick (t = 0.0000 s), whose torque reached {abs(step.tau[j]):.3g} N m at "
+        f"joint {planar.joint_names[j]!r}"
+    ), text
+    assert text.endswith("from the null-space term 'field'"), text

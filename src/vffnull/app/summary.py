@@ -111,12 +111,13 @@ def _null_space_shares(run: Run, result: SimulationResult) -> dict[str, float | 
     for k in np.flatnonzero(within.any(axis=(1, 2))):
         t = terms.compute(series["q"][k], zero_v)
         for i, o in zip(*np.nonzero(within[k]), strict=True):
-            f = params.force_magnitude(float(eta[k, i, o])) * direction[k, i, o]
-            f = f / np.linalg.norm(direction[k, i, o])
+            unit = direction[k, i, o] / np.linalg.norm(direction[k, i, o])
             Jp = field.point_jacobian(terms.data, int(i), p_link[k, i, o])
-            share = compute_null_space_share(t.Minv, t.J, Jp, f)
+            # (the share is the direction's: the magnitude only weighs it, so that a force
+            # of 1e200 N does not overflow the products)
+            share = compute_null_space_share(t.Minv, t.J, Jp, unit)
             if share is not None:
-                w = float(np.linalg.norm(f))
+                w = params.force_magnitude(float(eta[k, i, o]))
                 weight[i] += w
                 total[i] += w * share
     return {n: (_num(total[i] / weight[i]) if weight[i] > 0 else None) for i, n in enumerate(names)}

@@ -60,8 +60,8 @@ class EvaluationError(ExpressionError):
     def __init__(self, field: str, text: str, t: float, reason: str, source: str = "") -> None:
         prefix = f"{source}: " if source else ""
         super().__init__(
-            f"{prefix}{field}: expression {quote(text)} cannot be evaluated at t = {t!r} s: "
-            f"{reason}"
+            f"{prefix}{field}: expression {quote(text)} cannot be evaluated at "
+            f"t = {round(t, 9)!r} s: {reason}"
         )
         self.field = field
         self.text = text

@@ -20,6 +20,7 @@ t = 0.1 s: division by zero"``. :meth:`Trajectory.check_times` samples it before
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import NamedTuple
 
@@ -30,7 +31,12 @@ from vffnull.errors import ScenarioError
 from vffnull.expressions import EvaluationError, Expression, compile_expression
 from vffnull.obstacles.functions import TimeFunctions
 
-__all__ = ["CallableTrajectory", "Trajectory", "TrajectoryPoint"]
+__all__ = [
+    "CallableTrajectory",
+    "Trajectory",
+    "TrajectoryPoint",
+    "beyond_bound",
+]
 
 
 class TrajectoryPoint(NamedTuple):
@@ -276,30 +282,34 @@ class Trajectory:
             raise exc.with_source(self._source) from None
         return out
 
-    def check_times(self, times: Iterable[float], *, derivatives: bool = False) -> None:
+    def check_times(
+        self, times: Iterable[float], *, derivatives: bool = False, bound: float = math.inf
+    ) -> None:
         """Evaluate every coordinate that depends on ``t`` at each of ``times``, in order.
 
         Used before a run, to refuse a formula that fails during it (``1/(t - 0.1)``,
-        ``log(t - 5)``, ``sqrt(1 - t)``) before the first step.
+        ``log(t - 5)``, ``sqrt(1 - t)``) or leaves the range the run can use before the first
+        step.
 
         Args:
             times: The times [s].
             derivatives: Check the first and second derivatives too (as :meth:`evaluate`
                 needs), not only the values (as :meth:`position_at` needs).
+            bound: The largest magnitude a value may reach (its unit's: [m] for a path).
 
         Raises:
-            EvaluationError: At the first time where a coordinate fails, naming :attr:`source`,
-                its key path, the time and what failed.
+            EvaluationError: At the first time where a coordinate fails or goes beyond
+                ``bound``, naming :attr:`source`, its key path, the time and what failed.
         """
         if not self._varying:
             return
-        methods: list[Callable[[float], object]] = [
-            expr.derivatives if derivatives else expr.value for _, expr in self._varying
-        ]
+        exprs = [expr for _, expr in self._varying]
         try:
             for t in times:
-                for method in methods:
-                    method(t)
+                for expr in exprs:
+                    x = expr.derivatives(t).value if derivatives else expr.value(t)
+                    if not abs(x) <= bound:
+                        raise beyond_bound(expr, t, x, bound)
         except EvaluationError as exc:
             raise exc.with_source(self._source) from None
 
@@ -345,7 +355,11 @@ class CallableTrajectory(Trajectory):
     def position_at(self, t: float) -> NDArray[np.float64]:
         return self.functions.position(t)
 
-    def check_times(self, times: Iterable[float], *, derivatives: bool = False) -> None:
+    def check_times(
+        self, times: Iterable[float], *, derivatives: bool = False, bound: float = math.inf
+    ) -> None:
+        # (a Python function is checked at the first time only, and not bounded: see
+        # vffnull.obstacles.functions; the run checks what it gives at each tick)
         self.functions.check_times(times, derivatives=derivatives)
 
     def __repr__(self) -> str:
@@ -353,3 +367,10 @@ class CallableTrajectory(Trajectory):
 
     def __reduce__(self) -> tuple[type[CallableTrajectory], tuple[TimeFunctions]]:  # type: ignore[override]
         return (CallableTrajectory, (self.functions,))
+
+
+def beyond_bound(expr: Expression, t: float, x: float, bound: float) -> EvaluationError:
+    """The error of a coordinate ``expr`` whose value x at time t [s] is beyond ``bound``."""
+    return EvaluationError(
+        expr.field, expr.text, t, f"its value {x:.7g} is beyond ±{bound:g}, the range a run accepts"
+    )

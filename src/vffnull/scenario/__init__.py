@@ -122,6 +122,7 @@ from vffnull.scenario.limits import (
     MAX_TICKS,
     MIN_DT,
     MIN_RATE_HZ,
+    PATH_MAX,
 )
 from vffnull.scenario.loader import load_scenario, scenario_from_dict
 from vffnull.scenario.overrides import apply_overrides
@@ -149,6 +150,7 @@ __all__ = [
     "MAX_TICKS",
     "MIN_DT",
     "MIN_RATE_HZ",
+    "PATH_MAX",
     "SHAPE_SIZES",
     "ControllerSpec",
     "ExternalForceSpec",

@@ -31,7 +31,8 @@ from typing import Any
 
 from vffnull.errors import ScenarioError
 from vffnull.obstacles.names import MAX_NAME_LENGTH, printable
-from vffnull.obstacles.trajectory import Trajectory
+from vffnull.obstacles.obstacle import POSITION_MAX
+from vffnull.obstacles.trajectory import Trajectory, beyond_bound
 from vffnull.scenario.checks import Checker
 from vffnull.sim.arguments import MAX_SUBSTEPS, MAX_TICKS, tick_count_text
 
@@ -46,6 +47,7 @@ __all__ = [
     "MAX_TICKS",
     "MIN_DT",
     "MIN_RATE_HZ",
+    "PATH_MAX",
     "check_expressions",
     "check_nesting",
     "check_ticks",
@@ -73,6 +75,10 @@ MAX_FILE_BYTES = 1_000_000
 
 #: The most times at which each expression is checked before a run.
 MAX_CHECK_SAMPLES = 4001
+
+#: The largest coordinate of a path (the reference's [m], an obstacle's [m], the field's
+#: limit) and component of an external force [N], checked before a run at the sampled times.
+PATH_MAX = POSITION_MAX
 
 
 def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
@@ -140,26 +146,39 @@ def _nice(n: int) -> int:
 
 
 def check_expressions(
-    trajectories: Iterable[tuple[Trajectory, bool]], duration: float, rate_hz: float
+    trajectories: Iterable[tuple[Trajectory, bool]],
+    duration: float,
+    rate_hz: float,
+    bound: float = PATH_MAX,
 ) -> None:
-    """Evaluate each trajectory over the whole run (see :func:`sample_times`).
+    """Evaluate each trajectory over the whole run (see :func:`sample_times`), and refuse a
+    coordinate beyond ``bound`` there (a constant one included).
 
     Args:
         trajectories: Each trajectory with whether its derivatives are read too (the
             reference).
         duration: The duration [s].
         rate_hz: The control rate [Hz].
+        bound: The largest magnitude of a coordinate ([m] of a path, [N] of a force).
 
     Raises:
         EvaluationError: The first failure, naming the file, the key path, the time and what
             failed.
     """
-    todo = [(traj, jets) for traj, jets in trajectories if not traj.is_constant]
+    todo = []
+    for traj, jets in trajectories:
+        if traj.is_constant and type(traj) is Trajectory:
+            for expr in traj.expressions:
+                x = expr.value(0.0)
+                if not abs(x) <= bound:
+                    raise beyond_bound(expr, 0.0, x, bound).with_source(traj.source)
+        elif not traj.is_constant:
+            todo.append((traj, jets))
     if not todo:
         return
     times = sample_times(duration, rate_hz)
     for traj, jets in todo:
-        traj.check_times(times, derivatives=jets)
+        traj.check_times(times, derivatives=jets, bound=bound)
 
 
 def check_nesting(data: Mapping[str, Any], source: str) -> None:

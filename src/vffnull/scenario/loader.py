@@ -178,7 +178,10 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
     try:
         return scenario_from_dict(data, base_dir=file.resolve().parent, source=source)
     except ScenarioError as exc:
-        blamed = blame_override(str(exc), overrides, source) if overrides else None
+        # (an expression's own error keeps its kind and attributes: it names the key path and
+        # the expression already)
+        plain = type(exc) is ScenarioError
+        blamed = blame_override(str(exc), overrides, source) if overrides and plain else None
         if blamed is None:
             raise
         raise ScenarioError(blamed) from None

@@ -68,6 +68,8 @@ __all__ = [
 
 _TASK_LETTERS = "xyz"
 _SINGULARITY_MODES = ("damp", "raise")
+#: the largest field.f_max [N]
+F_MAX_BOUND = 1e9
 _TORQUE_LIMITS = ("none", "urdf")
 _JOINT_DYNAMICS = ("none", "urdf")
 _DT_TOLERANCE = 1e-9
@@ -269,7 +271,15 @@ def field(c: Checker, value: object) -> tuple[FieldSpec, Raw]:
     )
     f_max = None
     if "f_max" in d:
-        f_max = c.number(d["f_max"], "field.f_max", minimum=0.0, strict=True)
+        f_max = c.number(
+            d["f_max"],
+            "field.f_max",
+            minimum=0.0,
+            strict=True,
+            maximum=F_MAX_BOUND,
+            inclusive_maximum=True,
+            maximum_text=f"{F_MAX_BOUND:g} [N] (a force no arm withstands)",
+        )
     exact = c.boolean(d.get("exact_gradient", True), "field.exact_gradient")
     meshes = c.string(d.get("meshes", "exact"), "field.meshes", choices=MESH_MODES)
     geometry = c.string(d.get("geometry", "collision"), "field.geometry", choices=GEOMETRY_SOURCES)

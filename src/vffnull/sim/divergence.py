@@ -105,14 +105,16 @@ class DivergenceWatch:
         ]
 
     def explain(self) -> str:
-        """What blew up, its growth, the fastest joint and the gain figures ('' if fewer than
-        two finite ticks were recorded)."""
+        """What blew up, its growth, the fastest joint and the gain figures; after one finite
+        tick, what its torque was made of ('' without any)."""
         ticks = [
             k
             for k in self._ticks()
             if np.all(np.isfinite(k.dec.packed)) and np.all(np.isfinite(k.tau))
         ]
-        if len(ticks) < 2:
+        if len(ticks) == 1:
+            return self._one_tick(ticks[0])
+        if not ticks:
             return ""
         first, last = ticks[0], ticks[-1]
         names = self.controller.robot.joint_names
@@ -172,6 +174,21 @@ class DivergenceWatch:
                 verdict += f"; stable at t = {first.t:.4f} s: the inertias changed since"
             text += f"; the gain check at t = {at:.4f} s: {estimate.describe()} ({verdict})"
         return text
+
+    def _one_tick(self, tick: _Tick) -> str:
+        """After one tick: its largest torque, and the part that made most of it (the task's,
+        or a null-space term's share)."""
+        names = self.controller.robot.joint_names
+        j = int(np.argmax(np.abs(tick.tau)))
+        torque = tick.torque
+        parts = {"the task part g + J^T F_x": float(abs(torque.tau_task[j]))}
+        for name, share in zip(torque.term_names, torque.tau_terms, strict=True):
+            parts[f"the null-space term {name!r}"] = float(abs(share[j]))
+        biggest = max(parts, key=lambda k: parts[k])
+        return (
+            f"after one tick (t = {tick.t:.4f} s), whose torque reached {abs(tick.tau[j]):.3g} "
+            f"N m at joint {names[j]!r}, {parts[biggest]:.3g} N m of it from {biggest}"
+        )
 
     def _near_a_limit(self, ticks: list[_Tick], joint: int) -> str:
         """What to say when velocity index ``joint`` entered the joint-limit term's zone at a

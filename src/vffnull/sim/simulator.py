@@ -109,6 +109,9 @@ class SimulationResult:
         return self.timed_sim_time / timed
 
 
+# (numpy's overflow and invalid-value warnings are left out: a non-finite state or torque ends
+# the run with a message that says where; the warnings would only repeat it in numpy's words)
+@np.errstate(over="ignore", invalid="ignore", divide="ignore")
 def simulate(
     controller: Controller,
     q0: np.ndarray,
