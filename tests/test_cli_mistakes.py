@@ -33,15 +33,19 @@ def test_a_urdf_with_two_links_of_one_name_is_refused_naming_it(tmp_path: Path) 
 
 
 def test_a_run_stopped_at_its_first_tick_says_why_it_has_no_figures(tmp_path: Path) -> None:
+    # (a reference far away and gains no check allows: the torque overflows at the second
+    # tick, which is the first the run cannot keep)
     case = write_case1(tmp_path)
-    text = case.read_text().replace("position = [3.2, 1.8]", "position = [1e308, 1.8]")
+    text = case.read_text().replace("position = [3.2, 1.8]", "position = [9e5, 1.8]")
     case.write_text(text)
-    proc = run("run", str(case), "--out", "o", "--duration", "0.05", "--quiet", cwd=tmp_path)
+    unchecked = ["controller.check_gains=false", "controller.Ks=1e12", "controller.Kp=1e12"]
+    sets = [a for x in unchecked for a in ("--set", x)]
+    proc = run("run", str(case), "--out", "o", "--duration", "0.05", "--quiet", *sets, cwd=tmp_path)
     assert proc.returncode == 3, proc.stderr
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["status"] == "diverged"
     for key in ("figures_error", "replay_error"):
-        assert "not drawn: the run logged 0 sample(s) (it stopped at t = 0.0000 s)" in summary[key]
+        assert "not drawn: the run logged 1 sample(s) (it stopped at t = 0.0010 s)" in summary[key]
     assert sorted(summary["files"]) == ["summary.json", "timeseries.npz"]
     # beside the run's own failure, the figures' absence is a warning, not an error
     assert "vffnull: warning: figures: not drawn" in proc.stderr
@@ -54,7 +58,7 @@ def test_a_run_stopped_at_its_first_tick_says_why_it_has_no_figures(tmp_path: Pa
         (["run", "sweep_case1"], "this is a sweep file"),
         (["demo", "--out", ""], "--out '': the folder name is empty"),
         (["bench", "--calls", "99999999999999"], "--calls must be in [1, 1,000,000]"),
-        (["survey", "--robots", "panda", "--duration", "inf"], "--duration must be a finite"),
+        (["survey", "--robots", "panda", "--duration", "-1"], "--duration must be a finite"),
         (["survey", "--robots", ",,"], "--robots ',,': no robot given"),
         (["inspect", "planar_4dof", "--tip", "ee", "--lock", "joint3=nan"], "a locked value is"),
     ],
@@ -80,3 +84,52 @@ def test_inspect_refuses_lock_and_task_mistakes(capsys) -> None:  # type: ignore
         assert main(["inspect", "panda", "--tip", "panda_hand", *extra]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and fragment in err[0], err
+
+
+@pytest.mark.parametrize("text", ["1_0", "٠.٢", "inf", "0x10", "1e", ""])
+def test_duration_takes_plain_decimal_numbers_only(text: str) -> None:
+    """Python's float() reads '1_0' as 10 and other scripts' digits as numbers: a mistyped
+    --duration is refused instead, naming the option; plain numbers pass."""
+    import argparse
+
+    from vffnull.app.parser import seconds
+
+    with pytest.raises(argparse.ArgumentTypeError, match="expected a number of seconds"):
+        seconds(text)
+    assert [seconds(x) for x in ("2", "0.5", ".5", "1e-1", "+3", "2.")] == [2, 0.5, 0.5, 0.1, 3, 2]
+
+
+def test_more_command_line_mistakes_are_one_line_errors(tmp_path: Path) -> None:
+    """An empty scenario name, a key given twice in the file and the root as --out are each
+    one line naming what is wrong; --duration 1_0 names the option."""
+    assert_user_error(run("run", "", cwd=tmp_path), "the scenario's name is empty")
+    twice = tmp_path / "twice.toml"
+    twice.write_text('name = "a"\nname = "b"\n', encoding="utf-8")
+    assert_user_error(run("run", str(twice), cwd=tmp_path), "line 2", "a key given twice")
+    assert_user_error(
+        run("run", "paper_case1", "--out", "/", cwd=tmp_path), "--out /: is the file system's root"
+    )
+    assert_user_error(
+        run("run", "paper_case1", "--duration", "1_0", cwd=tmp_path),
+        "argument --duration: expected a number of seconds",
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_duration_off_the_control_period_is_said(caplog: pytest.LogCaptureFixture) -> None:
+    """A duration that is not a whole number of control periods runs to the nearest tick; a
+    warning says so (a duration of 0.0015 s at 1 kHz simulates to 0.002 s)."""
+    from vffnull.scenario import load_scenario
+
+    with caplog.at_level("WARNING", logger="vffnull.scenario"):
+        s = load_scenario(ROOT / "scenarios" / "paper_case1.toml", ["duration=0.0015"])
+    assert s.duration == 0.0015
+    assert any(
+        "duration = 0.0015 s is not a whole number of control periods (0.001 s" in r.message
+        and "simulates 2 of them, to t = 0.002 s" in r.message
+        for r in caplog.records
+    ), caplog.text
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="vffnull.scenario"):
+        load_scenario(ROOT / "scenarios" / "paper_case1.toml", ["duration=0.3"])
+    assert "whole number" not in caplog.text

@@ -54,8 +54,12 @@ def test_planar(planar: Robot) -> None:
     assert "task 'xy': m = 2, n = 4 joints, redundancy r = n - m = 2" in text
     assert "nq = 4, nv = 4" in text
     chain = section(text, "controlled chain (4 joints)")
-    expected = ["joint4", "revolute", "(0, 0, 1)", "-3.142", "3.142", "rad", "3", "3"]
+    # (limits rounded inward: -pi and pi shown as -3.141 and 3.141, values q0 may take)
+    expected = ["joint4", "revolute", "(0, 0, 1)", "-3.141", "3.141", "rad", "3", "3"]
     assert row(chain, "4")[1:] == expected
+    dynamics = section(text, "URDF joint limits and dynamics")
+    assert row(dynamics, "joint4") == ["joint4", "1000", "0", "0"]
+    assert ins.efforts == (1000.0,) * 4
     masses = section(text, "link masses [kg]")
     assert row(masses, "joint4") == ["joint4", "link4, ee", "1"]
     assert "moving mass 4 kg" in masses
@@ -82,7 +86,7 @@ def test_panda(panda: Robot) -> None:
     text = format_inspection(ins)
     assert "task 'xyz': m = 3, n = 7 joints, redundancy r = n - m = 4" in text
     chain = section(text, "controlled chain (7 joints)")
-    expected = ["panda_joint4", "revolute", "(0, 0, 1)", "-3.072", "-0.0698", "rad"]
+    expected = ["panda_joint4", "revolute", "(0, 0, 1)", "-3.071", "-0.0698", "rad"]
     assert row(chain, "4")[1:7] == expected
     locked = section(text, "locked joints (2)")
     assert row(locked, "panda_finger_joint1") == ["panda_finger_joint1", "0 m"]

@@ -458,3 +458,18 @@ def test_a_divergence_at_a_limit_names_the_joint_limit_term() -> None:
     assert (
         free["min_joint_limit_margin"] < -0.5 and free["min_joint_limit_margin_joint"] == "joint4"
     )
+
+
+def test_a_torque_limit_above_the_urdfs_efforts_is_warned_of(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    """Per-joint torque limits above the URDF's effort limits let the torque exceed them: a
+    warning at assembly names those joints (case 1's URDF gives 1000 N m to each)."""
+    with caplog.at_level("WARNING", logger="vffnull.control"):
+        build_run(load_scenario(CASE1, ["controller.torque_limit=[1500, 500, 2000, 10]"]))
+    assert "controller.torque_limit lets joints exceed the URDF's effort limits" in caplog.text
+    assert "joint1 1500 > 1000, joint3 2000 > 1000" in caplog.text
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="vffnull.control"):
+        build_run(load_scenario(CASE1, ["controller.torque_limit=[500, 500, 500, 500]"]))
+    assert "effort limits" not in caplog.text

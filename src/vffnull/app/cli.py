@@ -19,6 +19,7 @@ from typing import Any
 
 from vffnull.app.folders import check_folder_path
 from vffnull.app.interrupts import Interrupted, Interrupts, caused_by_interrupt, line_break
+from vffnull.app.parser import build_parser
 from vffnull.app.report import (
     EXIT_USER_ERROR,
     exit_code,
@@ -31,88 +32,6 @@ from vffnull.app.terminal import OneLineFormatter, printable
 from vffnull.errors import VffnullError
 
 __all__ = ["main"]
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.print_usage(sys.stderr)
-        self.exit(EXIT_USER_ERROR, f"vffnull: error: {message}\n")
-
-
-_PKG_HELP = (
-    "a folder where the URDF's mesh paths (package://, relative) are looked up first; "
-    "repeatable (a scenario's robot.package_dirs come after)"
-)
-
-
-def _build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="vffnull",
-        description="Torque control of redundant arms: task tracking, null-space impedance and "
-        "a virtual force field against moving obstacles.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    p = sub.add_parser("inspect", help="describe a robot's controlled chain")
-    p.add_argument(
-        "robot", nargs="?", help="a URDF path or a robot name (shipped or of example-robot-data)"
-    )
-    p.add_argument("--tip", help="tip frame (default: the end of the longest moving chain)")
-    p.add_argument(
-        "--task",
-        default=None,
-        help="controlled tip components, e.g. xy (default xyz, or the directions the chain moves)",
-    )
-    p.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
-    p.add_argument("--list", action="store_true", help="list the robots example-robot-data ships")
-
-    p = sub.add_parser("run", help="simulate a scenario file")
-    p.add_argument("scenario", help="a scenario TOML file or a shipped scenario's name")
-    p.add_argument("--out", help="output folder (default: out/<name>/)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides")
-    p.add_argument("--duration", type=float, help="simulated time [s] (overrides the file)")
-    p.add_argument("--no-plots", action="store_true", help="do not write figures")
-    p.add_argument("--no-replay", action="store_true", help="do not write replay.html")
-    p.add_argument("--live", action="store_true", help="show the run live in meshcat")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
-
-    p = sub.add_parser("demo", help="run the shipped scenarios and print their metrics")
-    p.add_argument("--out", default="out", help="output folder (default: out/)")
-    p.add_argument("--duration", type=float, help="cap every run at this simulated time [s]")
-    p.add_argument("--scenarios", default=None, help="folder of scenarios (default: shipped)")
-
-    p = sub.add_parser("bench", help="time the controller step and the simulator")
-    p.add_argument("--robot", default="all", choices=["planar_4dof", "panda", "all"])
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--calls", type=int, default=10000, help="timed calls per measurement")
-
-    p = sub.add_parser("sweep", help="many runs of one scenario (grid, random), resumable")
-    p.add_argument("sweep", nargs="?", help="a sweep TOML file or a shipped sweep's name")
-    p.add_argument("--out", help="output folder (default: out/<sweep file name>/)")
-    p.add_argument("--workers", type=int, help="processes (default: the number of cores)")
-    ray_help = "run on Ray: a local instance, or the cluster at ADDRESS (vffnull[ray])"
-    p.add_argument("--ray", nargs="?", const="", metavar="ADDRESS", help=ray_help)
-    p.add_argument("--force", action="store_true", help="replace another sweep in --out")
-    p.add_argument("--plots", action="store_true", help="write each run's figures")
-    p.add_argument("--replay", action="store_true", help="write each run's replay.html")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
-
-    p = sub.add_parser("survey", help="every arm chain's avoidance with the field on and off")
-    p.add_argument("--robots", help="robots (names or URDFs, ROBOT:TIP for one chain), a,b,c "
-                   "(default: every robot of example-robot-data)")  # fmt: skip
-    p.add_argument("--duration", type=float, help="simulated time of each run [s] (6)")
-    p.add_argument("--meshes", default="convex_hull", choices=["convex_hull", "exact"])
-    p.add_argument("--arms", default="all", choices=["all", "first"], help="chains per robot")
-    p.add_argument("--jobs", type=int, default=1, help="local processes (1)")
-    p.add_argument("--out", help="write survey.md and survey.json into this folder")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help=_PKG_HELP)
-
-    sub.add_parser("scenarios", help="list the shipped scenarios, sweeps and robots")
-    return parser
 
 
 def _cmd_inspect(args: argparse.Namespace, interrupts: Interrupts) -> int:
@@ -332,7 +251,7 @@ def main(
         handler.setFormatter(OneLineFormatter())
         logging.basicConfig(level=logging.WARNING, handlers=[handler])
         warnings.showwarning = show_warning
-        args = _build_parser().parse_args(argv)
+        args = build_parser().parse_args(argv)
         command = args.command
         commands = {
             "inspect": _cmd_inspect,

@@ -63,7 +63,8 @@ def _folder_error(path: Path, why: str, flag: str) -> OutputError:
 
 def check_folder_path(path: str | os.PathLike[str], flag: str = "--out") -> None:
     """Refuse a name that cannot be an output folder: empty, with a NUL character, a symlink to
-    nothing, an existing file, under /proc or /sys, or a path the system cannot resolve.
+    nothing, an existing file, under /proc or /sys, the file system's root, or a path the
+    system cannot resolve.
 
     Raises:
         OutputError: The message starts with ``flag`` and the path, and says why.
@@ -85,6 +86,10 @@ def check_folder_path(path: str | os.PathLike[str], flag: str = "--out") -> None
     for top in _PSEUDO_FILESYSTEMS:
         if resolved == Path(top) or Path(top) in resolved.parents:
             raise _folder_error(folder, f"is under {top}, which holds no files", flag)
+    if resolved == Path(resolved.anchor):
+        raise _folder_error(
+            folder, "is the file system's root: give a folder of its own, such as out/run", flag
+        )
 
 
 def create_folder(path: str | os.PathLike[str], flag: str = "--out") -> list[Path]:

@@ -110,9 +110,23 @@ def torque_limit_for(scenario: Scenario, robot: Robot) -> TorqueLimit | None:
             )
         return TorqueLimit(efforts, robot.nv)
     try:
-        return TorqueLimit(limit, robot.nv)
+        torque_limit = TorqueLimit(limit, robot.nv)
     except ScenarioError as exc:
         raise ScenarioError(f"{src}: {exc} ({', '.join(robot.joint_names)})") from None
+    efforts = urdf_efforts(robot)
+    above = [
+        f"{name} {given:g} > {effort:g}"
+        for name, given, effort in zip(robot.joint_names, limit, efforts, strict=True)
+        if np.isfinite(effort) and given > effort
+    ]
+    if above:
+        _GAINS_LOG.warning(
+            "%s: controller.torque_limit lets joints exceed the URDF's effort limits [N m or "
+            'N]: %s ("urdf" saturates at the URDF\'s)',
+            src,
+            ", ".join(above),
+        )
+    return torque_limit
 
 
 def safety_terms(scenario: Scenario, robot: Robot) -> tuple[NullSpaceTerm, ...]:

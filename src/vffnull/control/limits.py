@@ -20,12 +20,12 @@ import numpy as np
 from vffnull.control.torque import ControlTorque
 from vffnull.dynamics import Decomposition
 from vffnull.errors import ScenarioError
+from vffnull.model.joints import NO_LIMIT, model_efforts
 from vffnull.model.robot import Robot
 
 __all__ = ["JointLimits", "Saturation", "TorqueLimit", "urdf_efforts"]
 
-#: an effort or position limit of this magnitude or more counts as "no limit"
-_NO_LIMIT = 1e300
+_NO_LIMIT = NO_LIMIT  # (an effort or position limit of this magnitude counts as none)
 
 
 def _ro(a: np.ndarray) -> np.ndarray:
@@ -85,9 +85,7 @@ class JointLimits(NamedTuple):
 
 def urdf_efforts(robot: Robot) -> np.ndarray:
     """The URDF's effort limit of each joint [N m or N], (n,); inf where it gives none."""
-    effort = np.array(robot.model.effortLimit, dtype=float).copy()
-    effort[~np.isfinite(effort) | (effort <= 0.0) | (effort >= _NO_LIMIT)] = np.inf
-    return _ro(effort)
+    return model_efforts(robot.model)
 
 
 class Saturation(NamedTuple):

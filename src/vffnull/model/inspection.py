@@ -11,8 +11,9 @@ mimic relations of the locked joints are read from the URDF by yourdfpy
 
 from __future__ import annotations
 
+import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +23,7 @@ import pinocchio as pin
 from vffnull.errors import ModelError
 from vffnull.model.chains import default_tip
 from vffnull.model.description import UrdfDescription, read_description
-from vffnull.model.joints import JointInfo
+from vffnull.model.joints import JointInfo, model_efforts
 from vffnull.model.robot import Robot, resolve_urdf
 
 __all__ = [
@@ -121,6 +122,9 @@ class Inspection:
         frames: All frames of the reduced model.
         locked: The locked joints.
         collision: The links with collision geometry, in chain order.
+        efforts: Each joint's URDF effort limit [N m or N] (inf: none), in chain order.
+        damping: Each joint's URDF damping [N m s/rad or N s/m].
+        friction: Each joint's URDF friction [N m or N].
     """
 
     name: str
@@ -137,6 +141,9 @@ class Inspection:
     frames: tuple[FrameInfo, ...]
     locked: tuple[LockedJoint, ...]
     collision: tuple[CollisionLink, ...]
+    efforts: tuple[float, ...] = ()
+    damping: tuple[float, ...] = ()
+    friction: tuple[float, ...] = ()
 
     @property
     def moving_mass(self) -> float:
@@ -200,6 +207,9 @@ def compute_inspection(robot: Robot) -> Inspection:
         frames=frames,
         locked=locked,
         collision=collision,
+        efforts=tuple(float(x) for x in model_efforts(model)),
+        damping=tuple(float(x) for x in model.damping),
+        friction=tuple(float(x) for x in model.friction),
     )
 
 
@@ -231,14 +241,27 @@ def format_inspection(ins: Inspection) -> str:
                 j.name,
                 j.kind,
                 "(" + ", ".join(f"{a:.3g}" for a in j.axis) + ")",
-                _limit(j.lower),
-                _limit(j.upper),
+                _limit(j.lower, math.ceil),
+                _limit(j.upper, math.floor),
                 _UNITS.get(j.kind, ""),
                 str(j.idx_q) + (f"-{j.idx_q + j.nq - 1}" if j.nq > 1 else ""),
                 str(j.idx_v),
             ]
         )
     out += _table(rows)
+    out.append("  (limits rounded inward: a value shown is within the URDF's range)")
+    if ins.efforts:
+        out += [
+            "",
+            "URDF joint limits and dynamics (torque_limit = 'urdf', joint_dynamics = 'urdf')",
+        ]
+        rows = [["joint", "effort [N m or N]", "damping", "friction"]]
+        rows += [
+            [j.name, _limit(ins.efforts[j.idx_v]), f"{ins.damping[j.idx_v]:.4g}",
+             f"{ins.friction[j.idx_v]:.4g}"]
+            for j in ins.joints
+        ]  # fmt: skip
+        out += _table(rows)
     out += [
         "",
         "link masses [kg] (one rigid body per joint: its child link and the links fixed to it)",
@@ -278,8 +301,15 @@ def format_inspection(ins: Inspection) -> str:
     return "\n".join(out)
 
 
-def _limit(value: float) -> str:
-    return "none" if not np.isfinite(value) else f"{value:.4g}"
+def _limit(value: float, toward: Callable[[float], float] | None = None) -> str:
+    """A limit to 4 significant digits ("none" if not finite), rounded with ``toward``
+    (math.ceil for a lower limit, math.floor for an upper one: inward) if given."""
+    if not np.isfinite(value):
+        return "none"
+    if toward is None or value == 0.0:
+        return f"{value:.4g}"
+    scale = 10.0 ** (math.floor(math.log10(abs(value))) - 3)
+    return f"{toward(value / scale) * scale:.4g}"
 
 
 def _table(rows: list[list[str]]) -> list[str]:

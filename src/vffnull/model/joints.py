@@ -7,9 +7,21 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["JointInfo", "describe_joint"]
+__all__ = ["NO_LIMIT", "JointInfo", "describe_joint", "model_efforts"]
 
 _AXIS = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+#: an effort or position limit of this magnitude or more counts as "no limit"
+NO_LIMIT = 1e300
+
+
+def model_efforts(model: pin.Model) -> np.ndarray:
+    """The URDF's effort limit of each joint of ``model`` [N m or N], (nv,) (a new,
+    read-only array); inf where it gives none (0, negative, or of :data:`NO_LIMIT` or more)."""
+    effort = np.array(model.effortLimit, dtype=float).copy()
+    effort[~np.isfinite(effort) | (effort <= 0.0) | (effort >= NO_LIMIT)] = np.inf
+    effort.setflags(write=False)
+    return effort
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ same :class:`~vffnull.expressions.EvaluationError`.
 
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Iterable, Mapping
 from typing import Any
@@ -59,6 +60,8 @@ MIN_RATE_HZ = 1.0
 
 #: The highest control rate [Hz].
 MAX_RATE_HZ = 100_000.0
+
+_LOG = logging.getLogger("vffnull.scenario")
 
 #: The shortest plant step ``sim.dt`` [s].
 MIN_DT = 1e-6
@@ -111,6 +114,18 @@ def check_ticks(c: Checker, duration: float, rate_hz: float) -> int:
             f"{duration:g} s is less than one control period ({1.0 / rate_hz:g} s at "
             f"controller.rate_hz = {rate_hz:g} Hz): nothing would be simulated; expected a "
             f"duration >= {1.0 / rate_hz:g} s",
+        )
+    period = 1.0 / rate_hz
+    if abs(count * period - duration) > 1e-9 * max(duration, period):
+        _LOG.warning(
+            "%s: duration = %g s is not a whole number of control periods (%g s at "
+            "controller.rate_hz = %g Hz): the run simulates %d of them, to t = %g s",
+            printable(c.source),
+            duration,
+            period,
+            rate_hz,
+            count,
+            count * period,
         )
     return count
 

@@ -146,6 +146,11 @@ def load_scenario(path: str | Path, overrides: Sequence[str] = ()) -> Scenario:
             f"load_scenario: overrides must be a list of 'KEY=VALUE' strings, got {overrides!r}"
             + (f" (write [{overrides!r}])" if isinstance(overrides, str) else "")
         )
+    if not os.fspath(path).strip():
+        raise ScenarioError(
+            "load_scenario: the scenario's name is empty; give a TOML file or a shipped "
+            "scenario's name (vffnull scenarios lists them)"
+        )
     file, note = find_scenario_file(path)
     if note is not None:
         _LOG.warning("%s", note)
@@ -196,6 +201,8 @@ def _parse_toml(text: str, source: str) -> dict[str, Any]:
         match = _LINE_RE.search(str(exc))
         at = f"line {match.group(1)}, column {match.group(2)}" if match else "unknown line"
         message = _LINE_RE.sub("", str(exc)).strip()
+        if message.startswith("Cannot overwrite a value"):  # (tomllib's words for it)
+            message += " (a key given twice in its table?)"
         raise ScenarioError(f"{where}: TOML syntax error at {at}: {message}") from exc
     except RecursionError:
         raise ScenarioError(
