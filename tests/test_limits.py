@@ -473,3 +473,14 @@ def test_a_torque_limit_above_the_urdfs_efforts_is_warned_of(
     with caplog.at_level("WARNING", logger="vffnull.control"):
         build_run(load_scenario(CASE1, ["controller.torque_limit=[500, 500, 500, 500]"]))
     assert "effort limits" not in caplog.text
+
+
+def test_a_large_error_with_the_urdfs_joint_dynamics_is_warned_of() -> None:
+    from vffnull.app.report import limit_warnings
+
+    base = {"joint_dynamics": "urdf", "max_tracking_error_after_settle_m": 0.0417}
+    (line,) = limit_warnings(base)
+    assert line.startswith("the tip error after settling reached 0.0417 m with sim.joint_dynamics")
+    assert limit_warnings(base | {"joint_dynamics": "none"}) == []
+    assert limit_warnings(base | {"max_tracking_error_after_settle_m": 2e-5}) == []
+    assert limit_warnings(base | {"max_tracking_error_after_settle_m": None}) == []

@@ -118,6 +118,13 @@ def limit_warnings(s: dict) -> list[str]:
             f"{s.get('simulated_s', 0.0):.3g} s: the tip does not follow the law meanwhile"
             f"{lost}"
         )
+    settled = s.get("max_tracking_error_after_settle_m")
+    if s.get("joint_dynamics") == "urdf" and isinstance(settled, float) and settled > 1e-3:
+        out.append(
+            f"the tip error after settling reached {settled:.3g} m with sim.joint_dynamics = "
+            "'urdf': the URDF's damping and friction act on the plant, which the law does not "
+            "model (stiffer gains reject more of them)"
+        )
     sigma = s.get("min_jacobian_singular_value")
     threshold = SingularityPolicy().threshold
     if isinstance(sigma, float) and sigma < threshold:

@@ -167,6 +167,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "error": result.error,
         "field_enabled": run.field.params.enabled,
         "joint_limits_enabled": scen.joint_limits.enabled,
+        "joint_dynamics": scen.sim.joint_dynamics,
         "obstacles": [o.name for o in run.obstacles],
         "links_without_collision": list(_links_without_collision(run)),
         "final_tracking_error_m": tick_figure(m.final_error),
