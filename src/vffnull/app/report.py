@@ -150,19 +150,29 @@ def format_summary(s: dict) -> str:
     if assembly >= 1.0:  # (a cold numba cache compiles most of the kernels there)
         compile_note += f", after {assembly:.1f} s of assembly"
     name, robot, task = printable(s["scenario"]), printable(s["robot"]), printable(s["task"])
+    rows = [
+        ("final tip error", fmt(s["final_tracking_error_m"], unit="m")),
+        (
+            f"max tip error after {s['settle_time_s']:g} s",
+            fmt(s["max_tracking_error_after_settle_m"], unit="m"),
+        ),
+        ("rms tip error", fmt(s["rms_tracking_error_m"], unit="m")),
+        ("min clearance", fmt(s["min_clearance_m"], unit="m")),
+        (
+            "max |tau|, |tau_e|",
+            f"{fmt(s['max_abs_torque_Nm'], unit='N m')}, "
+            f"{fmt(s['max_abs_field_torque_Nm'], unit='N m')}",
+        ),
+        ("max task leakage", fmt(s["max_task_leakage"], unit="m/s^2")),
+        ("outputs in", printable(s["out_dir"])),
+    ]
+    # (labels padded to the longest, at least 24 columns: a long settle time keeps a gap)
+    width = max(24, *(len(label) + 1 for label, _ in rows))
     lines = [
         f"scenario {name}: {s['status']}  ({robot}, task {task}, "
         f"{s['steps']} steps, {s['wall_time_s']:.1f} s wall{compile_note}, "
         f"x{fmt(s['real_time_factor'])} real time)",
-        f"  final tip error          {fmt(s['final_tracking_error_m'], unit='m')}",
-        f"  max tip error after {s['settle_time_s']:g} s "
-        f"{fmt(s['max_tracking_error_after_settle_m'], unit='m')}",
-        f"  rms tip error            {fmt(s['rms_tracking_error_m'], unit='m')}",
-        f"  min clearance            {fmt(s['min_clearance_m'], unit='m')}",
-        f"  max |tau|, |tau_e|       {fmt(s['max_abs_torque_Nm'], unit='N m')}, "
-        f"{fmt(s['max_abs_field_torque_Nm'], unit='N m')}",
-        f"  max task leakage         {fmt(s['max_task_leakage'], unit='m/s^2')}",
-        f"  outputs in               {printable(s['out_dir'])}",
+        *(f"  {label.ljust(width)} {value}" for label, value in rows),
     ]
     return "\n".join(lines)
 
