@@ -176,6 +176,7 @@ def test_fold_step_is_fold_and_fold_limits() -> None:
     rng = np.random.default_rng(31)
 
     class Limits:
+        names = ("j0", "j2")
         idx_q = np.array([0, 2], dtype=np.int64)
         lower = np.array([-0.5, -1.0])
         upper = np.array([0.5, 1.0])
@@ -193,3 +194,4 @@ def test_fold_step_is_fold_and_fold_limits() -> None:
 
     for f in dataclasses.fields(one.finish()):
         np.testing.assert_equal(getattr(one.finish(), f.name), getattr(two.finish(), f.name))
+    assert one.finish().joint_limit_worst_joint in ("j0", "j2")

@@ -241,7 +241,8 @@ def test_bad_plant_and_missing_mujoco(planar: Robot, monkeypatch: pytest.MonkeyP
     with pytest.raises(ScenarioError) as info:
         load_scenario(CASE1, ['sim.plant="bullet"'])
     assert str(info.value) == (
-        f"{CASE1}: sim.plant: expected one of 'pinocchio', 'mujoco', found 'bullet' (string)"
+        f"{CASE1}: override 'sim.plant=\"bullet\"': sim.plant: expected one of 'pinocchio', "
+        "'mujoco', found 'bullet' (string)"
     )
     with pytest.raises(
         ScenarioError, match=r"^sim\.plant = 'bullet'; valid: 'pinocchio', 'mujoco'$"

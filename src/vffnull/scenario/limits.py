@@ -182,7 +182,9 @@ def check_expressions(
     """
     todo = []
     for traj, jets in trajectories:
-        if traj.is_constant and type(traj) is Trajectory:
+        # (a constant obstacle centre is the obstacle's to check, with its own message)
+        constant = traj.is_constant and not traj.field.startswith("obstacles")
+        if constant and type(traj) is Trajectory:
             for expr in traj.expressions:
                 x = expr.value(0.0)
                 if not abs(x) <= bound:
