@@ -438,6 +438,48 @@ def test_saturated_time_is_that_of_the_applied_torques_and_the_joints_are_named(
     assert summary["min_joint_limit_margin_unit"] == "rad"
     free = run_scenario(load_scenario(CASE1, ["duration=0.05"])).summary
     assert free["torque_saturated_s"] == 0.0
+    # a run stopped early: its last folded tick's torque was applied (the next tick failed)
+    stopped = load_scenario(
+        CASE1,
+        ["controller.torque_limit=[1, 1e300, 1e300, 1e300]", "controller.check_gains=false",
+         "controller.Ks=1e12", "controller.Kp=1e12", "reference.position=[9e5, 1.8]",
+         "duration=0.05"],
+    )  # fmt: skip
+    early = run_scenario(stopped).summary
+    assert early["status"] == "diverged" and early["steps"] == 1
+    assert early["torque_saturated_s"] == pytest.approx(1e-3, abs=1e-15)
+    assert early["max_saturated_task_leakage"] is not None
+
+
+def test_the_joint_named_is_the_one_of_the_figure() -> None:
+    """Unequal torque limits: the largest ratio to case 1's 1000 N m efforts is the joint with
+    the largest limit that saturates; the worst margin's joint is the one nearest a limit."""
+    s = load_scenario(CASE1, ["controller.torque_limit=[1, 1, 7, 1]", "duration=0.02"])
+    summary = run_scenario(s).summary
+    assert summary["max_torque_ratio"] == pytest.approx(7e-3)
+    assert summary["max_torque_ratio_joint"] == "joint3"
+    q = np.array(summary_q0(s))
+    lim = JointLimits.from_robot(build_run(s).robot)
+    nearest = lim.names[int(np.argmin(lim.margins(q)))]
+    assert summary["min_joint_limit_margin_joint"] == nearest
+
+
+def summary_q0(s: object) -> list[float]:
+    """A scenario's q0 as the run takes it (robot.q0 of its raw dictionary)."""
+    return list(s.raw["robot"]["q0"])  # type: ignore[attr-defined]
+
+
+def test_a_joint_beyond_its_limit_only_at_the_last_tick_is_still_said() -> None:
+    from vffnull.app.report import limit_warnings
+
+    (line,) = limit_warnings(
+        {"joint_limit_violation_s": 0.0, "min_joint_limit_margin": -7.4e-4,
+         "min_joint_limit_margin_joint": "joint4", "min_joint_limit_margin_unit": "rad"}
+    )  # fmt: skip
+    assert line.startswith(
+        "a joint was beyond its URDF limits at the run's last tick, the farthest 'joint4', by "
+        "0.00074 rad"
+    )
 
 
 def test_a_divergence_at_a_limit_names_the_joint_limit_term() -> None:

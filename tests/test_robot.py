@@ -653,3 +653,15 @@ def test_a_task_direction_the_chain_cannot_move_is_refused(task: str, missing: s
     check_message(info, f"no joint of the chain moves the tip along {missing}", "('xy')")
     assert info.value.argument == "task"
     load_robot(PLANAR_URDF, "ee", "xy")  # (and the directions it moves are fine)
+
+
+def test_a_folder_named_like_a_robot_does_not_shadow_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A folder "panda" in the current folder (a run's --out panda, say) is not a URDF: the
+    name still loads example-robot-data's Panda (it gave "no such URDF file")."""
+    (tmp_path / "panda").mkdir()
+    monkeypatch.chdir(tmp_path)
+    robot = load_robot("panda", "panda_hand", "xyz")
+    assert robot.nv == 7 and robot.urdf.name == "panda.urdf"
+    assert robot.urdf.parent != tmp_path / "panda"

@@ -94,7 +94,9 @@ def limit_warnings(s: dict) -> list[str]:
         )
     beyond = s.get("joint_limit_violation_s")
     margin = s.get("min_joint_limit_margin")
-    if isinstance(beyond, float) and beyond > 0.0 and isinstance(margin, float):
+    # (a joint beyond its limit only at the run's last tick, whose interval is not run, has a
+    # negative margin and no time beyond: the margin decides)
+    if isinstance(beyond, float) and isinstance(margin, float) and margin < 0.0:
         advice = (
             "the joint-limit term did not hold them: raise [joint_limits] gain or margin; a "
             "limit the task itself needs cannot be kept"
@@ -108,7 +110,8 @@ def limit_warnings(s: dict) -> list[str]:
             if isinstance(joint, str)
             else f"by up to {-margin:.3g} {unit}"
         )
-        out.append(f"a joint was beyond its URDF limits for {beyond:.3g} s, {how_far} ({advice})")
+        when = f"for {beyond:.3g} s" if beyond > 0.0 else "at the run's last tick"
+        out.append(f"a joint was beyond its URDF limits {when}, {how_far} ({advice})")
     saturated = s.get("torque_saturated_s")
     if isinstance(saturated, float) and saturated > 0.0:
         leak = s.get("max_saturated_task_leakage")

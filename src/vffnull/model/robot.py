@@ -198,10 +198,12 @@ def resolve_urdf(
     text = os.fspath(source)
     dirs = [Path(p).resolve() for p in package_dirs]
     path = Path(text)
-    shipped = None if path.exists() else find_shipped_robot(text)
+    # (a folder is never a URDF: a folder "panda" in the current folder, such as a run's
+    # output, does not shadow the robot of that name)
+    shipped = None if path.is_file() else find_shipped_robot(text)
     if shipped is not None:
         path = shipped
-    if path.suffix.lower() in (".urdf", ".xml") or path.exists() or os.sep in text:
+    if path.suffix.lower() in (".urdf", ".xml") or path.is_file() or os.sep in text:
         path = path.resolve()
         dirs += list(path.parents)[:4]  # (its folder and three parents)
         try:

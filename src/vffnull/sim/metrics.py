@@ -40,13 +40,13 @@ class RunMetrics:
             [rad or m] over the ticks and the limited joints, negative beyond it (inf without
             limited joints or ticks).
         joint_limit_violation_s: Time with some joint beyond a limit [s]: the ticks beyond
-            one times the period, but the last tick, whose interval the run does not cover.
+            one times the period, but a last tick whose interval the run does not cover.
         max_torque_ratio: max over the ticks and the joints with an effort limit of
             |tau_i| / effort_i, tau the applied torque (NaN without such joints).
-        torque_saturated_s: Time with a saturated torque [s] (the saturated ticks but the last,
-            whose torque is never applied, times the period).
+        torque_saturated_s: Time with a saturated torque [s] (the saturated ticks whose torque
+            the plant ran with, times the period).
         max_saturated_leakage: max |J M^-1 (tau - tau_task)| [m/s^2] over the saturated
-            ticks (NaN if none).
+            ticks (NaN if the saturated time is 0).
         joint_limit_worst_joint: The joint of ``min_joint_limit_margin`` (None without it).
         torque_ratio_joint: The joint of ``max_torque_ratio`` (None without it).
     """
@@ -211,8 +211,15 @@ class RunningMetrics:
         """Ticks folded in so far."""
         return int(self._acc[0])
 
-    def finish(self) -> RunMetrics:
-        """The metrics so far, as an immutable record."""
+    def finish(self, last_applied: bool = True) -> RunMetrics:
+        """The metrics so far, as an immutable record.
+
+        Args:
+            last_applied: Whether the plant ran with the last folded tick's torque (False for
+                a completed run's last tick, and for a tick whose run stopped before its plant
+                step): its period then counts in neither the saturated time nor the time
+                beyond a limit, the run not covering it.
+        """
         values = dict(zip(_ENTRIES, self._acc.tolist(), strict=True))
         if values["max_error_after_settle"] < 0.0:
             values["max_error_after_settle"] = float("nan")
@@ -221,8 +228,8 @@ class RunningMetrics:
         margin, beyond, ratio, saturated, leak, worst, ratio_joint, last_beyond, last_saturated = (
             self._limits_acc.tolist()
         )
-        # (the last tick's interval is not run: its torque is never applied)
-        beyond, saturated = beyond - last_beyond, saturated - last_saturated
+        if not last_applied:  # (its interval is not run)
+            beyond, saturated = beyond - last_beyond, saturated - last_saturated
         return RunMetrics(
             settle_time=self.settle_time,
             ticks=int(values.pop("ticks")),
@@ -232,7 +239,7 @@ class RunningMetrics:
             joint_limit_violation_s=beyond * self.period,
             max_torque_ratio=ratio if self._has_effort else np.nan,
             torque_saturated_s=saturated * self.period,
-            max_saturated_leakage=leak if saturated + last_saturated else np.nan,
+            max_saturated_leakage=leak if saturated else np.nan,
             joint_limit_worst_joint=_name(self._limited_names, worst),
             torque_ratio_joint=(
                 _name(self._joint_names, ratio_joint) if self._has_effort else None

@@ -195,6 +195,7 @@ def simulate(
     t = 0.0
     first_tick_end = None
     kept: tuple[float, np.ndarray, np.ndarray, ControllerStep, bool] | None = None
+    applied = True  # whether the plant ran with the last folded tick's torque
     try:
         for k in range(n_ticks + 1):
             t = k * control_period
@@ -232,6 +233,7 @@ def simulate(
             max_tau = metrics.fold_step(
                 t, torque.e, tau, tau_e, step.leakage, sigma, q, step.saturation
             )
+            applied = False  # (until the plant has run with this tick's torque)
             if not math.isfinite(max_tau):
                 bad = [robot.joint_names[i] for i in np.flatnonzero(~np.isfinite(tau))]
                 raise DivergenceError(
@@ -259,6 +261,7 @@ def simulate(
                 break
             for j in range(substeps):
                 q, v = sim_plant.step(t + j * h, q, v, tau, h, check=False)
+            applied = True
             if first_tick_end is None:
                 first_tick_end = time.perf_counter()
             # (a non-finite plant state stops the next controller step, which checks q and v)
@@ -281,7 +284,7 @@ def simulate(
     first = (first_tick_end if first_tick_end is not None else end) - start
     return SimulationResult(
         series=log.series(),
-        metrics=metrics.finish(),
+        metrics=metrics.finish(last_applied=applied),
         status=status,
         error=error,
         ticks=metrics.ticks,
