@@ -58,7 +58,10 @@ def test_a_run_stopped_at_its_first_tick_says_why_it_has_no_figures(tmp_path: Pa
         (["run", "sweep_case1"], "this is a sweep file"),
         (["demo", "--out", ""], "--out '': the folder name is empty"),
         (["bench", "--calls", "99999999999999"], "--calls must be in [1, 1,000,000]"),
-        (["survey", "--robots", "panda", "--duration", "-1"], "--duration must be a finite"),
+        (
+            ["survey", "--robots", "panda", "--duration", "-1"],
+            "argument --duration: expected a number of seconds > 0",
+        ),
         (["survey", "--robots", ",,"], "--robots ',,': no robot given"),
         (["inspect", "planar_4dof", "--tip", "ee", "--lock", "joint3=nan"], "a locked value is"),
     ],
@@ -86,7 +89,9 @@ def test_inspect_refuses_lock_and_task_mistakes(capsys) -> None:  # type: ignore
         assert len(err) == 1 and fragment in err[0], err
 
 
-@pytest.mark.parametrize("text", ["1_0", "٠.٢", "inf", "0x10", "1e", ""])
+@pytest.mark.parametrize(
+    "text", ["1_0", "٠.٢", "inf", "0x10", "1e", "", "1e400", "1e-400", "-1", "0"]
+)
 def test_duration_takes_plain_decimal_numbers_only(text: str) -> None:
     """Python's float() reads '1_0' as 10 and other scripts' digits as numbers: a mistyped
     --duration is refused instead, naming the option; plain numbers pass."""

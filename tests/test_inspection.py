@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 
 import pinocchio as pin
@@ -57,6 +58,18 @@ def test_planar(planar: Robot) -> None:
     # (limits rounded inward: -pi and pi shown as -3.141 and 3.141, values q0 may take)
     expected = ["joint4", "revolute", "(0, 0, 1)", "-3.141", "3.141", "rad", "3", "3"]
     assert row(chain, "4")[1:] == expected
+    from vffnull.model.inspection import _limit
+
+    # (a value 4 digits hold is shown as it is, not one step inward: 0.3, not 0.2999)
+    assert [_limit(0.3, math.floor), _limit(-0.7, math.ceil), _limit(0.04, math.floor)] == [
+        "0.3",
+        "-0.7",
+        "0.04",
+    ]
+    assert [_limit(0.820304748437, math.ceil), _limit(5.46288055874, math.floor)] == [
+        "0.8204",
+        "5.462",
+    ]
     dynamics = section(text, "URDF joint limits and dynamics")
     assert row(dynamics, "joint4") == ["joint4", "1000", "0", "0"]
     assert ins.efforts == (1000.0,) * 4

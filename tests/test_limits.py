@@ -492,8 +492,8 @@ def test_a_divergence_at_a_limit_names_the_joint_limit_term() -> None:
     summary = run_scenario(load_scenario(z1, [*stiff, "duration=2"])).summary
     assert summary["status"] == "diverged"
     assert "the velocity of joint 'joint4' blew up first" in summary["error"]
-    assert "within the joint-limit term's zone (0.01 from its limit)" in summary["error"]
-    assert "1.5 gain / margin = 1.5e+07: lower joint_limits.gain" in summary["error"]
+    assert "within the joint-limit term's zone (0.01 rad or m from its limit)" in summary["error"]
+    assert "1.5 gain / margin = 1.5e+07 N m/rad or N/m: lower joint_limits.gain" in summary["error"]
     held = run_scenario(load_scenario(z1, ["joint_limits.enabled=true"])).summary
     assert held["status"] == "ok" and held["min_joint_limit_margin"] > 0.0
     free = run_scenario(load_scenario(z1)).summary

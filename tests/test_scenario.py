@@ -882,5 +882,23 @@ def test_paths_forces_and_f_max_beyond_their_range_are_refused_at_load() -> None
     for overrides, match in cases:
         with pytest.raises(ScenarioError, match=match):
             load_scenario(case1, overrides)
+    # a moving path's constant coordinates too
+    for partly in (
+        'reference.position=[1e300, "1.8 + 0.1*t"]',
+        'external_force.force=[1e300, "0*t", 0]',
+        'obstacles.0.position=[1e300, "2.1 - sin(t - 1)", 0.0]',
+    ):
+        with pytest.raises(ScenarioError, match=r"\[0\]: expression '1e\+300' .* beyond ±1e\+06"):
+            load_scenario(case1, [partly])
     # within the range: loads
     load_scenario(case1, ['obstacles.0.position=[1.8, "2.1 + 9e4*t", 0.0]', "field.f_max=1e9"])
+
+
+def test_a_mistake_of_the_file_keeps_its_message_beside_an_override(tmp_path: Path) -> None:
+    """An override of another key does not take the blame for the file's own mistake."""
+    path = tmp_path / "s.toml"
+    path.write_text(VALID_TOML.replace("eta0 = ", "eta0 = -1 # ", 1), encoding="utf-8")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path, ["field.gamma=0.1"])
+    assert str(info.value).startswith(f"{path}: field.eta0:"), str(info.value)
+    assert "override" not in str(info.value)

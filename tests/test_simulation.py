@@ -392,7 +392,7 @@ def test_a_divergence_after_one_tick_says_what_its_torque_was_made_of(planar: Ro
     text = watch.explain()
     j = int(np.argmax(np.abs(step.tau)))
     assert text.startswith(
-        f"after one tick (t = 0.0000 s), whose torque reached {abs(step.tau[j]):.3g} N m at "
-        f"joint {planar.joint_names[j]!r}"
+        f"after one tick (t = 0.0000 s), whose law's torque reached {abs(step.tau[j]):.3g} N m "
+        f"at joint {planar.joint_names[j]!r}; the largest part there: "
     ), text
     assert text.endswith("from the null-space term 'field'"), text

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 
@@ -32,12 +33,14 @@ _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 
 
 def seconds(text: str) -> float:
-    """A --duration: a plain decimal number [s] (argparse names the option when it fails)."""
-    if not _NUMBER.fullmatch(text.strip()):
+    """A --duration: a plain decimal number > 0 [s] (argparse names the option when it
+    fails)."""
+    value = float(text) if _NUMBER.fullmatch(text.strip()) else math.nan
+    if not (math.isfinite(value) and value > 0.0):  # (1e400 reads as inf, 1e-400 as 0)
         raise argparse.ArgumentTypeError(
-            f"expected a number of seconds such as 2 or 0.5, found {printable(repr(text))}"
+            f"expected a number of seconds > 0 such as 2 or 0.5, found {printable(repr(text))}"
         )
-    return float(text)
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vffnull.dynamics.terms import TermsComputer
+from vffnull.model.joints import POSITION_UNITS
 from vffnull.model.meshes import links_without_collision
 
 if TYPE_CHECKING:
@@ -51,7 +52,7 @@ def _unit(run: Run, joint: str | None) -> str | None:
     if joint is None:
         return None
     kinds = {j.name: j.kind for j in run.robot.joints}
-    return "m" if kinds.get(joint) == "prismatic" else "rad"
+    return POSITION_UNITS.get(kinds.get(joint, ""), "rad")
 
 
 def _links_without_collision(run: Run) -> tuple[str, ...]:

@@ -23,7 +23,7 @@ import pinocchio as pin
 from vffnull.errors import ModelError
 from vffnull.model.chains import default_tip
 from vffnull.model.description import UrdfDescription, read_description
-from vffnull.model.joints import JointInfo, model_efforts
+from vffnull.model.joints import POSITION_UNITS, JointInfo, model_efforts
 from vffnull.model.robot import Robot, resolve_urdf
 
 __all__ = [
@@ -37,7 +37,7 @@ __all__ = [
     "format_inspection",
 ]
 
-_UNITS = {"revolute": "rad", "continuous": "rad", "prismatic": "m"}
+_UNITS = POSITION_UNITS
 
 
 @dataclass(frozen=True)
@@ -253,9 +253,12 @@ def format_inspection(ins: Inspection) -> str:
     if ins.efforts:
         out += [
             "",
-            "URDF joint limits and dynamics (torque_limit = 'urdf', joint_dynamics = 'urdf')",
+            "URDF joint limits and dynamics (controller.torque_limit = 'urdf', "
+            "sim.joint_dynamics = 'urdf')",
         ]
-        rows = [["joint", "effort [N m or N]", "damping", "friction"]]
+        rows = [
+            ["joint", "effort [N m or N]", "damping [N m s/rad or N s/m]", "friction [N m or N]"]
+        ]
         rows += [
             [j.name, _limit(ins.efforts[j.idx_v]), f"{ins.damping[j.idx_v]:.4g}",
              f"{ins.friction[j.idx_v]:.4g}"]
@@ -306,10 +309,17 @@ def _limit(value: float, toward: Callable[[float], float] | None = None) -> str:
     (math.ceil for a lower limit, math.floor for an upper one: inward) if given."""
     if not np.isfinite(value):
         return "none"
+    shown = f"{value:.4g}"
     if toward is None or value == 0.0:
-        return f"{value:.4g}"
+        return shown
+    # (a value that 4 digits hold, or rounded inward already, is shown as it is: 0.3 stays
+    # 0.3, not 0.2999 from an inexact division)
+    if (toward is math.floor and float(shown) <= value) or (
+        toward is math.ceil and float(shown) >= value
+    ):
+        return shown
     scale = 10.0 ** (math.floor(math.log10(abs(value))) - 3)
-    return f"{toward(value / scale) * scale:.4g}"
+    return f"{toward(round(value / scale, 6)) * scale:.4g}"
 
 
 def _table(rows: list[list[str]]) -> list[str]:

@@ -7,12 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["NO_LIMIT", "JointInfo", "describe_joint", "model_efforts"]
+__all__ = ["NO_LIMIT", "POSITION_UNITS", "JointInfo", "describe_joint", "model_efforts"]
 
 _AXIS = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 #: an effort or position limit of this magnitude or more counts as "no limit"
 NO_LIMIT = 1e300
+#: the unit of each joint kind's position
+POSITION_UNITS = {"revolute": "rad", "continuous": "rad", "prismatic": "m"}
 
 
 def model_efforts(model: pin.Model) -> np.ndarray:

@@ -182,14 +182,16 @@ def check_expressions(
     """
     todo = []
     for traj, jets in trajectories:
-        # (a constant obstacle centre is the obstacle's to check, with its own message)
-        constant = traj.is_constant and not traj.field.startswith("obstacles")
-        if constant and type(traj) is Trajectory:
+        # (every constant coordinate once, a moving path's too; a constant obstacle centre is
+        # the obstacle's to check, with its own message)
+        whole_obstacle = traj.is_constant and traj.field.startswith("obstacles")
+        if type(traj) is Trajectory and not whole_obstacle:
             for expr in traj.expressions:
-                x = expr.value(0.0)
-                if not abs(x) <= bound:
-                    raise beyond_bound(expr, 0.0, x, bound).with_source(traj.source)
-        elif not traj.is_constant:
+                if expr.is_constant:
+                    x = expr.value(0.0)
+                    if not abs(x) <= bound:
+                        raise beyond_bound(expr, 0.0, x, bound).with_source(traj.source)
+        if not traj.is_constant:
             todo.append((traj, jets))
     if not todo:
         return

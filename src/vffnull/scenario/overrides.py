@@ -143,14 +143,12 @@ def apply_overrides(
     for override in overrides:
 
         def fail(message: str, override: str = override) -> ScenarioError:
-            long = isinstance(override, str) and len(override) > 200
-            shown = override[:150] + "..." if long else override
-            return ScenarioError(printable(f"{source}: override {shown!r}: {message}"))
+            return ScenarioError(printable(f"{source}: override {_shown(override)!r}: {message}"))
 
         if not isinstance(override, str) or "=" not in override:
             raise fail("expected KEY=VALUE (such as 'field.gamma=0'), found no '='")
         key, _, text = override.partition("=")
-        parts = [p.strip() for p in key.strip().split(".")]
+        parts = _key_parts(override)
         if not key.strip() or any(not p for p in parts):
             raise fail(f"expected a dotted key path before '=', found {key.strip()!r}")
         _set(out, parts, _parse_value(text.strip(), fail), fail)
@@ -172,9 +170,18 @@ def blame_override(message: str, overrides: Sequence[str], source: str) -> str |
     for override in reversed(overrides):
         if not isinstance(override, str) or "=" not in override:
             continue
-        key = ".".join(p.strip() for p in override.partition("=")[0].strip().split("."))
+        key = ".".join(_key_parts(override))
         if key and (path == key or path.startswith(key + ".")):
-            long = len(override) > 200
-            shown = override[:150] + "..." if long else override
-            return printable(f"{source}: override {shown!r}: {rest}")
+            return printable(f"{source}: override {_shown(override)!r}: {rest}")
     return None
+
+
+def _key_parts(override: str) -> list[str]:
+    """The parts of an override's dotted key path, each stripped (``"a. b=1"``: a, b)."""
+    return [p.strip() for p in override.partition("=")[0].strip().split(".")]
+
+
+def _shown(override: object) -> object:
+    """An override as messages quote it: cut to 150 characters beyond 200."""
+    long = isinstance(override, str) and len(override) > 200
+    return override[:150] + "..." if long else override  # type: ignore[index]

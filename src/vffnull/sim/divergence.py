@@ -176,18 +176,25 @@ class DivergenceWatch:
         return text
 
     def _one_tick(self, tick: _Tick) -> str:
-        """After one tick: its largest torque, and the part that made most of it (the task's,
-        or a null-space term's share)."""
+        """After one tick: the law's largest torque (before any torque limit), and its largest
+        part at that joint (the task's, or a null-space term's share)."""
         names = self.controller.robot.joint_names
-        j = int(np.argmax(np.abs(tick.tau)))
         torque = tick.torque
-        parts = {"the task part g + J^T F_x": float(abs(torque.tau_task[j]))}
+        law_tau = torque.tau
+        j = int(np.argmax(np.abs(law_tau)))
+        parts = {"the task part (tau_task)": float(abs(torque.tau_task[j]))}
         for name, share in zip(torque.term_names, torque.tau_terms, strict=True):
             parts[f"the null-space term {name!r}"] = float(abs(share[j]))
         biggest = max(parts, key=lambda k: parts[k])
+        limited = (
+            ""
+            if tick.tau is law_tau or np.array_equal(tick.tau, law_tau)
+            else (f", {abs(tick.tau[j]):.3g} N m once saturated")
+        )
         return (
-            f"after one tick (t = {tick.t:.4f} s), whose torque reached {abs(tick.tau[j]):.3g} "
-            f"N m at joint {names[j]!r}, {parts[biggest]:.3g} N m of it from {biggest}"
+            f"after one tick (t = {tick.t:.4f} s), whose law's torque reached "
+            f"{abs(law_tau[j]):.3g} N m at joint {names[j]!r}{limited}; the largest part there: "
+            f"{parts[biggest]:.3g} N m from {biggest}"
         )
 
     def _near_a_limit(self, ticks: list[_Tick], joint: int) -> str:
@@ -207,9 +214,10 @@ class DivergenceWatch:
                 return ""
             stiffness = float(term.max_stiffness()[joint, joint])
             return (
-                f"; it was within the joint-limit term's zone ({zone:.3g} from its limit) from "
-                f"t = {inside[0].t:.4f} s, where the term's stiffness reaches 1.5 gain / margin "
-                f"= {stiffness:.3g}: lower joint_limits.gain or widen joint_limits.margin"
+                f"; it was within the joint-limit term's zone ({zone:.3g} rad or m from its "
+                f"limit) from t = {inside[0].t:.4f} s, where the term's stiffness reaches 1.5 "
+                f"gain / margin = {stiffness:.3g} N m/rad or N/m: lower joint_limits.gain or "
+                "widen joint_limits.margin"
             )
         return ""
 
