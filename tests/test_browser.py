@@ -166,6 +166,9 @@ def test_replay_works_without_network(chromium_exe: str, tmp_path: Path) -> None
     )
     assert 'data-vff-status="ready"' in dom
     assert "t = 0.50 s" in dom
+    # a time that is not a number seeks to the start (it showed "t = NaN s")
+    dom = dump_dom(page.as_uri() + "#t=abc", budget_ms=3000)
+    assert "t = 0.00 s / 1.00 s (paused)" in dom and "t = NaN" not in dom
 
 
 def test_live_viewer_page(chromium_exe: str, tmp_path: Path) -> None:

@@ -340,11 +340,17 @@ def write_outputs(
             from vffnull.viz.plots import render_figures
 
             try:
+                # (a run that did not end well says so on every figure)
+                ended = (
+                    f" ({result.status} at t = {result.sim_time:.3f} s)"
+                    if result.status != "ok"
+                    else ""
+                )
                 figures = render_figures(
                     series,
                     task_axes=run.robot.task.axes,
                     eta0=run.field.params.eta0,
-                    title=run.scenario.name,
+                    title=run.scenario.name + ended,
                 )
             except VffnullError as exc:
                 summary["figures_error"] = str(exc)

@@ -159,7 +159,7 @@ def compute_summary(run: Run, result: SimulationResult) -> dict[str, Any]:
         "task_dim": run.robot.task.dim,
         "redundancy": run.robot.redundancy,
         "duration_s": scen.duration,
-        "simulated_s": result.sim_time,
+        "simulated_s": round(result.sim_time, 9),  # (k times the period: no float tail)
         "control_rate_hz": scen.controller.rate_hz,
         "plant_dt_s": scen.sim.dt,
         "plant": scen.sim.plant,

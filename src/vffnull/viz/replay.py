@@ -293,7 +293,9 @@ _PAGE_JS = r"""
   function simTime() { return info.t0 + (seekTime !== null ? seekTime : animTime()); }
   function seek(t) {
     var a = viewer.animator;
-    var rel = Math.max(0, Math.min(info.duration, Number(t) - info.t0));
+    var x = Number(t);
+    if (!isFinite(x)) { x = info.t0; }  // (a time that is not a number: the start)
+    var rel = Math.max(0, Math.min(info.duration, x - info.t0));
     a.pause();
     a.seek(rel);
     a.display_progress(rel);

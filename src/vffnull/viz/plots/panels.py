@@ -193,9 +193,10 @@ def _plot_clearance(ax: Axes, s: _Series, eta0: float | None) -> None:
         ax.plot(s.t, np.where(finite[:, k], s.clearance[:, k], np.nan), label=name)
         count += 1
     if eta0 is not None and math.isfinite(eta0):
-        ax.axhline(eta0, color="tab:orange", linestyle="--", label="eta0 (field range)")
+        # (reference lines in black and gray: the links' curves take the colour cycle)
+        ax.axhline(eta0, color="0.35", linestyle="--", label="eta0 (field range)")
         count += 1
-    ax.axhline(0.0, color="red", linestyle=":", linewidth=2.0, label="contact")
+    ax.axhline(0.0, color="black", linestyle=":", linewidth=2.0, label="contact")
     _legend(ax, count + 1)
 
 
