@@ -83,7 +83,10 @@ def _neighbours(faces: np.ndarray) -> dict[int, list[int]]:
 
 def test_hulls_are_lower_bounds_on_every_example_robot_data_mesh(meshes: list[RobotMesh]) -> None:
     """Every distinct collision mesh (file and scale) of every URDF that loads: the hull's
-    distance is at most the nearest vertex's and the exact mesh distance (+1e-9 m)."""
+    distance is at most the nearest vertex's and the exact mesh distance (+1e-8 m: the
+    exact distance is GJK's over the mesh's triangles, which varies by about 1e-9 m from one
+    process to another, with the memory alignment of Eigen's arrays; the defects this test
+    guards against were 0.1-0.6 m)."""
     files = {Path(m.raw.meshPath).name for m in meshes}
     assert len(meshes) > 300 and {"forearm.stl", "upperarm.stl", "LWristPitch.dae"} <= files
     failures, refused = [], []
@@ -97,7 +100,7 @@ def test_hulls_are_lower_bounds_on_every_example_robot_data_mesh(meshes: list[Ro
         d = sample_distances(m.clean, hull.geometry, rng, 6)
         above_vertex = float(np.max(d.shape - d.vertex))
         above_mesh = float(np.max(d.shape - d.mesh))
-        if above_vertex > 1e-9 or above_mesh > 1e-9:
+        if above_vertex > 1e-9 or above_mesh > 1e-8:
             failures.append((m.robot, m.link, above_vertex, above_mesh))
     assert not failures, failures
     assert len(refused) <= 1, refused  # centauro's pelvis (a vertex of 566 edges)
