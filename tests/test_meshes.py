@@ -84,9 +84,8 @@ def _neighbours(faces: np.ndarray) -> dict[int, list[int]]:
 def test_hulls_are_lower_bounds_on_every_example_robot_data_mesh(meshes: list[RobotMesh]) -> None:
     """Every distinct collision mesh (file and scale) of every URDF that loads: the hull's
     distance is at most the nearest vertex's and the exact mesh distance (+1e-8 m: the
-    exact distance is GJK's over the mesh's triangles, which varies by about 1e-9 m from one
-    process to another, with the memory alignment of Eigen's arrays; the defects this test
-    guards against were 0.1-0.6 m)."""
+    exact distance is GJK's over the mesh's triangles, which came out 1.1e-9 m apart in two
+    processes on the same inputs; the defects this test guards against were 0.1-0.6 m)."""
     files = {Path(m.raw.meshPath).name for m in meshes}
     assert len(meshes) > 300 and {"forearm.stl", "upperarm.stl", "LWristPitch.dae"} <= files
     failures, refused = [], []
