@@ -19,7 +19,8 @@ def fold_limits(acc, q, tau, idx_q, lower, upper, inv_effort, saturated, saturat
     ticks with a saturated torque, max leakage |J M^-1 (tau - tau_task)| over those ticks,
     the limited joint (index into idx_q) of that min distance, the joint of that max ratio
     (-1 while none), whether this tick had a joint beyond a limit, whether it was saturated
-    (1 or 0: the last tick's torque is never applied, so its time is taken off the run's)).
+    (1 or 0: a last tick the plant did not run with is taken off the run's times, see
+    :meth:`vffnull.sim.metrics.RunningMetrics.finish`)).
 
     Args:
         acc: The accumulator, (9,).
