@@ -79,8 +79,9 @@ MAX_FILE_BYTES = 1_000_000
 #: The most times at which each expression is checked before a run.
 MAX_CHECK_SAMPLES = 4001
 
-#: The largest coordinate of a path (the reference's [m], an obstacle's [m], the field's
-#: limit) and component of an external force [N], checked before a run at the sampled times.
+#: The largest coordinate of a path (the reference's, an obstacle's [m]: the field's own bound
+#: on positions) and component of an external force [N], checked before a run at the sampled
+#: times.
 PATH_MAX = POSITION_MAX
 
 
