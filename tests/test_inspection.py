@@ -70,6 +70,12 @@ def test_planar(planar: Robot) -> None:
         "0.8204",
         "5.462",
     ]
+    from vffnull.model.inspection import _links
+
+    # (a body of many links names as many as fit in about 60 characters: pr2's torso has 45)
+    many = [f"link_{k:02d}" for k in range(45)]
+    assert _links(many) == ", ".join(many[:6]) + ", ... (39 more)"
+    assert _links(["a", "b"]) == "a, b" and _links([]) == "-"
     dynamics = section(text, "URDF joint limits and dynamics")
     assert row(dynamics, "joint4") == ["joint4", "1000", "0", "0"]
     assert ins.efforts == (1000.0,) * 4

@@ -252,5 +252,5 @@ def test_bad_plant_and_missing_mujoco(planar: Robot, monkeypatch: pytest.MonkeyP
     with pytest.raises(ScenarioError) as info:
         make_plant("mujoco", planar)
     assert str(info.value) == (
-        "sim.plant = 'mujoco' needs MuJoCo, which is not installed: pip install vffnull[mujoco]"
+        "sim.plant = 'mujoco' needs MuJoCo, which is not installed: pip install 'vffnull[mujoco]'"
     )

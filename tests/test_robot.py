@@ -665,3 +665,18 @@ def test_a_folder_named_like_a_robot_does_not_shadow_it(
     robot = load_robot("panda", "panda_hand", "xyz")
     assert robot.nv == 7 and robot.urdf.name == "panda.urdf"
     assert robot.urdf.parent != tmp_path / "panda"
+
+
+def test_a_negative_link_mass_is_refused_naming_the_link(tmp_path: Path) -> None:
+    """A negative <mass> made the mass matrix 'singular (smallest eigenvalue -4e91)' with the
+    body called massless; it is refused as what it is, naming the joint and its links."""
+    text = (ROOT / "robots" / "planar_4dof.urdf").read_text(encoding="utf-8")
+    masses = [i for i in range(len(text)) if text.startswith('<mass value="1"/>', i)]
+    assert len(masses) == 4
+    k = masses[2]
+    text = text[:k] + '<mass value="-0.8"/>' + text[k + len('<mass value="1"/>') :]
+    path = write(tmp_path, "negative.urdf", text)
+    with pytest.raises(
+        ModelError, match=r"body after joint 'joint3' \(links link3\) has a negative mass, -0.8 kg"
+    ):
+        load_robot(path, "ee", "xy")

@@ -54,9 +54,11 @@ def inspect_command(args: argparse.Namespace) -> int:
             "inspect: --task '' is empty; give distinct letters of 'xyz' (such as xy or xyz), "
             "or leave --task out"
         )
+    from vffnull.app.folders import package_folders
     from vffnull.model.inspection import compute_inspection, format_inspection
     from vffnull.model.robot import load_robot
 
+    args.package_dir = list(package_folders(args.package_dir))
     tip = args.tip
     if tip is None:
         from vffnull.model.inspection import compute_default_tip

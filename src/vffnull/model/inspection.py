@@ -270,7 +270,7 @@ def format_inspection(ins: Inspection) -> str:
         "link masses [kg] (one rigid body per joint: its child link and the links fixed to it)",
     ]
     rows = [["joint", "links", "mass"]]
-    rows += [[b.joint, ", ".join(b.links) or "-", f"{b.mass:.4g}"] for b in ins.bodies]
+    rows += [[b.joint, _links(b.links), f"{b.mass:.4g}"] for b in ins.bodies]
     out += _table(rows)
     out.append(f"  moving mass {ins.moving_mass:.4g} kg; fixed to the base {ins.base_mass:.4g} kg")
     out += ["", f"frames ({len(ins.frames)})"]
@@ -302,6 +302,20 @@ def format_inspection(ins: Inspection) -> str:
     else:
         out.append("  none: the force field sees no link of this robot")
     return "\n".join(out)
+
+
+def _links(links: Sequence[str], width: int = 60) -> str:
+    """A body's links, as many named as fit in about ``width`` characters (a torso of 45
+    links would widen the table to a thousand columns)."""
+    if not links:
+        return "-"
+    named: list[str] = []
+    for link in links:
+        if named and len(", ".join([*named, link])) > width:
+            break
+        named.append(link)
+    rest = len(links) - len(named)
+    return ", ".join(named) + (f", ... ({rest} more)" if rest else "")
 
 
 def _limit(value: float, toward: Callable[[float], float] | None = None) -> str:

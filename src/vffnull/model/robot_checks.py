@@ -45,8 +45,19 @@ def check_mass_matrix(
     """Raise if the mass matrix is singular at any of ``configurations`` (each (nq,)).
 
     Raises:
-        ModelError: Naming the massless bodies, if any.
+        ModelError: A body of negative mass (naming its links), or a singular mass matrix
+            (naming the massless bodies, if any).
     """
+    negative = [j for j in range(1, model.njoints) if model.inertias[j].mass < 0.0]
+    if negative:
+        j = negative[0]
+        links = [
+            f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == j
+        ]
+        raise ModelError(
+            f"{path}: the body after joint {model.names[j]!r} (links {', '.join(links)}) has a "
+            f"negative mass, {model.inertias[j].mass:.4g} kg; a URDF <mass value> must be >= 0"
+        )
     data = model.createData()
     for q in configurations:
         M = pin.crba(model, data, q)

@@ -343,9 +343,9 @@ class Scenario:
         for folder in folders:
             path = Path(folder).expanduser().resolve()
             if not path.is_dir():
+                what = "is not a folder" if path.exists() else "no such folder"
                 raise ScenarioError(
-                    f"--package-dir {os.fspath(folder)!r}: no such folder "
-                    f"(resolved to {str(path)!r})"
+                    f"--package-dir {os.fspath(folder)!r}: {what} (resolved to {str(path)!r})"
                 )
             added.append(path)
         if not added:

@@ -53,7 +53,8 @@ def import_mujoco() -> Any:
         import mujoco
     except ImportError as exc:
         raise ScenarioError(
-            "sim.plant = 'mujoco' needs MuJoCo, which is not installed: pip install vffnull[mujoco]"
+            "sim.plant = 'mujoco' needs MuJoCo, which is not installed: "
+            "pip install 'vffnull[mujoco]'"
         ) from exc
     return mujoco
 
@@ -91,8 +92,9 @@ class MujocoPlant:
             why = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
             if "inertia" in why:  # (of a moving link: a static link's inertia is dropped)
                 why += (
-                    "; that link's inertia in the URDF is not a physical one, which Pinocchio "
-                    'takes as it is and MuJoCo refuses: use sim.plant = "pinocchio"'
+                    "; MuJoCo refuses that link's inertia in the URDF (zero, a point mass, or "
+                    "one no rigid body has), which Pinocchio takes as it is: use sim.plant = "
+                    '"pinocchio"'
                 )
             raise ModelError(f"{robot.urdf}: MuJoCo cannot compile the URDF: {why}") from exc
         self.robot = robot

@@ -20,7 +20,13 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from vffnull.app.folders import OutputError, create_folder, prepare_folder, reason
+from vffnull.app.folders import (
+    OutputError,
+    create_folder,
+    package_folders,
+    prepare_folder,
+    reason,
+)
 from vffnull.app.interrupts import Interrupts
 from vffnull.app.survey.case import SURVEY_RATE_HZ
 from vffnull.app.survey.chains import MIN_JOINTS, ArmChain, compute_arm_chains
@@ -196,7 +202,7 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
                 f"--robots {args.robots!r}: no robot given; give names or URDF paths separated "
                 "by commas, or leave --robots out for every robot of example-robot-data"
             )
-    options = SurveyOptions(args.duration or 6.0, args.meshes, tuple(args.package_dir))
+    options = SurveyOptions(args.duration or 6.0, args.meshes, package_folders(args.package_dir))
     chains, refused = compute_chains(
         robots, args.arms, options.package_dirs, named=args.robots is not None
     )

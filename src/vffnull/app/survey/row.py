@@ -192,7 +192,8 @@ def survey_chain(
         raise
     except Exception as exc:  # a failing robot must not stop the survey
         kind = "" if isinstance(exc, VffnullError) else f"{type(exc).__name__}: "
-        reason = _one_line([f"{kind}{exc}"], 240)
+        # (whole in survey.json: the table shortens it, survey.json keeps every folder)
+        reason = _one_line([f"{kind}{exc}"], 2000)
         wall = time.perf_counter() - start
         return SurveyRow(chain.label, n, r, "error", wall_s=wall, length_m=length, reason=reason)
     wall = time.perf_counter() - start
@@ -219,7 +220,7 @@ def survey_chain(
         share=share,
         # (the limits first: the table shows the start of the warnings; survey.json all)
         warning=_one_line((limit_warnings(on) if on is not None else []) + lines, 2000),
-        reason=_one_line([reason], 240),
+        reason=_one_line([reason], 2000),
         scenario=data,
     )
     return row._replace(reason=explain(row, on))
