@@ -143,12 +143,12 @@ def test_a_duration_off_the_control_period_is_said(caplog: pytest.LogCaptureFixt
 def test_package_dirs_are_checked_and_kept_absolute(tmp_path: Path) -> None:
     """inspect and survey refuse a --package-dir that is no folder, as run does, and keep the
     folders absolute (a survey row's scenario then reruns from any folder)."""
-    from vffnull.app.folders import package_folders
     from vffnull.errors import VffnullError
+    from vffnull.scenario.checks import package_folders
 
     (tmp_path / "ws").mkdir()
     (tmp_path / "file.txt").write_text("x")
-    assert package_folders([str(tmp_path / "ws")]) == (str(tmp_path / "ws"),)
+    assert package_folders([str(tmp_path / "ws")]) == ((tmp_path / "ws").resolve(),)
     with pytest.raises(VffnullError, match=r"--package-dir '.*nope': no such folder"):
         package_folders([str(tmp_path / "nope")])
     with pytest.raises(VffnullError, match=r"--package-dir '.*file.txt': is not a folder"):

@@ -20,7 +20,6 @@ __all__ = [
     "OutputError",
     "check_folder_path",
     "create_folder",
-    "package_folders",
     "prepare_folder",
     "probe_folder",
     "reason",
@@ -153,23 +152,3 @@ def prepare_folder(path: str | os.PathLike[str], flag: str = "--out") -> list[Pa
         remove_folders(created)
         raise
     return created
-
-
-def package_folders(
-    values: list[str] | tuple[str, ...], flag: str = "--package-dir"
-) -> tuple[str, ...]:
-    """The ``--package-dir`` folders as absolute paths (a survey's rows and a run's scenario
-    keep them so, to be rerun from any folder).
-
-    Raises:
-        VffnullError: A value that is not an existing folder, naming it and where it
-            resolved.
-    """
-    out = []
-    for value in values:
-        path = Path(value).expanduser().resolve()
-        if not path.is_dir():
-            what = "is not a folder" if path.exists() else "no such folder"
-            raise VffnullError(f"{flag} {value!r}: {what} (resolved to {str(path)!r})")
-        out.append(str(path))
-    return tuple(out)

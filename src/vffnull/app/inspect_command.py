@@ -54,29 +54,27 @@ def inspect_command(args: argparse.Namespace) -> int:
             "inspect: --task '' is empty; give distinct letters of 'xyz' (such as xy or xyz), "
             "or leave --task out"
         )
-    from vffnull.app.folders import package_folders
     from vffnull.model.inspection import compute_inspection, format_inspection
     from vffnull.model.robot import load_robot
+    from vffnull.scenario.checks import package_folders
 
-    args.package_dir = list(package_folders(args.package_dir))
+    dirs = [str(d) for d in package_folders(args.package_dir)]
     tip = args.tip
     if tip is None:
         from vffnull.model.inspection import compute_default_tip
 
-        tip = compute_default_tip(args.robot, args.package_dir)
+        tip = compute_default_tip(args.robot, dirs)
     from vffnull.model.robot_checks import TaskDirectionsError
 
     locks = _parse_locks(args.lock)
     try:
-        robot = load_robot(
-            args.robot, tip, args.task or "xyz", locked=locks, package_dirs=args.package_dir
-        )
+        robot = load_robot(args.robot, tip, args.task or "xyz", locked=locks, package_dirs=dirs)
     except TaskDirectionsError as exc:
         if args.task is not None or not exc.moved or len(exc.moved) == 3:
             raise
         # no --task: the directions the chain moves (the planar arm's x, y)
         print(f"vffnull: note: task {exc.moved!r}, the directions the chain moves the tip "
               "along (--task to choose)", file=sys.stderr)  # fmt: skip
-        robot = load_robot(args.robot, tip, exc.moved, locked=locks, package_dirs=args.package_dir)
+        robot = load_robot(args.robot, tip, exc.moved, locked=locks, package_dirs=dirs)
     print(format_inspection(compute_inspection(robot)))
     return 0

@@ -25,8 +25,6 @@ from vffnull.model.robot import Robot
 
 __all__ = ["JointLimits", "Saturation", "TorqueLimit", "urdf_efforts"]
 
-_NO_LIMIT = NO_LIMIT  # (an effort or position limit of this magnitude counts as none)
-
 
 def _ro(a: np.ndarray) -> np.ndarray:
     a.setflags(write=False)
@@ -59,8 +57,8 @@ class JointLimits(NamedTuple):
             if j.nq == 1
             and math.isfinite(j.lower)
             and math.isfinite(j.upper)
-            and abs(j.lower) < _NO_LIMIT
-            and abs(j.upper) < _NO_LIMIT
+            and abs(j.lower) < NO_LIMIT
+            and abs(j.upper) < NO_LIMIT
             and j.lower < j.upper
         ]
         return cls(

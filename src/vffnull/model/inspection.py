@@ -37,8 +37,6 @@ __all__ = [
     "format_inspection",
 ]
 
-_UNITS = POSITION_UNITS
-
 
 @dataclass(frozen=True)
 class BodyMass:
@@ -179,7 +177,7 @@ def compute_inspection(robot: Robot) -> Inspection:
         LockedJoint(
             name,
             float(value),
-            _UNITS.get(kinds.get(name, ""), ""),
+            POSITION_UNITS.get(kinds.get(name, ""), ""),
             mimics[name].master if name in mimics else "",
         )
         for name, value in robot.locked.items()
@@ -243,7 +241,7 @@ def format_inspection(ins: Inspection) -> str:
                 "(" + ", ".join(f"{a:.3g}" for a in j.axis) + ")",
                 _limit(j.lower, math.ceil),
                 _limit(j.upper, math.floor),
-                _UNITS.get(j.kind, ""),
+                POSITION_UNITS.get(j.kind, ""),
                 str(j.idx_q) + (f"-{j.idx_q + j.nq - 1}" if j.nq > 1 else ""),
                 str(j.idx_v),
             ]

@@ -9,7 +9,8 @@ Every check returns the value in its validated form (a float, a tuple, a
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import os
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, cast
 
@@ -19,7 +20,7 @@ from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario.gains import Gain
 from vffnull.scenario.schema import Table, join, valid_keys, where
 
-__all__ = ["Checker", "found", "short"]
+__all__ = ["Checker", "found", "package_folders", "short"]
 
 
 def _type_name(value: object) -> str:
@@ -257,3 +258,23 @@ class Checker:
             )
         self.length(value, path, length, length_text)
         return Trajectory.from_spec(list(value), path, self.source)
+
+
+def package_folders(
+    folders: Iterable[str | os.PathLike[str]], flag: str = "--package-dir"
+) -> tuple[Path, ...]:
+    """The ``--package-dir`` folders as absolute paths, relative ones resolved against the
+    current folder (a scenario, a survey row keeps them so: they rerun from any folder).
+
+    Raises:
+        ScenarioError: A value that is not an existing folder, naming it and where it
+            resolved.
+    """
+    out = []
+    for folder in folders:
+        path = Path(folder).expanduser().resolve()
+        if not path.is_dir():
+            what = "is not a folder" if path.exists() else "no such folder"
+            raise ScenarioError(f"{flag} {os.fspath(folder)!r}: {what} (resolved to {str(path)!r})")
+        out.append(path)
+    return tuple(out)

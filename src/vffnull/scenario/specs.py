@@ -16,7 +16,7 @@ from vffnull.control.gains import Omega, Rate
 from vffnull.errors import ScenarioError
 from vffnull.obstacles.trajectory import Trajectory
 from vffnull.scenario import limits, scripted
-from vffnull.scenario.checks import Checker
+from vffnull.scenario.checks import Checker, package_folders
 from vffnull.scenario.gains import Gain, resolve_gain
 
 __all__ = [
@@ -339,18 +339,10 @@ class Scenario:
                 f"with_package_dirs takes a list of folders, got {type(folders).__name__}: "
                 f"{folders!r} (one folder: with_package_dirs([folder]))"
             )
-        added = []
-        for folder in folders:
-            path = Path(folder).expanduser().resolve()
-            if not path.is_dir():
-                what = "is not a folder" if path.exists() else "no such folder"
-                raise ScenarioError(
-                    f"--package-dir {os.fspath(folder)!r}: {what} (resolved to {str(path)!r})"
-                )
-            added.append(path)
+        added = package_folders(folders)
         if not added:
             return self
-        dirs = tuple(added) + self.robot.package_dirs
+        dirs = added + self.robot.package_dirs
         raw = copy.deepcopy(self.raw)
         raw["robot"]["package_dirs"] = [str(d) for d in dirs]
         robot = dataclasses.replace(self.robot, package_dirs=dirs)

@@ -208,11 +208,11 @@ class DivergenceWatch:
             if not where.size:
                 return ""
             k = int(where[0])
-            zone = 1.0 / float(term.inv_margins[k])
+            zone = float(term.margins[k])
             inside = [t for t in ticks if lim.margins(t.q)[k] < zone]
             if not inside:
                 return ""
-            stiffness = float(term.max_stiffness()[joint, joint])
+            stiffness = float(term.max_stiffness()[k])
             return (
                 f"; it was within the joint-limit term's zone ({zone:.3g} rad or m from its "
                 f"limit) from t = {inside[0].t:.4f} s, where the term's stiffness reaches 1.5 "

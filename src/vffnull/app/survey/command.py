@@ -23,7 +23,6 @@ from pathlib import Path
 from vffnull.app.folders import (
     OutputError,
     create_folder,
-    package_folders,
     prepare_folder,
     reason,
 )
@@ -35,6 +34,7 @@ from vffnull.app.survey.table import format_table
 from vffnull.app.sweep.task import ignore_sigint
 from vffnull.app.terminal import printable
 from vffnull.errors import ModelError, VffnullError
+from vffnull.scenario.checks import package_folders
 from vffnull.sim.arguments import MAX_TICKS
 from vffnull.viz.files import write_atomic
 
@@ -202,7 +202,8 @@ def survey_command(args: argparse.Namespace, interrupts: Interrupts) -> int:
                 f"--robots {args.robots!r}: no robot given; give names or URDF paths separated "
                 "by commas, or leave --robots out for every robot of example-robot-data"
             )
-    options = SurveyOptions(args.duration or 6.0, args.meshes, package_folders(args.package_dir))
+    dirs = tuple(str(d) for d in package_folders(args.package_dir))
+    options = SurveyOptions(args.duration or 6.0, args.meshes, dirs)
     chains, refused = compute_chains(
         robots, args.arms, options.package_dirs, named=args.robots is not None
     )

@@ -64,18 +64,16 @@ class JointLimitTerm:
         }
 
     @property
-    def inv_margins(self) -> np.ndarray:
-        """1 / margin_i of each limited joint [1/rad or 1/m], (k,) (a copy)."""
-        return self._inv_margin.copy()
+    def margins(self) -> np.ndarray:
+        """margin_i of each limited joint [rad or m], (k,): the margin, cut to half the
+        joint's range (a new array)."""
+        return 1.0 / self._inv_margin
 
     def max_stiffness(self) -> np.ndarray:
-        """The term's largest joint stiffness, -d tau_i / d q_i [N m/rad or N/m], as an (n, n)
-        diagonal matrix: 1.5 gain / margin_i on the limited joints (S' peaks at 1.5, halfway
-        into the margin), 0 elsewhere (a divergence near a limit reports it)."""
-        K = np.zeros((self.nv, self.nv))
-        lim = self.limits
-        K[lim.idx_v, lim.idx_v] = 1.5 * self.gain * self._inv_margin
-        return K
+        """The term's largest stiffness at each limited joint, -d tau_i / d q_i = 1.5 gain /
+        margin_i [N m/rad or N/m], (k,) (S' peaks at 1.5, halfway into the margin; a
+        divergence near a limit reports it)."""
+        return 1.5 * self.gain * self._inv_margin
 
     def torque(self, ctx: StepContext) -> np.ndarray:
         """gain (phi(q - lower) - phi(upper - q)) on the limited joints [N m], (n,)."""
